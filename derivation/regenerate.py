@@ -1,0 +1,106 @@
+"""``make regenerate``: derive the model and write ``generated/``.
+
+Writes ``generated/full_model.py`` (Eq. 21: ``mass_matrix``, ``forcing``,
+``rhs``, ``jacobian``, ``outputs``) and ``generated/reduced_model.py``
+(Eq. 24: ``matrix``, ``matrix_undropped``, ``wobble_forcing``,
+``tire_constants``).  Output is byte-identical from run to run.
+"""
+import sys
+import time
+from pathlib import Path
+
+import sympy as sp
+
+from . import codegen, linearise, model
+from .symbols import ALL_PARAMS, N, STATE_NAMES, T, V0, t, x
+
+ROOT = Path(__file__).resolve().parent.parent
+GENERATED = ROOT / "generated"
+INPUTS = sorted(Path(__file__).resolve().parent.glob("*.py"))
+
+
+def _used(exprs, exclude=()):
+    free = set()
+    for e in exprs:
+        free |= sp.sympify(e).free_symbols
+    return [s for s in ALL_PARAMS if s in free and s not in exclude]
+
+
+def full_model_source(inputs_hash):
+    fm = model.full_model()
+    outputs = list(fm.outputs.values())
+    exprs = list(fm.explicit) + list(fm.mass_matrix) + list(fm.forcing) + outputs
+    params = _used(exprs)
+    functions = codegen.render_linear_solve_functions(
+        t=t, x=x, p=params, explicit=fm.explicit, mass_matrix=fm.mass_matrix,
+        forcing=fm.forcing)
+    args = [codegen.Arg("t", scalar=t), codegen.Arg("x", tuple(x)), codegen.Arg("p", tuple(params))]
+    functions.append(codegen.render_function(
+        "outputs", args, sp.Matrix(outputs),
+        "Auxiliary quantities OUTPUT_NAMES at (t, x): normal load N (lb, Eq. 4), "
+        "cornering force F_t (lb, Eq. 11), aligning torque M_t (in lb, Eq. 8), "
+        "camber gamma (rad, Eq. 9), tire deflection delta (in, Eq. 5), road height p (in, Eq. 1)."))
+    doc = ("The full 8-state model U(x) x' = f(x, t) of Eq. 21, exact kinematics.\n\n"
+           "x = STATE_NAMES (Delta in, psi_t rad, psi rad, eta in, theta rad, psi' rad/s, "
+           "eta' in/s, theta' rad/s); p = the Parameters attributes PARAM_NAMES, in order.")
+    constants = {"STATE_NAMES": STATE_NAMES, "PARAM_NAMES": [str(s) for s in params],
+                 "OUTPUT_NAMES": list(fm.outputs)}
+    return codegen.render_module(doc, constants, functions, inputs_hash)
+
+
+def reduced_model_source(inputs_hash):
+    red = linearise.reduced()
+    tc = model.tire_constants(N, V0)
+    exprs = list(red.B) + list(red.B_undropped) + list(red.wobble) + list(tc.values())
+    scalars = (V0, T, N)
+    params = _used(exprs, exclude=scalars)
+    args = [codegen.Arg("V0", scalar=V0), codegen.Arg("T", scalar=T), codegen.Arg("N", scalar=N),
+            codegen.Arg("p", tuple(params))]
+    dropped = "; ".join(linearise.DROPPED)
+    functions = [
+        codegen.render_function(
+            "matrix", args, red.B,
+            "[B] of Eq. 24 (4 x 4, states Delta, psi_t, psi, psi') at speed V0 (in/s), "
+            "trail T (in) and normal load N (lb), tire constants from Eq. 22 at (N, V0).  "
+            f"The small terms the paper drops are removed: {dropped}."),
+        codegen.render_function(
+            "matrix_undropped", args, red.B_undropped,
+            "The lateral block of the linearised model before the terms Eq. 24 drops "
+            "are removed (reference case: perfect wheel, flat road, theta' = -V0/R_e)."),
+        codegen.render_function(
+            "wobble_forcing", args, red.wobble,
+            "Forcing of the out-of-true wheel: y' = B y + beta (out[:, 0] cos(theta) + "
+            "out[:, 1] sin(theta)), theta = -V0 t/R_e (Eq. 23), to first order in beta."),
+        codegen.render_function(
+            "tire_constants", [codegen.Arg("V0", scalar=V0), codegen.Arg("N", scalar=N),
+                               codegen.Arg("p", tuple(params))],
+            sp.Matrix(list(tc.values())),
+            "Tire constants of Eq. 22 at speed V0 and load N: TIRE_CONSTANT_NAMES."),
+    ]
+    doc = ("The reduced lateral model of Eq. 24 and the first-order wobble forcing.\n\n"
+           "y = Y_NAMES; p = the Parameters attributes PARAM_NAMES, in order (V0, T "
+           "and N are arguments).  Geometry (d, I_psi) is at the mean load N0.")
+    constants = {"Y_NAMES": linearise.Y_NAMES, "PARAM_NAMES": [str(s) for s in params],
+                 "TIRE_CONSTANT_NAMES": list(tc)}
+    return codegen.render_module(doc, constants, functions, inputs_hash)
+
+
+def main():
+    start = time.perf_counter()
+    digest = codegen.inputs_hash(INPUTS)
+    GENERATED.mkdir(exist_ok=True)
+    sources = {
+        "__init__.py": codegen.render_module(
+            "Generated model code (see derivation/).  Import full_model and reduced_model.",
+            {}, [], digest).replace("import math\n\nimport numba\nimport numpy as np  # noqa: F401  (the kernels take numpy arrays)\n", ""),
+        "full_model.py": full_model_source(digest),
+        "reduced_model.py": reduced_model_source(digest),
+    }
+    for name, text in sources.items():
+        changed = codegen.write_if_changed(GENERATED / name, text)
+        print(f"{'wrote' if changed else 'unchanged'} generated/{name}")
+    print(f"regenerated in {time.perf_counter() - start:.1f} s")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,749 @@
+"""Floquet exponents of periodic linear systems ``x' = A(t) x`` (Eq. 31).
+
+With a normal load ``N(t) = N0 + delta_N cos(omega t)`` (Eq. 30) the shimmy
+equation (Eq. 24) has coefficients of period ``P = 2 pi / omega``.  Its
+fundamental matrix ``W(t)`` (``W' = A W``, ``W(0) = I``) evaluated at ``P``
+is the monodromy ``W(P)``; its eigenvalues ``xi_i`` are the Floquet
+multipliers and ``E_i = ln|xi_i| / P`` (Eq. 31, units 1/s) the growth-decay
+rates.  ``E_max = max E_i > 0`` means parametric instability.
+
+This module is the generic layer: any periodic ``A``, any dimension.  The
+model-specific ``shimmy_exponents`` is built on it (see the end of the module).
+
+Why a Magnus integrator
+-----------------------
+The reduced shimmy matrix is stiff: at low speed one real eigenvalue is near
+``-1e4 1/s`` (B22 = -(1 + C C_L V0) / C1 of Eq. 24 with C1 ~ 1e-6 V0) while
+``P ~ 0.05-0.3 s``, so ``|lambda| P ~ 1e3``, and with ``N(t)`` in C1 that
+eigenvalue itself oscillates by tens of percent over the period.
+
+* Explicit Runge-Kutta on the 16-dimensional variational system
+  ``W' = A W`` is stability-limited to ``h |lambda| < ~3``: thousands of
+  steps per period spent on a mode that has long decayed, and near that
+  limit its stability polynomial ``R(h lambda)`` is nowhere near
+  ``exp(h lambda)``, so ``det W`` (Liouville) is wrong by orders of
+  magnitude unless ``h |lambda| << 1``.
+* LSODA/BDF/Radau are stable, but they control a local error of the state
+  rather than the structure of the flow, need a 16x16 Newton factorisation
+  per step, and cannot run inside a compiled ``prange`` map kernel.
+* The 4th-order Magnus method with 2-point Gauss-Legendre nodes
+  ``c = 1/2 -+ sqrt(3)/6`` (Iserles & Norsett 1999; Blanes, Casas, Oteo &
+  Ros, Phys. Rep. 470, 2009)::
+
+      Omega_k = h/2 (A1 + A2) + sqrt(3) h^2 / 12 [A2, A1],
+      W_{k+1} = expm(Omega_k) W_k
+
+  is exact for constant ``A`` and propagates the stiff decaying mode with
+  the exact exponential, so it is stable for every ``h``; its error comes
+  only from the time variation of ``A`` (the commutator terms), which is
+  what the step has to resolve.  ``det expm(Omega) = exp(tr Omega)`` with
+  ``tr Omega = h/2 tr(A1 + A2)`` (commutators are traceless), so Liouville's
+  formula holds by construction up to the Gauss quadrature of ``tr A``.
+  ``expm`` is the degree-13 scaling-and-squaring Pade approximant (Higham
+  2005), written for small dense matrices so that the whole integration is
+  compiled and runs inside ``prange`` loops.
+
+Why the fast multipliers do not matter for ``E_max``, and how it stays accurate
+-------------------------------------------------------------------------------
+The stiff multiplier ``xi_f = exp(int lambda_f dt) ~ exp(-1e3)`` underflows
+(or, in a non-normal basis, is swamped by round-off of order
+``eps * ||W||``): its computed ``E_i`` is ``-inf`` or a round-off value at
+or below ``FloquetResult.exponent_floor``, not the true rate.  That is
+harmless: stability is decided by the largest multiplier, which is well
+separated from the fast ones, so its eigenvalue is well conditioned, and
+the fast mode, integrated by exact exponentials, is damped rather than
+amplified and cannot contaminate it.  What remains is
+
+* truncation: order ``h^4``; for the stiff problem the dominant term comes
+  from the modulation of the fast eigenvalue and scales like
+  ``(rho h^2 omega)^2 / P`` (``rho`` the spectral radius of A); the default
+  step count (``default_steps``) is set from that for 1e-6 1/s, and
+  ``converged_monodromy`` verifies any point by step doubling.  At the
+  edge of an instability tongue two multipliers coalesce and ``E_max``
+  has a square-root dependence on the parameters: the truncation error
+  then shifts the edge by O(h^4), and the error of ``E_max`` at a fixed
+  point grows like
+  ``1/sqrt(distance to the edge)`` (2.5e-6 1/s at a relative distance of
+  1e-5 in the test system);
+* round-off: the state mixes units (inches, radians, rad/s), so A's entries
+  span many decades; the integration runs on the balanced system
+  ``D^-1 A D`` (``_balance``, powers of two, exact), which leaves the
+  multipliers unchanged and removes the round-off floor (about 1e-7 1/s in
+  ``E_max`` for the badly scaled stiff test system) that unbalanced
+  eigenvectors impose.
+
+The Liouville check
+-------------------
+Every monodromy is checked against Liouville's formula
+``ln|det W(P)| = sum_i ln|xi_i| = int_0^P tr A(t) dt``.  Since
+``ln det expm(Omega) = tr Omega`` is an identity of the exact exponential, a
+check built on ``tr Omega`` would test nothing.  Instead ``log_det`` is the
+sum over steps of ``ln|det Phi_k|`` of the *computed* step propagators
+``Phi_k`` (LU with partial pivoting), and it is compared with an independent
+quadrature of ``tr A``: adaptive ``scipy.integrate.quad`` in ``monodromy``,
+the exponentially convergent periodic trapezoidal rule (node doubling, nodes
+disjoint from the Gauss nodes) in the compiled batch kernel.  This tests the
+Pade/squaring accuracy of every step propagator and the resolution of the
+time variation by the Gauss nodes.  The error is reported
+as ``|log_det - int tr A| / max(|int tr A|, 1)``: relative for large
+integrals, absolute (that is, relative in ``det W``) near zero.
+(``sum_i ln|xi_i|`` of the product is not usable for this: it is ``-inf`` or
+round-off once a fast multiplier is unresolved.)  The check also fails when
+a step is so long that ``Phi_k`` is numerically singular (``h |lambda_f|``
+of a few tens): the default step count avoids that.
+"""
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+from numba.extending import is_jitted
+from scipy import integrate
+
+__all__ = [
+    "FloquetResult",
+    "LiouvilleError",
+    "LiouvilleWarning",
+    "monodromy",
+    "exponents",
+    "default_steps",
+    "converged_monodromy",
+    "batch_default_steps",
+    "batch_max_exponent",
+    "magnus_step_flops",
+]
+
+# 2-point Gauss-Legendre nodes on [0, 1] and the Magnus-4 commutator weight.
+_C1 = 0.5 - math.sqrt(3.0) / 6.0
+_C2 = 0.5 + math.sqrt(3.0) / 6.0
+_COMMUTATOR_WEIGHT = math.sqrt(3.0) / 12.0
+_LN2 = math.log(2.0)
+
+# Degree-13 Pade coefficients and its scaling threshold (Higham 2005, Table 2.3).
+_PADE13 = (
+    64764752532480000.0, 32382376266240000.0, 7771770303897600.0,
+    1187353796428800.0, 129060195264000.0, 10559470521600.0,
+    670442572800.0, 33522128640.0, 1323241920.0, 40840800.0,
+    960960.0, 16380.0, 182.0, 1.0,
+)
+_THETA13 = 5.371920351148152
+
+# Balancing: samples of A per period and the sweep limit (see ``_balance``).
+_BALANCE_SAMPLES = 8
+_BALANCE_SWEEPS = 100
+
+# Default step rule (see ``default_steps``).
+_MIN_STEPS = 64
+_MAX_H_RHO = 8.0
+_ERROR_CONSTANT = 4e-4
+_RHO_SAMPLES = 8
+
+# Periodic trapezoidal rule of the batch kernel: first and last node counts.
+_TRAPEZOID_FIRST = 64
+_TRAPEZOID_LAST = 1 << 16
+_TRAPEZOID_RTOL = 1e-13
+
+
+class LiouvilleError(ArithmeticError):
+    """The monodromy violates Liouville's formula beyond the tolerance."""
+
+
+class LiouvilleWarning(RuntimeWarning):
+    """Warning form of ``LiouvilleError`` (``on_liouville_failure="warn"``)."""
+
+
+# --------------------------------------------------------------------------
+# Small dense kernels and the Magnus propagation (compiled)
+# --------------------------------------------------------------------------
+
+@numba.njit(cache=True)
+def _matmul(a, b, out):
+    """``out = a @ b`` for square matrices (``out`` distinct from a, b)."""
+    n = a.shape[0]
+    for i in range(n):
+        for j in range(n):
+            s = 0.0
+            for k in range(n):
+                s += a[i, k] * b[k, j]
+            out[i, j] = s
+
+
+@numba.njit(cache=True)
+def _lu_inplace(a, piv):
+    """LU with partial pivoting in place (row swaps in piv); returns |det a|.
+
+    The diagonal of U is replaced by its reciprocals (for ``_lu_solve_inplace``).
+    """
+    n = a.shape[0]
+    abs_det = 1.0
+    for k in range(n):
+        p = k
+        for i in range(k + 1, n):
+            if abs(a[i, k]) > abs(a[p, k]):
+                p = i
+        piv[k] = p
+        if p != k:
+            for j in range(n):
+                a[k, j], a[p, j] = a[p, j], a[k, j]
+        abs_det *= abs(a[k, k])
+        inverse = 1.0 / a[k, k]
+        a[k, k] = inverse
+        for i in range(k + 1, n):
+            f = a[i, k] * inverse
+            a[i, k] = f
+            for j in range(k + 1, n):
+                a[i, j] -= f * a[k, j]
+    return abs_det
+
+
+@numba.njit(cache=True)
+def _lu_solve_inplace(lu, piv, b):
+    """Overwrite ``b`` (n, m) with ``a^-1 b`` given ``_lu_inplace`` output of ``a``."""
+    n = lu.shape[0]
+    m = b.shape[1]
+    for k in range(n):
+        p = piv[k]
+        if p != k:
+            for j in range(m):
+                b[k, j], b[p, j] = b[p, j], b[k, j]
+    for i in range(n):
+        for k in range(i):
+            f = lu[i, k]
+            for j in range(m):
+                b[i, j] -= f * b[k, j]
+    for i in range(n - 1, -1, -1):
+        for k in range(i + 1, n):
+            f = lu[i, k]
+            for j in range(m):
+                b[i, j] -= f * b[k, j]
+        inverse = lu[i, i]
+        for j in range(m):
+            b[i, j] *= inverse
+
+
+@numba.njit(cache=True)
+def _norm1(a):
+    """Maximum absolute column sum."""
+    n = a.shape[0]
+    best = 0.0
+    for j in range(n):
+        s = 0.0
+        for i in range(n):
+            s += abs(a[i, j])
+        best = max(best, s)
+    return best
+
+
+@numba.njit(cache=True)
+def _squarings(x):
+    """Scaling exponent s with ``||x / 2^s||_1 <= theta_13``."""
+    norm = _norm1(x)
+    if norm <= _THETA13:
+        return 0
+    return int(math.ceil(math.log2(norm / _THETA13)))
+
+
+@numba.njit(cache=True)
+def _expm(x, out, work, piv):
+    """``out = expm(x)``: scaling and squaring, degree-13 Pade (Higham 2005).
+
+    ``work`` is scratch of shape (6, n, n), ``piv`` int scratch of length n.
+    """
+    n = x.shape[0]
+    b = _PADE13
+    s = _squarings(x)
+    scale = 2.0 ** (-s)
+    a, a2, a4, a6, t1, t2 = work[0], work[1], work[2], work[3], work[4], work[5]
+    for i in range(n):
+        for j in range(n):
+            a[i, j] = x[i, j] * scale
+    _matmul(a, a, a2)
+    _matmul(a2, a2, a4)
+    _matmul(a4, a2, a6)
+    # U = a [a6 (b13 a6 + b11 a4 + b9 a2) + b7 a6 + b5 a4 + b3 a2 + b1 I]
+    for i in range(n):
+        for j in range(n):
+            t1[i, j] = b[13] * a6[i, j] + b[11] * a4[i, j] + b[9] * a2[i, j]
+    _matmul(a6, t1, out)
+    for i in range(n):
+        for j in range(n):
+            out[i, j] += b[7] * a6[i, j] + b[5] * a4[i, j] + b[3] * a2[i, j]
+        out[i, i] += b[1]
+    _matmul(a, out, t1)
+    # V = a6 (b12 a6 + b10 a4 + b8 a2) + b6 a6 + b4 a4 + b2 a2 + b0 I
+    for i in range(n):
+        for j in range(n):
+            t2[i, j] = b[12] * a6[i, j] + b[10] * a4[i, j] + b[8] * a2[i, j]
+    _matmul(a6, t2, out)
+    for i in range(n):
+        for j in range(n):
+            out[i, j] += b[6] * a6[i, j] + b[4] * a4[i, j] + b[2] * a2[i, j]
+        out[i, i] += b[0]
+    # r = (V - U)^-1 (V + U), then square s times.
+    for i in range(n):
+        for j in range(n):
+            a2[i, j] = out[i, j] - t1[i, j]
+            a4[i, j] = out[i, j] + t1[i, j]
+    _lu_inplace(a2, piv)
+    _lu_solve_inplace(a2, piv, a4)
+    for _ in range(s):
+        _matmul(a4, a4, a6)
+        a4, a6 = a6, a4
+    out[:, :] = a4
+
+
+@numba.njit(cache=True)
+def _magnus_step(a1, a2, h, ratio, w, work, piv):
+    """One 4th-order Magnus step on the balanced system: ``w <- expm(Omega) w``.
+
+    ``a1, a2`` are A at the Gauss nodes ``t + c1 h``, ``t + c2 h`` (1/s),
+    ``h`` the step (s), ``ratio[i, j] = d_j / d_i`` the balancing of A
+    (``_balance``).  ``work``: scratch (9, n, n).  Returns
+    ``|det expm(Omega)|`` of the computed propagator (LU), for Liouville.
+    """
+    n = w.shape[0]
+    omega, phi, tmp = work[0], work[1], work[2]
+    _matmul(a2, a1, omega)
+    _matmul(a1, a2, tmp)
+    half_h = 0.5 * h
+    c = _COMMUTATOR_WEIGHT * h * h
+    for i in range(n):
+        for j in range(n):
+            omega[i, j] = ratio[i, j] * (half_h * (a1[i, j] + a2[i, j])
+                                         + c * (omega[i, j] - tmp[i, j]))
+    _expm(omega, phi, work[3:], piv)
+    _matmul(phi, w, tmp)
+    w[:, :] = tmp
+    tmp[:, :] = phi
+    return _lu_inplace(tmp, piv)
+
+
+@numba.njit(cache=True)
+def _balance(samples):
+    """Balancing ``ratio[i, j] = d_j / d_i`` of A from samples (k, n, n).
+
+    Parlett-Reinsch balancing (radix 2, so exact in floating point) of
+    ``sum_k |A(t_k)|``: ``D^-1 A D`` has comparable row and column norms.
+    A constant diagonal similarity leaves the multipliers and ``det W``
+    unchanged; see the module docstring for why it is applied.
+    """
+    n = samples.shape[1]
+    b = np.zeros((n, n))
+    for k in range(samples.shape[0]):
+        for i in range(n):
+            for j in range(n):
+                b[i, j] += abs(samples[k, i, j])
+    d = np.ones(n)
+    for _ in range(_BALANCE_SWEEPS):
+        done = True
+        for i in range(n):
+            c = 0.0
+            r = 0.0
+            for j in range(n):
+                if j != i:
+                    c += b[j, i]
+                    r += b[i, j]
+            if c == 0.0 or r == 0.0:
+                continue
+            s = c + r
+            f = 1.0
+            while c < r / 2.0:
+                f *= 2.0
+                c *= 4.0
+            while c > 2.0 * r:
+                f /= 2.0
+                c /= 4.0
+            if (c + r) / f < 0.95 * s:
+                done = False
+                d[i] *= f
+                for j in range(n):
+                    b[i, j] /= f
+                    b[j, i] *= f
+        if done:
+            break
+    ratio = np.empty((n, n))
+    for i in range(n):
+        for j in range(n):
+            ratio[i, j] = d[j] / d[i]
+    return ratio
+
+
+@numba.njit
+def _monodromy_compiled(A, args, period, n_steps, dim):
+    """Balanced monodromy for a compiled ``A(t, *args, out)``.
+
+    Returns ``(w, log_det, ratio)``: ``w = D^-1 W(P) D`` (same multipliers
+    as W), ``log_det = sum_k ln|det Phi_k|`` and the balancing ``ratio``
+    (``W = w / ratio``).
+    """
+    samples = np.empty((_BALANCE_SAMPLES, dim, dim))
+    for k in range(_BALANCE_SAMPLES):
+        A(k * period / _BALANCE_SAMPLES, *args, samples[k])
+    ratio = _balance(samples)
+    h = period / n_steps
+    w = np.eye(dim)
+    work = np.empty((9, dim, dim))
+    piv = np.empty(dim, dtype=np.int64)
+    a1 = np.empty((dim, dim))
+    a2 = np.empty((dim, dim))
+    mantissa, exponent = 1.0, 0
+    for k in range(n_steps):
+        t = k * h
+        A(t + _C1 * h, *args, a1)
+        A(t + _C2 * h, *args, a2)
+        mantissa, e = math.frexp(mantissa * _magnus_step(a1, a2, h, ratio, w, work, piv))
+        exponent += e
+    return w, math.log(mantissa) + exponent * _LN2, ratio
+
+
+@numba.njit(cache=True)
+def _monodromy_sampled(nodes, h):
+    """As ``_monodromy_compiled``, from A sampled at the Gauss nodes.
+
+    ``nodes[k, 0]``, ``nodes[k, 1]`` are A at ``(k + c1) h`` and ``(k + c2) h``.
+    """
+    n_steps, dim = nodes.shape[0], nodes.shape[2]
+    ratio = _balance(nodes[:, 0])
+    w = np.eye(dim)
+    work = np.empty((9, dim, dim))
+    piv = np.empty(dim, dtype=np.int64)
+    mantissa, exponent = 1.0, 0
+    for k in range(n_steps):
+        step_det = _magnus_step(nodes[k, 0], nodes[k, 1], h, ratio, w, work, piv)
+        mantissa, e = math.frexp(mantissa * step_det)
+        exponent += e
+    return w, math.log(mantissa) + exponent * _LN2, ratio
+
+
+# --------------------------------------------------------------------------
+# Batch kernel for stability maps
+# --------------------------------------------------------------------------
+
+@numba.njit
+def _periodic_trace_integral(A, args, period, dim):
+    """int_0^P tr A dt by the periodic trapezoidal rule, doubling the nodes.
+
+    Exponentially convergent for smooth periodic ``A``; the nodes ``j P / M``
+    differ from the Gauss nodes of the Magnus steps.  Stops when two
+    successive estimates agree to 1e-13 * max(|I|, 1).
+    """
+    out = np.empty((dim, dim))
+    m = _TRAPEZOID_FIRST
+    total = 0.0
+    for j in range(m):
+        A(j * period / m, *args, out)
+        for i in range(dim):
+            total += out[i, i]
+    estimate = total * period / m
+    while m < _TRAPEZOID_LAST:
+        for j in range(m):
+            A((2 * j + 1) * period / (2 * m), *args, out)
+            for i in range(dim):
+                total += out[i, i]
+        m *= 2
+        refined = total * period / m
+        if abs(refined - estimate) <= _TRAPEZOID_RTOL * max(abs(refined), 1.0):
+            return refined
+        estimate = refined
+    return estimate
+
+
+@numba.njit(cache=True)
+def _spectral_radius(w):
+    """max_i |xi_i| of a real square matrix (NaN if w is not finite)."""
+    if not np.all(np.isfinite(w)):
+        return np.nan
+    return np.max(np.abs(np.linalg.eigvals(w.astype(np.complex128))))
+
+
+@numba.njit(cache=True)
+def _steps_rule(rho, period, e_tol):
+    """Steps per period for spectral radius ``rho`` (1/s), P (s), E_max accuracy (1/s).
+
+    The largest of: 64; ``P rho / 8`` (``h rho <= 8``, so no step propagator
+    is numerically singular, which the Liouville check needs); and the count
+    for which the error model ``E_err = K (rho h^2 omega)^2 / P``, with
+    ``omega = 2 pi / P`` and K = 4e-4, equals ``e_tol``.  That model is the
+    observed h^4 rho^2 behaviour of the E_max error when a stiff mode is
+    modulated at the forcing frequency (the dominant Magnus error for
+    Eq. 24 at low speed); K is 10 times the value fitted on the shimmy-like
+    stiff system of ``tests/test_floquet_generic.py``.
+    """
+    omega = 2.0 * math.pi / period
+    n_conditioning = period * rho / _MAX_H_RHO
+    n_accuracy = period * math.sqrt(rho * omega) * (_ERROR_CONSTANT / (e_tol * period)) ** 0.25
+    return max(_MIN_STEPS, int(math.ceil(max(n_conditioning, n_accuracy))))
+
+
+@numba.njit
+def _default_steps_compiled(A, args, period, dim, e_tol):
+    """``_steps_rule`` with rho sampled at 8 equispaced times (compiled A)."""
+    out = np.empty((dim, dim))
+    rho = 0.0
+    for k in range(_RHO_SAMPLES):
+        A(k * period / _RHO_SAMPLES, *args, out)
+        rho = max(rho, _spectral_radius(out))
+    return _steps_rule(rho, period, e_tol)
+
+
+@numba.njit(parallel=True)
+def batch_default_steps(A, args, periods, dim, e_tol=1e-6):
+    """``default_steps`` for each row of ``args`` (compiled ``A(t, row, out)``)."""
+    m = args.shape[0]
+    n_steps = np.empty(m, dtype=np.int64)
+    for i in numba.prange(m):
+        n_steps[i] = _default_steps_compiled(A, (args[i],), periods[i], dim, e_tol)
+    return n_steps
+
+
+@numba.njit(parallel=True)
+def batch_max_exponent(A, args, periods, n_steps, dim):
+    """E_max (Eq. 31) and the Liouville error for many parameter points.
+
+    A : compiled ``A(t, row, out)`` writing the (dim, dim) matrix (1/s) at
+        time t (s) for the parameter row ``row = args[i]``; the periodic
+        forcing (e.g. ``N(t) = N0 + delta_N cos(omega t)``) is computed
+        inside A from the row.
+    args : (m, k) float array, one row per point.
+    periods : (m,) periods P (s).
+    n_steps : (m,) int steps per period (>= 1), e.g. ``batch_default_steps``.
+    dim : matrix size n.
+
+    Returns ``(e_max, liouville_error)``, each (m,): ``e_max = ln(max|xi|)/P``
+    (1/s; ``-inf`` if W underflowed entirely, NaN if A was not finite) and
+    the Liouville error (module docstring) with the integral of tr A by the
+    periodic trapezoidal rule.  The caller must check
+    ``liouville_error <= tol`` (the kernel cannot raise per point).
+    Callable from njit code; points run in parallel (``numba.prange``).
+    """
+    m = args.shape[0]
+    e_max = np.empty(m)
+    liouville_error = np.empty(m)
+    for i in numba.prange(m):
+        row = (args[i],)
+        w, log_det, _ = _monodromy_compiled(A, row, periods[i], n_steps[i], dim)
+        trace_integral = _periodic_trace_integral(A, row, periods[i], dim)
+        e_max[i] = math.log(_spectral_radius(w)) / periods[i]
+        liouville_error[i] = abs(log_det - trace_integral) / max(abs(trace_integral), 1.0)
+    return e_max, liouville_error
+
+
+def magnus_step_flops(n=4, squarings=0):
+    """Floating-point operations of one Magnus step, A evaluations excluded.
+
+    Counts +, -, *, / (abs, comparisons, pivot search and the per-step
+    ``frexp`` excluded) in ``_magnus_step`` and its caller's Liouville
+    accumulation, for an n x n system whose ``expm`` needs ``squarings``
+    squarings, s = ceil(log2(||Omega||_1 / 5.37)).  Matrix products are
+    counted at their minimum 2n^3 - n^2.  Add ``2 * (flops of one A
+    evaluation)`` for a full step.  For n = 4: 1724 + 112 s.
+    """
+    matmul = 2 * n**3 - n**2
+    lu = 2 * n + n * (n - 1) // 2 + (n - 1) * n * (2 * n - 1) // 3
+    solve = 2 * n * n * (n - 1) + n * n              # forward + backward, n columns
+    omega = 2 * matmul + 6 * n**2                    # [A2, A1], combination, balancing
+    scaling = n * (n - 1) + 3 + n**2                 # ||.||_1, s, Omega / 2^s
+    pade = 6 * matmul + 24 * n**2 + 2 * n + lu + solve
+    update = matmul                                  # Phi @ W
+    liouville = lu + 1                               # |det Phi| by LU, accumulated
+    return omega + scaling + pade + update + liouville + squarings * matmul
+
+
+# --------------------------------------------------------------------------
+# Python API
+# --------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class FloquetResult:
+    """Monodromy of ``x' = A(t) x`` over one period and its Floquet data.
+
+    W : (n, n) monodromy W(P), W(0) = I.
+    multipliers : (n,) complex eigenvalues xi_i of W, by |xi| descending.
+    exponents : (n,) E_i = ln|xi_i| / P (Eq. 31), 1/s, descending; -inf for
+        an underflowed multiplier.
+    exponent_floor : ln(n_steps * eps * ||D^-1 W D||_2) / P (1/s), D the
+        balancing: exponents near or below it are round-off (unresolved
+        fast modes), not their true values.
+    period : P (s).  n_steps : Magnus steps per period.
+    log_det : sum over steps of ln|det Phi_k| of the computed propagators.
+    trace_integral : int_0^P tr A dt by adaptive quadrature.
+    liouville_error : |log_det - trace_integral| / max(|trace_integral|, 1).
+    """
+
+    W: np.ndarray
+    multipliers: np.ndarray
+    exponents: np.ndarray
+    exponent_floor: float
+    period: float
+    n_steps: int
+    log_det: float
+    trace_integral: float
+    liouville_error: float
+
+    @property
+    def e_max(self) -> float:
+        """Largest growth-decay rate E_max (1/s); > 0 means unstable."""
+        return float(self.exponents[0])
+
+
+def exponents(W, period):
+    """Floquet exponents E_i = ln|xi_i| / P (Eq. 31), 1/s, sorted descending.
+
+    ``xi_i`` are the eigenvalues of the monodromy ``W`` (shape (n, n)),
+    ``period`` is P in s.  A multiplier that underflowed to 0 (a fast decaying
+    mode) gives ``-inf``, never NaN.  Raises ``ValueError`` if ``W`` is not
+    finite.
+    """
+    return _floquet_data(np.asarray(W, dtype=float), period)[1]
+
+
+def _floquet_data(W, period):
+    """Multipliers (by |xi| descending) and exponents of a monodromy."""
+    if not np.all(np.isfinite(W)):
+        raise ValueError("monodromy W is not finite; cannot form Floquet exponents")
+    xi = np.linalg.eigvals(W)
+    xi = xi[np.argsort(-np.abs(xi), kind="stable")]
+    with np.errstate(divide="ignore"):
+        e = np.log(np.abs(xi)) / period
+    return xi, e
+
+
+def _as_sampler(A, args, dim):
+    """(evaluate(t) -> (n, n) array, n) for a compiled or a Python A."""
+    if is_jitted(A):
+        if dim is None:
+            raise TypeError("a compiled A(t, *args, out) needs dim= (the matrix size)")
+
+        def evaluate(t):
+            out = np.empty((dim, dim))
+            A(t, *args, out)
+            return out
+
+        return evaluate, dim
+
+    def evaluate(t):
+        return np.asarray(A(t, *args), dtype=float)
+
+    first = evaluate(0.0)
+    if first.ndim != 2 or first.shape[0] != first.shape[1]:
+        raise ValueError(f"A(t) must return a square matrix, got shape {first.shape}")
+    return evaluate, first.shape[0]
+
+
+def default_steps(A, period, args=(), dim=None, e_tol=1e-6):
+    """Default Magnus steps per period for an E_max accuracy ``e_tol`` (1/s).
+
+    ``rho`` (1/s) is the largest spectral radius of A(t) over 8 equispaced
+    times in one period P (s); the rule is ``_steps_rule``.  It is an a-priori
+    estimate: ``converged_monodromy`` verifies it by step doubling.
+    """
+    evaluate, dim = _as_sampler(A, args, dim)
+    if is_jitted(A):
+        return int(_default_steps_compiled(A, tuple(args), float(period), dim, e_tol))
+    times = np.arange(_RHO_SAMPLES) * (period / _RHO_SAMPLES)
+    rho = max(np.max(np.abs(np.linalg.eigvals(evaluate(t)))) for t in times)
+    return int(_steps_rule(rho, float(period), e_tol))
+
+
+def _trace_integral(evaluate, period):
+    """int_0^P tr A dt by adaptive Gauss-Kronrod (scipy.integrate.quad)."""
+    value, _ = integrate.quad(
+        lambda t: float(np.trace(evaluate(t))), 0.0, period,
+        epsabs=1e-14, epsrel=1e-13, limit=1000,
+    )
+    return value
+
+
+def monodromy(A, period, n_steps=None, args=(), *, dim=None,
+              liouville_tol=1e-8, on_liouville_failure="raise"):
+    """Monodromy W(P) of ``x' = A(t) x`` by 4th-order Gauss-Magnus steps.
+
+    A : periodic coefficient matrix (1/s) at time t (s), either a Python
+        callable ``A(t, *args) -> (n, n) array`` or a numba-compiled
+        ``A(t, *args, out)`` writing into ``out`` (then give ``dim=n``; the
+        integration then runs compiled end to end).
+    period : P (s).  n_steps : steps per period, default ``default_steps``.
+    liouville_tol : tolerance of the Liouville check (module docstring);
+        on failure raise ``LiouvilleError`` (``on_liouville_failure="raise"``)
+        or warn with ``LiouvilleWarning`` (``"warn"``).
+
+    Returns a ``FloquetResult``.  Raises ``FloatingPointError`` if W is not
+    finite (A returned inf/NaN or the solution overflowed).
+    """
+    if on_liouville_failure not in ("raise", "warn"):
+        raise ValueError("on_liouville_failure must be 'raise' or 'warn', "
+                         f"got {on_liouville_failure!r}")
+    if not period > 0.0:
+        raise ValueError(f"period must be positive, got {period!r}")
+    evaluate, dim = _as_sampler(A, args, dim)
+    if n_steps is None:
+        n_steps = default_steps(A, period, args, dim)
+    if n_steps < 1:
+        raise ValueError(f"n_steps must be at least 1, got {n_steps!r}")
+    if is_jitted(A):
+        w, log_det, ratio = _monodromy_compiled(A, tuple(args), float(period),
+                                                int(n_steps), dim)
+    else:
+        h = period / n_steps
+        starts = np.arange(n_steps) * h
+        nodes = np.array([[evaluate(t + _C1 * h), evaluate(t + _C2 * h)] for t in starts])
+        w, log_det, ratio = _monodromy_sampled(nodes, h)
+    if not np.all(np.isfinite(w)):
+        raise FloatingPointError("monodromy is not finite: A(t) returned inf/NaN "
+                                 "or the solution overflowed")
+    multipliers, exps = _floquet_data(w, period)
+    trace_integral = _trace_integral(evaluate, period)
+    error = abs(log_det - trace_integral) / max(abs(trace_integral), 1.0)
+    _check_liouville(error, liouville_tol, on_liouville_failure,
+                     log_det, trace_integral, n_steps)
+    floor = math.log(n_steps * np.finfo(float).eps * np.linalg.norm(w, 2)) / period
+    return FloquetResult(W=w / ratio, multipliers=multipliers, exponents=exps,
+                         exponent_floor=floor, period=float(period),
+                         n_steps=int(n_steps), log_det=float(log_det),
+                         trace_integral=float(trace_integral),
+                         liouville_error=float(error))
+
+
+def _check_liouville(error, tol, on_failure, log_det, trace_integral, n_steps):
+    """Raise or warn when the Liouville error exceeds the tolerance."""
+    if error <= tol:
+        return
+    message = (f"Liouville check failed: sum ln|det Phi_k| = {log_det:.12g} but "
+               f"int tr A dt = {trace_integral:.12g} (error {error:.3g} > {tol:.3g}) "
+               f"with {n_steps} steps per period; increase n_steps")
+    if on_failure == "raise":
+        raise LiouvilleError(message)
+    warnings.warn(message, LiouvilleWarning, stacklevel=3)
+
+
+def converged_monodromy(A, period, e_tol=1e-6, args=(), *, dim=None,
+                        max_steps=1 << 16, **check):
+    """Monodromy with E_max converged to ``e_tol`` (1/s) by step doubling.
+
+    Starts from ``default_steps`` and doubles n_steps until two successive
+    E_max differ by at most ``e_tol``.  Returns ``(result, change)``: the
+    finer result and that last change (a conservative error estimate; for
+    the 4th-order method the error is about change / 15).  ``check`` goes
+    to ``monodromy`` (``liouville_tol``, ``on_liouville_failure``).  Raises
+    ``RuntimeError`` if ``max_steps`` is reached first.
+    """
+    n = default_steps(A, period, args, dim, e_tol)
+    coarse = monodromy(A, period, n, args, dim=dim, **check)
+    while 2 * n <= max_steps:
+        n *= 2
+        fine = monodromy(A, period, n, args, dim=dim, **check)
+        change = abs(fine.e_max - coarse.e_max)
+        if change <= e_tol:
+            return fine, change
+        coarse = fine
+    raise RuntimeError(f"E_max not converged to {e_tol:g} 1/s within {max_steps} steps")
+
+
+# --------------------------------------------------------------------------
+# Model-specific layer (Eq. 24 with N(t) of Eq. 30): shimmy_exponents goes
+# below, built on monodromy / batch_max_exponent and the generated
+# reduced_model.matrix.
+# --------------------------------------------------------------------------
