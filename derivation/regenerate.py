@@ -5,6 +5,7 @@ Writes ``generated/full_model.py`` (Eq. 21: ``mass_matrix``, ``forcing``,
 (Eq. 24: ``matrix``, ``matrix_undropped``, ``wobble_forcing``,
 ``tire_constants``).  Output is byte-identical from run to run.
 """
+import argparse
 import sys
 import time
 from pathlib import Path
@@ -85,10 +86,14 @@ def reduced_model_source(inputs_hash):
     return codegen.render_module(doc, constants, functions, inputs_hash)
 
 
-def main():
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=GENERATED,
+                        help="folder to write into (default: generated/)")
+    out = parser.parse_args(argv).out
     start = time.perf_counter()
     digest = codegen.inputs_hash(INPUTS)
-    GENERATED.mkdir(exist_ok=True)
+    out.mkdir(parents=True, exist_ok=True)
     sources = {
         "__init__.py": codegen.render_module(
             "Generated model code (see derivation/).  Import full_model and reduced_model.",
@@ -97,8 +102,8 @@ def main():
         "reduced_model.py": reduced_model_source(digest),
     }
     for name, text in sources.items():
-        changed = codegen.write_if_changed(GENERATED / name, text)
-        print(f"{'wrote' if changed else 'unchanged'} generated/{name}")
+        changed = codegen.write_if_changed(out / name, text)
+        print(f"{'wrote' if changed else 'unchanged'} {out / name}")
     print(f"regenerated in {time.perf_counter() - start:.1f} s")
 
 
