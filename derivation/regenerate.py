@@ -3,7 +3,8 @@
 Writes ``generated/full_model.py`` (Eq. 21: ``mass_matrix``, ``forcing``,
 ``rhs``, ``jacobian``, ``outputs``) and ``generated/reduced_model.py``
 (Eq. 24: ``matrix``, ``matrix_undropped``, ``wobble_forcing``,
-``tire_constants``).  Output is byte-identical from run to run.
+``tire_constants``) and ``generated/loads.py`` (Eqs. 28-30: ``harmonics``,
+``frequencies``).  Output is byte-identical from run to run.
 """
 import argparse
 import sys
@@ -12,7 +13,7 @@ from pathlib import Path
 
 import sympy as sp
 
-from . import codegen, linearise, model
+from . import codegen, linearise, loads, model
 from .symbols import ALL_PARAMS, N, STATE_NAMES, T, V0, t, x
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -86,6 +87,31 @@ def reduced_model_source(inputs_hash):
     return codegen.render_module(doc, constants, functions, inputs_hash)
 
 
+def loads_source(inputs_hash):
+    harm = loads.harmonics()
+    names = list(harm)
+    coefficients = sp.Matrix([[harm[s].N_c, harm[s].N_s] for s in names])
+    omegas = sp.Matrix([harm[s].omega for s in names])
+    params = _used(list(coefficients) + list(omegas), exclude=(V0,))
+    args = [codegen.Arg("V0", scalar=V0), codegen.Arg("p", tuple(params))]
+    functions = [
+        codegen.render_function(
+            "harmonics", args, coefficients,
+            "Steady normal-load oscillation of each source in SOURCE_NAMES at speed V0 "
+            "(in/s): out[i] = (N_c, N_s) in lb, N = N0 + N_c cos(phi) + N_s sin(phi), "
+            "phi = omega t the source's phase (Eqs. 28-30, by harmonic balance of the "
+            "eta equation, first order in the irregularity amplitudes)."),
+        codegen.render_function(
+            "frequencies", args, omegas,
+            "Frequency omega (rad/s) of each source in SOURCE_NAMES: omega_c = V0/R_e "
+            "(Eq. 26) for the wheel, omega_r = 2 pi V0/lam for the road."),
+    ]
+    doc = ("Normal-load oscillations of the irregularities (Eqs. 28-30).\n\n"
+           "p = the Parameters attributes PARAM_NAMES, in order (V0 is an argument).")
+    constants = {"SOURCE_NAMES": names, "PARAM_NAMES": [str(s) for s in params]}
+    return codegen.render_module(doc, constants, functions, inputs_hash)
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=GENERATED,
@@ -100,6 +126,7 @@ def main(argv=None):
             {}, [], digest).replace("import math\n\nimport numba\nimport numpy as np  # noqa: F401  (the kernels take numpy arrays)\n", ""),
         "full_model.py": full_model_source(digest),
         "reduced_model.py": reduced_model_source(digest),
+        "loads.py": loads_source(digest),
     }
     for name, text in sources.items():
         changed = codegen.write_if_changed(out / name, text)

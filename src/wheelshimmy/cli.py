@@ -22,8 +22,14 @@ from .params import DERIVED, Parameters, ParameterError
 
 PROG = "wheelshimmy"
 
-COMMAND_MODULES: tuple[str, ...] = ()
-"""Modules that register further commands with `command`."""
+COMMAND_MODULES: tuple[str, ...] = (
+    "wheelshimmy.linear_cli",
+    "wheelshimmy.figures_linear",
+    "wheelshimmy.simulate_cli",
+    "wheelshimmy.forced",
+)
+"""Modules that register further commands with `command` (or figures with
+`figures.figure`)."""
 
 
 class UsageError(Exception):

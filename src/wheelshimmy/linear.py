@@ -1,0 +1,400 @@
+"""Linear stability of the reference case: the eigenvalues of [B] (Eq. 24).
+
+For the reference case (perfect wheel, flat road, constant normal load N0)
+the lateral motion obeys dY/dt = [B] Y, Y = (Delta, psi_t, psi, psi'),
+Eq. 24, with [B] taken from the derivation (`reduced_model.matrix`).  The
+paper states that at every point of the V0-T plane [B] has two real,
+negative eigenvalues and one complex-conjugate pair E_r +- i omega_s: the
+shimmy mode.  E_r (1/s) is its growth (> 0) or decay (< 0) rate and
+omega_s (rad/s) its frequency (Section 3, "The Reference Case", Fig. 9).
+
+`shimmy_mode` evaluates one point with LAPACK (numpy.linalg.eigvals);
+`stability_map` evaluates a grid in a compiled, parallel kernel that finds
+the roots of the characteristic polynomial of [B]; `resonance_speed`
+solves Eq. 27 (wheel rotation rate = harmonic x shimmy frequency).
+
+Units: V0 in/s, T in, N lb, E_r 1/s, omega_s rad/s.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+import xarray as xr
+from scipy.optimize import brentq
+
+from .generated import reduced_model
+from .params import Parameters
+
+_C1 = reduced_model.TIRE_CONSTANT_NAMES.index("C1")
+
+
+class EigenstructureError(ValueError):
+    """[B] (Eq. 24) does not have two real eigenvalues and one complex pair."""
+
+
+class NoResonanceError(ValueError):
+    """Eq. 27 has no root in the speed range searched."""
+
+
+@dataclass(frozen=True)
+class ShimmyMode:
+    """The shimmy mode of [B] (Eq. 24) at one operating point.
+
+    ``E_r`` (1/s) and ``omega_s`` (rad/s, > 0) are the real part and the
+    magnitude of the imaginary part of the complex pair; ``eigenvalues``
+    (1/s, complex, shape (4,)) are all four eigenvalues of [B]: the two real
+    ones in increasing order, then E_r + i omega_s, E_r - i omega_s.
+    ``stable`` is E_r < 0 (the shimmy decays).
+    """
+
+    V0: float
+    T: float
+    E_r: float
+    omega_s: float
+    eigenvalues: np.ndarray
+    stable: bool
+
+
+# -- validation ---------------------------------------------------------------
+#
+# [B] also divides by the steering inertia I_psi (Eq. 12); it needs no check:
+# for the perfect wheel I_psi >= min(I_XXw, I_YYw) + I_YYf, which
+# `Parameters` already requires to be > 0.
+
+def _check_speed(name: str, value) -> float:
+    """A forward speed V0 (in/s): finite and > 0 (C1 of Eq. 22 vanishes
+    at V0 = 0 for the paper's tire and Eq. 20 divides by C1)."""
+    value = _real(name, value, "in/s")
+    if not value > 0:
+        raise ValueError(f"{name} = {value!r} in/s is out of range: must be > 0 "
+                         f"(C1 of Eq. 22 vanishes at V0 = 0 and Eq. 20 divides by C1)")
+    return value
+
+
+def _real(name: str, value, units: str) -> float:
+    """``value`` as a finite float, or a ValueError naming ``name``."""
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} = {value!r} is not a real number ({units})") from None
+    if not math.isfinite(value):
+        raise ValueError(f"{name} = {value!r} is not finite ({units})")
+    return value
+
+
+def _check_grid(name: str, values, units: str, positive: bool = False) -> np.ndarray:
+    """A 1-D, non-empty, finite, strictly increasing grid as float64."""
+    try:
+        grid = np.asarray(values, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} is not an array of real numbers ({units})") from None
+    if grid.ndim != 1:
+        raise ValueError(f"{name} must be one-dimensional, got shape {grid.shape}")
+    if grid.size == 0:
+        raise ValueError(f"{name} is empty: give at least one value ({units})")
+    if not np.all(np.isfinite(grid)):
+        raise ValueError(f"{name} has a non-finite value: {float(grid[~np.isfinite(grid)][0])!r} ({units})")
+    if np.any(np.diff(grid) <= 0):
+        k = int(np.nonzero(np.diff(grid) <= 0)[0][0])
+        raise ValueError(f"{name} is not strictly increasing: {name}[{k}] = {float(grid[k])!r}, "
+                         f"{name}[{k + 1}] = {float(grid[k + 1])!r} ({units})")
+    if positive:
+        _check_speed(f"{name}[0]", grid[0])
+    return grid
+
+
+@numba.njit(cache=True)
+def _creep_coefficients(V0_grid, N, p):
+    """C1 of Eq. 22 (s/rad) at load N and each speed of V0_grid."""
+    constants = np.empty(len(reduced_model.TIRE_CONSTANT_NAMES))
+    C1 = np.empty(V0_grid.size)
+    for i in range(V0_grid.size):
+        reduced_model.tire_constants(V0_grid[i], N, p, constants)
+        C1[i] = constants[_C1]
+    return C1
+
+
+def _check_creep(name: str, V0_grid: np.ndarray, N: float, p: np.ndarray) -> None:
+    """C1 (Eq. 22) > 0 at every speed: Eq. 20 divides by it."""
+    C1 = _creep_coefficients(V0_grid, N, p)
+    bad = np.nonzero(~(C1 > 0))[0]
+    if bad.size:
+        k = int(bad[0])
+        where = name if V0_grid.size == 1 else f"{name}[{k}]"
+        raise ValueError(
+            f"{where} = {float(V0_grid[k])!r} in/s is out of range: the tire constant C1 (Eq. 22) "
+            f"there is {float(C1[k])!r} s/rad at N0 = {N!r} lb and must be > 0 (Eq. 20 divides by C1)")
+
+
+# -- one point: LAPACK ----------------------------------------------------------
+
+def shimmy_mode(params: Parameters, V0: float, T: float) -> ShimmyMode:
+    """The shimmy mode of the reference case at speed V0 (in/s) and trail
+    T (in): the complex pair E_r +- i omega_s of [B] (Eq. 24) at the mean
+    normal load ``params.N0`` (``params.V0`` and ``params.T`` are not used).
+
+    The eigenvalues are LAPACK's (numpy.linalg.eigvals), which returns the
+    real ones with an imaginary part of exactly zero.  Raises ValueError
+    for V0 <= 0, a non-finite T or C1 <= 0 (Eq. 22) at V0, and
+    `EigenstructureError` when [B] does not have exactly two real
+    eigenvalues and one complex pair.
+    """
+    V0 = _check_speed("V0", V0)
+    T = _real("T", T, "in")
+    p = params.vector(reduced_model.PARAM_NAMES)
+    _check_creep("V0", np.array([V0]), params.N0, p)
+    B = np.empty((4, 4))
+    reduced_model.matrix(V0, T, params.N0, p, B)
+    eigenvalues = np.linalg.eigvals(B)
+    real = np.sort(eigenvalues[eigenvalues.imag == 0].real)
+    upper = eigenvalues[eigenvalues.imag > 0]
+    if real.size != 2 or upper.size != 1:
+        listed = ", ".join(f"{z:.6g}" for z in np.sort_complex(eigenvalues))
+        raise EigenstructureError(
+            f"at V0 = {V0!r} in/s, T = {T!r} in the eigenvalues of [B] (Eq. 24) are {listed}: "
+            f"not two real eigenvalues and one complex pair, so there is no single shimmy mode")
+    pair = upper[0]
+    return ShimmyMode(V0=V0, T=T, E_r=float(pair.real), omega_s=float(pair.imag),
+                      eigenvalues=np.array([real[0], real[1], pair, pair.conjugate()]),
+                      stable=bool(pair.real < 0))
+
+
+# -- a grid: compiled roots of the characteristic polynomial -----------------------
+
+@numba.njit(cache=True)
+def _characteristic_polynomial(B):
+    """det(s I - B) = s^4 + c3 s^3 + c2 s^2 + c1 s + c0 of a 4 x 4 matrix:
+    the coefficients are (-1)^k times the sums of its principal k x k minors."""
+    c3 = -(B[0, 0] + B[1, 1] + B[2, 2] + B[3, 3])
+    c2 = 0.0
+    for i in range(4):
+        for j in range(i + 1, 4):
+            c2 += B[i, i] * B[j, j] - B[i, j] * B[j, i]
+    c1 = 0.0
+    for i in range(4):
+        for j in range(i + 1, 4):
+            for k in range(j + 1, 4):
+                c1 -= (B[i, i] * (B[j, j] * B[k, k] - B[j, k] * B[k, j])
+                       - B[i, j] * (B[j, i] * B[k, k] - B[j, k] * B[k, i])
+                       + B[i, k] * (B[j, i] * B[k, j] - B[j, j] * B[k, i]))
+    # det B by Laplace expansion in the 2 x 2 minors of rows (0, 1) and (2, 3)
+    s01 = B[0, 0] * B[1, 1] - B[0, 1] * B[1, 0]
+    s02 = B[0, 0] * B[1, 2] - B[0, 2] * B[1, 0]
+    s03 = B[0, 0] * B[1, 3] - B[0, 3] * B[1, 0]
+    s12 = B[0, 1] * B[1, 2] - B[0, 2] * B[1, 1]
+    s13 = B[0, 1] * B[1, 3] - B[0, 3] * B[1, 1]
+    s23 = B[0, 2] * B[1, 3] - B[0, 3] * B[1, 2]
+    t01 = B[2, 0] * B[3, 1] - B[2, 1] * B[3, 0]
+    t02 = B[2, 0] * B[3, 2] - B[2, 2] * B[3, 0]
+    t03 = B[2, 0] * B[3, 3] - B[2, 3] * B[3, 0]
+    t12 = B[2, 1] * B[3, 2] - B[2, 2] * B[3, 1]
+    t13 = B[2, 1] * B[3, 3] - B[2, 3] * B[3, 1]
+    t23 = B[2, 2] * B[3, 3] - B[2, 3] * B[3, 2]
+    c0 = s01 * t23 - s02 * t13 + s03 * t12 + s12 * t03 - s13 * t02 + s23 * t01
+    return c3, c2, c1, c0
+
+
+@numba.njit(cache=True)
+def _largest_cubic_root(b, c, d):
+    """The largest real root of u^3 + b u^2 + c u + d (Cardano's formula in
+    its cancellation-free form, or the trigonometric one for three real
+    roots), polished by Newton steps."""
+    p = c - b * b / 3.0
+    q = 2.0 * b * b * b / 27.0 - b * c / 3.0 + d
+    discriminant = 0.25 * q * q + p * p * p / 27.0
+    if discriminant > 0.0:
+        A = -math.copysign(1.0, q) * (0.5 * abs(q) + math.sqrt(discriminant)) ** (1.0 / 3.0)
+        t = A - p / (3.0 * A) if A != 0.0 else 0.0
+    elif p < 0.0:
+        cosine = max(-1.0, min(1.0, 1.5 * q / p * math.sqrt(-3.0 / p)))
+        t = 2.0 * math.sqrt(-p / 3.0) * math.cos(math.acos(cosine) / 3.0)
+    else:
+        t = 0.0
+    u = t - b / 3.0
+    for _ in range(4):
+        slope = (3.0 * u + 2.0 * b) * u + c
+        if slope == 0.0:
+            break
+        step = (((u + b) * u + c) * u + d) / slope
+        u -= step
+        if abs(step) <= 1e-15 * abs(u):
+            break
+    return u
+
+
+@numba.njit(cache=True)
+def _newton_real(c3, c2, c1, c0, s):
+    """Newton polish of a real root s of s^4 + c3 s^3 + c2 s^2 + c1 s + c0."""
+    for _ in range(4):
+        slope = ((4.0 * s + 3.0 * c3) * s + 2.0 * c2) * s + c1
+        if slope == 0.0:
+            break
+        step = ((((s + c3) * s + c2) * s + c1) * s + c0) / slope
+        s -= step
+        if abs(step) <= 1e-15 * abs(s):
+            break
+    return s
+
+
+@numba.njit(cache=True)
+def _newton_complex(c3, c2, c1, c0, z):
+    """Newton polish of a complex root z of the same quartic."""
+    for _ in range(4):
+        slope = ((4.0 * z + 3.0 * c3) * z + 2.0 * c2) * z + c1
+        if slope == 0.0:
+            break
+        step = ((((z + c3) * z + c2) * z + c1) * z + c0) / slope
+        z -= step
+        if abs(step) <= 1e-15 * abs(z):
+            break
+    return z
+
+
+@numba.njit(cache=True)
+def _quartic_shimmy_roots(c3, c2, c1, c0):
+    """Roots of s^4 + c3 s^3 + c2 s^2 + c1 s + c0 when they are two real
+    roots and one complex pair: (ok, r1, r2, E_r, omega_s), r1 <= r2,
+    omega_s > 0; ok is False for any other structure.
+
+    Ferrari: with s = y - c3/4 the depressed quartic y^4 + P y^2 + Q y + R
+    factors as (y^2 + a y + b)(y^2 - a y + g), a^2 the largest root of the
+    resolvent cubic u^3 + 2P u^2 + (P^2 - 4R) u - Q^2; one real quadratic
+    factor must have real roots and the other a complex pair.  Every root
+    is then polished by Newton steps on the quartic itself.
+    """
+    sq = c3 * c3
+    P = c2 - 0.375 * sq
+    Q = c1 - 0.5 * c3 * c2 + 0.125 * sq * c3
+    R = c0 - 0.25 * c3 * c1 + sq * c2 / 16.0 - 3.0 * sq * sq / 256.0
+    u = max(_largest_cubic_root(2.0 * P, P * P - 4.0 * R, -Q * Q), 0.0)
+    a = math.sqrt(u)
+    if a > 1e-9 * (math.sqrt(abs(P)) + math.sqrt(math.sqrt(abs(R)))):
+        b = 0.5 * (P + u - Q / a)
+        g = 0.5 * (P + u + Q / a)
+    else:  # biquadratic: (y^2 + b)(y^2 + g), b + g = P, b g = R
+        a = 0.0
+        discriminant = P * P - 4.0 * R
+        if discriminant < 0.0:
+            return False, 0.0, 0.0, 0.0, 0.0
+        b = 0.5 * (P - math.sqrt(discriminant))
+        g = 0.5 * (P + math.sqrt(discriminant))
+    # the factors in s: s^2 + a1 s + b1 and s^2 + a2 s + b2
+    a1 = 0.5 * c3 + a
+    b1 = sq / 16.0 + 0.25 * a * c3 + b
+    a2 = 0.5 * c3 - a
+    b2 = sq / 16.0 - 0.25 * a * c3 + g
+    d1 = a1 * a1 - 4.0 * b1
+    d2 = a2 * a2 - 4.0 * b2
+    if d1 >= 0.0 and d2 < 0.0:
+        a_real, b_real, d_real, a_pair, d_pair = a1, b1, d1, a2, d2
+    elif d2 >= 0.0 and d1 < 0.0:
+        a_real, b_real, d_real, a_pair, d_pair = a2, b2, d2, a1, d1
+    else:
+        return False, 0.0, 0.0, 0.0, 0.0
+    q = -0.5 * (a_real + math.copysign(math.sqrt(d_real), a_real))
+    r1 = _newton_real(c3, c2, c1, c0, q)
+    r2 = _newton_real(c3, c2, c1, c0, b_real / q if q != 0.0 else 0.0)
+    z = _newton_complex(c3, c2, c1, c0, complex(-0.5 * a_pair, 0.5 * math.sqrt(-d_pair)))
+    if r1 > r2:
+        r1, r2 = r2, r1
+    return True, r1, r2, z.real, abs(z.imag)
+
+
+@numba.njit(cache=True, parallel=True)
+def _stability_kernel(V0_grid, T_grid, N, p, E_r, omega_s, ok):
+    """E_r, omega_s (shape (T, V0)) of [B] (Eq. 24) over the grid; ``ok``
+    is False where [B] has not two real eigenvalues and a complex pair."""
+    for j in numba.prange(T_grid.size):
+        B = np.empty((4, 4))
+        for i in range(V0_grid.size):
+            reduced_model.matrix(V0_grid[i], T_grid[j], N, p, B)
+            c3, c2, c1, c0 = _characteristic_polynomial(B)
+            ok[j, i], _, _, E_r[j, i], omega_s[j, i] = _quartic_shimmy_roots(c3, c2, c1, c0)
+
+
+def stability_map(params: Parameters, V0_grid, T_grid) -> xr.Dataset:
+    """E_r (1/s) and omega_s (rad/s) of the shimmy mode of [B] (Eq. 24)
+    over the V0-T plane at the mean load ``params.N0``: the data of Fig. 9.
+
+    ``V0_grid`` (in/s, > 0) and ``T_grid`` (in) are 1-D, non-empty, finite
+    and strictly increasing.  Returns a Dataset with variables ``E_r`` and
+    ``omega_s`` on dims (T, V0), with coordinates and ``units`` attributes.
+    The grid is evaluated by a compiled parallel kernel (roots of the
+    characteristic polynomial of [B]); it agrees with `shimmy_mode`.
+    Raises ValueError for a bad grid or C1 <= 0 (Eq. 22) at a speed, and
+    `EigenstructureError` at the first point where [B] has not two real
+    eigenvalues and one complex pair.
+    """
+    V0_grid = _check_grid("V0_grid", V0_grid, "in/s", positive=True)
+    T_grid = _check_grid("T_grid", T_grid, "in")
+    p = params.vector(reduced_model.PARAM_NAMES)
+    _check_creep("V0_grid", V0_grid, params.N0, p)
+    shape = (T_grid.size, V0_grid.size)
+    E_r, omega_s, ok = np.empty(shape), np.empty(shape), np.empty(shape, dtype=np.bool_)
+    _stability_kernel(V0_grid, T_grid, params.N0, p, E_r, omega_s, ok)
+    if not ok.all():
+        j, i = (int(k[0]) for k in np.nonzero(~ok))
+        shimmy_mode(params, V0_grid[i], T_grid[j])  # raises with the eigenvalues
+        raise EigenstructureError(
+            f"at V0 = {float(V0_grid[i])!r} in/s, T = {float(T_grid[j])!r} in [B] (Eq. 24) is at the edge of having "
+            f"two real eigenvalues and one complex pair (its characteristic polynomial says it has not)")
+    return xr.Dataset(
+        {"E_r": (("T", "V0"), E_r, {"units": "1/s", "long_name": "shimmy growth rate E_r",
+                                    "description": "real part of the complex eigenvalue pair of [B], Eq. 24"}),
+         "omega_s": (("T", "V0"), omega_s, {"units": "rad/s", "long_name": "shimmy frequency omega_s",
+                                            "description": "imaginary part of the complex eigenvalue pair of [B], Eq. 24"})},
+        coords={"T": ("T", T_grid, {"units": "in", "long_name": "trail T (Eq. 25)"}),
+                "V0": ("V0", V0_grid, {"units": "in/s", "long_name": "forward speed V0"})},
+        attrs={"N0": params.N0, "N0_units": "lb", "model": "reference case, [B] of Eq. 24"})
+
+
+# -- resonance: Eqs. 26-27 --------------------------------------------------------
+
+_SCAN_POINTS = 256
+"""Speeds scanned to bracket the lowest root of Eq. 27."""
+
+
+def resonance_speed(params: Parameters, T: float, harmonic: float = 1,
+                    V0_range: tuple[float, float] = (50.0, 3000.0)) -> float:
+    """The lowest speed V0 (in/s) in ``V0_range`` at which the wheel
+    rotation rate omega_c = V0/R_e (Eq. 26) equals ``harmonic`` times the
+    shimmy frequency: V0/R_e = harmonic * omega_s(V0, T) (Eq. 27), at trail
+    T (in) and the mean load ``params.N0``; R_e is ``params.R_e``.
+
+    The range is scanned at 256 speeds for the first sign change of
+    V0/R_e - harmonic * omega_s, which is then refined by Brent's method
+    to a relative residual far below 1e-6.  Raises ValueError for a bad
+    T, harmonic or range, and `NoResonanceError` (a ValueError) when Eq. 27
+    has no root in the range.
+    """
+    T = _real("T", T, "in")
+    harmonic = _real("harmonic", harmonic, "1")
+    if not harmonic > 0:
+        raise ValueError(f"harmonic = {harmonic!r} is out of range: must be > 0")
+    try:
+        low, high = V0_range
+    except (TypeError, ValueError):
+        raise ValueError(f"V0_range = {V0_range!r} must be a pair (low, high) in in/s") from None
+    low, high = _check_speed("V0_range[0]", low), _check_speed("V0_range[1]", high)
+    if not low < high:
+        raise ValueError(f"V0_range = ({low!r}, {high!r}) in/s is empty: must have low < high")
+    speeds = np.linspace(low, high, _SCAN_POINTS)
+    omega_s = stability_map(params, speeds, [T])["omega_s"].values[0]
+    mismatch = speeds / params.R_e - harmonic * omega_s
+    crossings = np.nonzero(np.sign(mismatch[:-1]) * np.sign(mismatch[1:]) <= 0)[0]
+    if crossings.size == 0:
+        raise NoResonanceError(
+            f"T = {T!r} in: V0/R_e = {harmonic!r} * omega_s (Eq. 27) has no root for V0 in "
+            f"[{low!r}, {high!r}] in/s (V0/R_e - {harmonic!r} omega_s goes from "
+            f"{mismatch[0]:.4g} to {mismatch[-1]:.4g} rad/s without changing sign)")
+    k = crossings[0]
+    if mismatch[k] == 0:
+        return float(speeds[k])
+
+    def equation(V0: float) -> float:
+        return V0 / params.R_e - harmonic * shimmy_mode(params, V0, T).omega_s
+
+    return float(brentq(equation, speeds[k], speeds[k + 1], xtol=1e-10, rtol=1e-14))
