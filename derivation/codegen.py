@@ -249,6 +249,46 @@ def _cse(exprs):
     return replacements, reduced
 
 
+def _forward_derivatives(replacements, outputs, wrt):
+    """Forward-mode differentiation through a CSE DAG.
+
+    ``replacements`` are the (temporary, expression) pairs of ``_cse`` in
+    execution order, ``outputs`` the reduced output expressions, ``wrt`` the
+    variables.  Returns (assignments, derivatives): new temporaries
+    ``_d<temp>_<j>`` = d temp / d wrt[j] in execution order (a derivative
+    that is zero gets none, one that is a bare symbol is aliased), and for
+    each output the list of its derivatives with respect to ``wrt``.
+    """
+    wrt = list(wrt)
+    deriv = {}
+    assignments = []
+
+    def differentiate(expr):
+        expr = sp.sympify(expr)
+        free = expr.free_symbols
+        inner = sorted((sym for sym in free if sym in deriv), key=sp.default_sort_key)
+        row = []
+        for j, var in enumerate(wrt):
+            total = sp.diff(expr, var) if var in free else sp.S.Zero
+            for sym in inner:
+                if deriv[sym][j] != 0:
+                    total += sp.diff(expr, sym) * deriv[sym][j]
+            row.append(total)
+        return row
+
+    for temp, expr in replacements:
+        row = []
+        for j, entry in enumerate(differentiate(expr)):
+            if entry == 0 or entry.is_Symbol or entry.is_Number:
+                row.append(entry)
+            else:
+                name = sp.Symbol(f"_d{temp}_{j}", real=True)
+                assignments.append((name, entry))
+                row.append(name)
+        deriv[temp] = row
+    return assignments, [differentiate(out) for out in outputs]
+
+
 def _docstring(doc: str) -> list[str]:
     doc = doc.strip().replace("\\", "\\\\")
     if '"""' in doc:
@@ -401,39 +441,37 @@ def render_linear_solve_functions(*, t, x, p, explicit, mass_matrix, forcing, do
     body += _ldl_factor(m) + _ldl_solve(m, [f"_B{i}" for i in range(m)], [f"{OUT}[{k + i}]" for i in range(m)])
     sources.append(_function("rhs", ns, docs["rhs"], body))
 
-    # jacobian: one CSE over M, f, dg/dx and G = d(f - M a)/dx with a symbolic;
-    # subexpressions that need a are emitted after a is solved for.
-    a = [sp.Symbol(f"_A{i}", real=True) for i in range(m)]
-    dg = sp.Matrix(gl).jacobian(xs) if k else sp.zeros(0, n)
-    G = (sp.Matrix(fl) - sym * sp.Matrix(a)).jacobian(xs)
-    dg_entries = [((i, j), dg[i, j]) for i in range(k) for j in range(n)]
-    G_entries = [((i, j), G[i, j]) for i in range(m) for j in range(n)]
-    dg_nz = [(ij, e) for ij, e in dg_entries if not _is_zero(e)]
-    G_nz = [(ij, e) for ij, e in G_entries if not _is_zero(e)]
-    replacements, reduced = _cse([Ml[ij] for ij in lower] + fl + [e for _, e in dg_nz] + [e for _, e in G_nz])
-    late = set(a)
-    early_subs, late_subs = [], []
-    for s, e in replacements:
-        if e.free_symbols & late:
-            late.add(s)
-            late_subs.append((s, e))
-        else:
-            early_subs.append((s, e))
-    r_M, r_f = reduced[:nl], reduced[nl:nl + m]
-    r_dg = dict(zip([ij for ij, _ in dg_nz], reduced[nl + m:nl + m + len(dg_nz)]))
-    r_G = dict(zip([ij for ij, _ in G_nz], reduced[nl + m + len(dg_nz):]))
-    body = _assignments(early_subs) + load_block(r_M, r_f)
-    body += [(_out_index(ij), r_dg.get(ij, sp.S.Zero)) for ij, _ in dg_entries]
-    body += _ldl_factor(m) + _ldl_solve(m, [f"_B{i}" for i in range(m)], [str(s) for s in a])
-    body += _assignments(late_subs)
-    body += [(f"_G{i}_{j}", e) for (i, j), e in sorted(r_G.items())]
+    # jacobian: forward-mode differentiation through the rhs' CSE DAG (each
+    # temporary is differentiated once, by the chain rule, instead of
+    # differentiating the expanded expressions, which repeats shared
+    # subtrees), then the same LDL^T solves as rhs:
+    # M J = df/dx - d(M a)/dx |_(a fixed), with a = M^-1 f solved first.
+    derivatives, d_out = _forward_derivatives(replacements, reduced, xs)
+    d_M, d_f, d_g = d_out[:nl], d_out[nl:nl + m], d_out[nl + m:]
+    a = [f"_A{i}" for i in range(m)]
+    body = _assignments(replacements) + load_block(reduced[:nl], reduced[nl:nl + m])
+    body += _assignments(derivatives)
+    body += [(_out_index((i, j)), d_g[i][j]) for i in range(k) for j in range(n)]
+    body += _ldl_factor(m) + _ldl_solve(m, [f"_B{i}" for i in range(m)], a)
+    a_sym = [sp.Symbol(name, real=True) for name in a]
     for j in range(n):
+        column = []
+        for i in range(m):
+            entry = d_f[i][j] - sum(d_M[lower.index((max(i, l), min(i, l)))][j] * a_sym[l]
+                                    for l in range(m))
+            column.append(entry)
         targets = [_out_index((k + i, j)) for i in range(m)]
-        if any((i, j) in r_G for i in range(m)):
-            column = [f"_G{i}_{j}" if (i, j) in r_G else "0.0" for i in range(m)]
-            body += _ldl_solve(m, column, targets)
-        else:
+        if all(_is_zero(entry) for entry in column):
             body += [f"{target} = 0.0" for target in targets]
+            continue
+        names = []
+        for i, entry in enumerate(column):
+            if _is_zero(entry):
+                names.append("0.0")
+            else:
+                body.append((f"_G{i}_{j}", entry))
+                names.append(f"_G{i}_{j}")
+        body += _ldl_solve(m, names, targets)
     sources.append(_function("jacobian", ns, docs["jacobian"], body))
     return sources
 

@@ -18,7 +18,10 @@ from .symbols import ALL_PARAMS, N, STATE_NAMES, T, V0, t, x
 
 ROOT = Path(__file__).resolve().parent.parent
 GENERATED = ROOT / "generated"
-INPUTS = sorted(Path(__file__).resolve().parent.glob("*.py"))
+# The derivation sources that determine the generated code (the audit, the
+# paper transcription and the Lagrange cross-check do not).
+INPUTS = sorted(Path(__file__).resolve().parent / name for name in (
+    "symbols.py", "model.py", "linearise.py", "loads.py", "codegen.py", "regenerate.py"))
 
 
 def _used(exprs, exclude=()):
