@@ -1,0 +1,123 @@
+"""The ``wheelshimmy simulate`` command: one run of the full model (Eq. 21),
+written as a CSV of the trajectory (and optionally a plot)."""
+from __future__ import annotations
+
+import argparse
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+from .cli import UsageError, command
+from .generated import full_model
+from .params import Parameters
+from .simulate import STATE_NAMES, growth_rate, simulate, steady_rolling
+
+
+def _arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--t-end", type=float, required=True, metavar="S",
+                        help="simulated time (s, > 0)")
+    parser.add_argument("--V0", type=float, metavar="IN_PER_S",
+                        help="forward speed V0 (in/s, > 0; default: V0 of the parameters)")
+    parser.add_argument("--T", type=float, metavar="IN",
+                        help="trail T (in, Eq. 25; default: T of the parameters)")
+    parser.add_argument("--psi0", type=float, default=0.01, metavar="RAD",
+                        help="initial steer angle psi (rad) from steady rolling (default 0.01)")
+    parser.add_argument("--beta", type=float, metavar="RAD",
+                        help="wheel wobble beta (rad; default: beta of the parameters)")
+    parser.add_argument("--max-psi", type=float, default=0.5, metavar="RAD",
+                        help="stop when |psi| exceeds this (rad, default 0.5: shimmy divergence)")
+    parser.add_argument("--dt", type=float, default=1e-3, metavar="S",
+                        help="spacing of the output samples (s, default 0.001)")
+    parser.add_argument("--out", type=Path, default=Path("simulation.csv"), metavar="FILE.csv",
+                        help="trajectory CSV to write (default: simulation.csv)")
+    parser.add_argument("--plot", type=Path, metavar="FILE.png",
+                        help="also plot psi(t), the cornering force and the normal load")
+
+
+def _write_atomically(path: Path, write) -> None:
+    temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        write(temporary)
+        os.replace(temporary, path)
+    finally:
+        temporary.unlink(missing_ok=True)
+
+
+def _finite_positive(name: str, value: float) -> float:
+    if not (math.isfinite(value) and value > 0):
+        raise UsageError(f"{name} = {value!r} is out of range: must be a finite number > 0")
+    return value
+
+
+@command("simulate", "simulate the full model (Eq. 21) from steady rolling with psi = psi0 "
+         "and write the trajectory as CSV", _arguments)
+def _simulate(args: argparse.Namespace, params: Parameters) -> int:
+    t_end = _finite_positive("--t-end", args.t_end)
+    dt = _finite_positive("--dt", args.dt)
+    max_psi = _finite_positive("--max-psi", args.max_psi)
+    if not math.isfinite(args.psi0):
+        raise UsageError(f"--psi0 = {args.psi0!r} is not finite")
+    changes = {name: value for name, value in
+               (("V0", args.V0), ("T", args.T), ("beta", args.beta)) if value is not None}
+    params = params.replace(**changes)
+    n_out = max(2, int(round(t_end / dt)) + 1)
+    try:
+        result = simulate(params, t_end, steady_rolling(params, args.psi0), max_psi=max_psi,
+                          n_out=n_out, progress=True)
+    except ValueError as err:
+        raise UsageError(str(err)) from None
+    outputs = result.all_outputs()
+    columns = ["t_s", *STATE_NAMES, *full_model.OUTPUT_NAMES]
+    header = (f"wheelshimmy simulate: full model (Eq. 21), V0 = {params.V0!r} in/s, "
+              f"T = {params.T!r} in, N0 = {params.N0!r} lb, beta = {params.beta!r} rad, "
+              f"psi0 = {args.psi0!r} rad\n{result.message}\n"
+              "units: t s; Delta in; psi_t, psi, theta rad; eta in; psi_dot, theta_dot rad/s; "
+              "eta_dot in/s; N lb; F_t lb; M_t in lb; gamma rad; delta in; road in\n")
+    data = np.column_stack([result.t, result.x, outputs])
+    comments = "".join(f"# {line}\n" for line in header.splitlines())
+    _write_atomically(args.out, lambda tmp: np.savetxt(
+        tmp, data, delimiter=",", fmt="%.12g", header=comments + ",".join(columns), comments=""))
+    print(result.message)
+    if result.success:
+        try:
+            fit = growth_rate(result)
+            print(f"psi after t = {fit.t_skip:.4g} s: rate {fit.rate:.6g} 1/s, "
+                  f"frequency {fit.frequency:.6g} rad/s")
+        except ValueError:
+            pass
+    print(args.out)
+    if args.plot is not None:
+        _plot(result, outputs, args.plot)
+        print(args.plot)
+    return 0 if result.status >= 0 else 1
+
+
+def _plot(result, outputs, path: Path) -> None:
+    try:
+        import matplotlib
+    except ImportError:
+        raise UsageError("--plot needs matplotlib (pip install 'wheelshimmy[plots]')") from None
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = full_model.OUTPUT_NAMES
+    fig, axes = plt.subplots(3, 1, figsize=(9.0, 7.0), sharex=True, layout="constrained")
+    axes[0].plot(result.t, result.state("psi"), lw=1.0)
+    axes[0].set_ylabel(r"steer angle $\psi$ (rad)")
+    axes[1].plot(result.t, outputs[:, names.index("F_t")], lw=1.0, color="tab:orange")
+    axes[1].set_ylabel("cornering force $F_t$ (lb)")
+    axes[2].plot(result.t, outputs[:, names.index("N")], lw=1.0, color="tab:green")
+    axes[2].set_ylabel("normal load $N$ (lb)")
+    axes[2].ticklabel_format(axis="y", useOffset=False)
+    axes[2].set_xlabel("time $t$ (s)")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    p = result.params
+    axes[0].set_title(f"full model: V0 = {p.V0:g} in/s, T = {p.T:g} in, beta = {p.beta:g} rad"
+                      f" -- {result.message}", fontsize=9)
+    try:
+        _write_atomically(path, lambda tmp: fig.savefig(tmp, format="png", dpi=130))
+    finally:
+        plt.close(fig)
