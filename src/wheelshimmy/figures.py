@@ -7,8 +7,11 @@ Modules that draw figures register them with `figure`; the command line
 """
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Callable
+
+import numpy as np
 
 from .params import Parameters
 
@@ -34,3 +37,34 @@ def make_figures(keys: list[str], params: Parameters, out_dir: Path) -> list[Pat
     for key in keys:
         written += FIGURES[key](params, out_dir)
     return written
+
+
+def write_atomically(path: Path, write: Callable[[Path], None]) -> Path:
+    """Call ``write(temporary)`` and move the temporary file onto ``path``
+    (``os.replace``: a reader sees the old file or the new one, never half of
+    one, even after Ctrl-C)."""
+    path = Path(path)
+    temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        write(temporary)
+        os.replace(temporary, path)
+    finally:
+        temporary.unlink(missing_ok=True)
+    return path
+
+
+def save_png(fig, path: Path, dpi: int = 150) -> Path:
+    """Write a matplotlib figure as PNG, atomically, and close it."""
+    import matplotlib.pyplot as plt
+
+    try:
+        return write_atomically(path, lambda tmp: fig.savefig(tmp, format="png", dpi=dpi))
+    finally:
+        plt.close(fig)
+
+
+def save_csv(path: Path, header: str, columns: list[str], data: np.ndarray) -> Path:
+    """Write the plotted data as CSV (``header`` lines as # comments), atomically."""
+    comments = "".join(f"# {line}\n" for line in header.splitlines())
+    return write_atomically(path, lambda tmp: np.savetxt(
+        tmp, data, delimiter=",", fmt="%.10g", header=comments + ",".join(columns), comments=""))

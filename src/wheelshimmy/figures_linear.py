@@ -9,13 +9,11 @@ a reader never sees a half-written file.
 """
 from __future__ import annotations
 
-import os
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
-from .figures import figure
+from .figures import figure, save_csv, save_png
 from .linear import NoResonanceError, resonance_speed, stability_map
 from .params import Parameters
 
@@ -29,32 +27,6 @@ _RESONANCE_TRAILS = 81
 _E_R_LEVELS = (-30, -20, -10, -5, 5, 10)
 _OMEGA_LEVELS = (20, 30, 40, 50, 60, 70, 80, 90, 100)
 _STABLE, _UNSTABLE = "#cfe3f5", "#f7d0c8"
-
-
-def _write_atomically(path: Path, write: Callable[[Path], None]) -> Path:
-    """Call ``write(temporary)`` and move the temporary file to ``path``."""
-    temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        write(temporary)
-        os.replace(temporary, path)
-    finally:
-        temporary.unlink(missing_ok=True)
-    return path
-
-
-def _save_png(fig, path: Path) -> Path:
-    import matplotlib.pyplot as plt
-
-    try:
-        return _write_atomically(path, lambda tmp: fig.savefig(tmp, format="png", dpi=150))
-    finally:
-        plt.close(fig)
-
-
-def _save_csv(path: Path, header: str, columns: list[str], data: np.ndarray) -> Path:
-    comments = "".join(f"# {line}\n" for line in header.splitlines())
-    return _write_atomically(path, lambda tmp: np.savetxt(
-        tmp, data, delimiter=",", fmt="%.10g", header=comments + ",".join(columns), comments=""))
 
 
 def _grid(params: Parameters):
@@ -123,8 +95,8 @@ def stability_diagram(params: Parameters, out_dir: Path) -> list[Path]:
     data = np.column_stack([V0.ravel(), T.ravel(), ds["E_r"].values.ravel(), ds["omega_s"].values.ravel()])
     header = (f"Fig. 9: shimmy mode E_r +- i omega_s of [B] (Eq. 24), N0 = {params.N0!r} lb\n"
               "columns: V0 (in/s), T (in), E_r (1/s; > 0 unstable), omega_s (rad/s)")
-    return [_save_png(fig, out_dir / "fig09_stability_diagram.png"),
-            _save_csv(out_dir / "fig09_stability_diagram.csv", header,
+    return [save_png(fig, out_dir / "fig09_stability_diagram.png"),
+            save_csv(out_dir / "fig09_stability_diagram.csv", header,
                       ["V0_in_per_s", "T_in", "E_r_per_s", "omega_s_rad_per_s"], data)]
 
 
@@ -160,7 +132,7 @@ def resonance_curves(params: Parameters, out_dir: Path) -> list[Path]:
               f"N0 = {params.N0!r} lb, R_e = {params.R_e!r} in\n"
               "columns: T (in), V0 for harmonic 1 (in/s), V0 for harmonic 2 (in/s); "
               "nan: no root in the plotted range. Background: fig09_stability_diagram.csv")
-    return [_save_png(fig, out_dir / "fig11_resonance_curve.png"),
-            _save_csv(out_dir / "fig11_resonance_curve.csv", header,
+    return [save_png(fig, out_dir / "fig11_resonance_curve.png"),
+            save_csv(out_dir / "fig11_resonance_curve.csv", header,
                       ["T_in", "V0_omega_c_eq_omega_s", "V0_omega_c_eq_2omega_s"],
                       np.column_stack([T, first, second]))]

@@ -43,14 +43,13 @@ resonance speeds (Eq. 27) are about 1194, 1259 and 1297 in/s.
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from . import simulate as sim
-from .figures import figure
+from .figures import figure, save_csv, write_atomically
 from .generated import full_model, reduced_model
 from .params import Parameters
 
@@ -256,23 +255,6 @@ def wobble_sweep(params: Parameters, trails=TRAILS, speeds=None, *, beta: float 
 
 # -- Fig. 10 -----------------------------------------------------------------
 
-def _write_atomically(path: Path, write) -> Path:
-    """Call ``write(temporary)`` and move the temporary file to ``path``."""
-    temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        write(temporary)
-        os.replace(temporary, path)
-    finally:
-        temporary.unlink(missing_ok=True)
-    return path
-
-
-def _save_csv(path: Path, header: str, columns: list[str], data: np.ndarray) -> Path:
-    comments = "".join(f"# {line}\n" for line in header.splitlines())
-    return _write_atomically(path, lambda tmp: np.savetxt(
-        tmp, data, delimiter=",", fmt="%.10g", header=comments + ",".join(columns), comments=""))
-
-
 @figure("10")
 def steady_shimmy_figure(params: Parameters, out_dir: Path) -> list[Path]:
     """Fig. 10: ``|psi_ss| / beta`` against V0 for the trails `TRAILS`:
@@ -335,13 +317,13 @@ def steady_shimmy_figure(params: Parameters, out_dir: Path) -> list[Path]:
                     "columns: T (in), V0 (in/s), |psi_ss|/beta (rad/rad)")
     png = out_dir / "fig10_steady_shimmy.png"
     try:
-        _write_atomically(png, lambda tmp: fig.savefig(tmp, format="png", dpi=150))
+        write_atomically(png, lambda tmp: fig.savefig(tmp, format="png", dpi=150))
     finally:
         plt.close(fig)
     return [png,
-            _save_csv(out_dir / "fig10_steady_shimmy.csv", header,
+            save_csv(out_dir / "fig10_steady_shimmy.csv", header,
                       ["T_in", "V0_in_per_s", "omega_c_rad_per_s", "linear", "simulated",
                        "relative_difference", "decay_rate_per_s", "t_end_s"], points),
-            _save_csv(out_dir / "fig10_steady_shimmy_curves.csv", curve_header,
+            save_csv(out_dir / "fig10_steady_shimmy_curves.csv", curve_header,
                       ["T_in", "V0_in_per_s", "linear"],
                       np.column_stack([T_curve.ravel(), V_curve.ravel(), curves.ravel()]))]

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 from pathlib import Path
 
 import numpy as np
 
 from .cli import UsageError, command
+from .figures import write_atomically
 from .generated import full_model
 from .params import Parameters
 from .simulate import STATE_NAMES, growth_rate, simulate, steady_rolling
@@ -34,15 +34,6 @@ def _arguments(parser: argparse.ArgumentParser) -> None:
                         help="trajectory CSV to write (default: simulation.csv)")
     parser.add_argument("--plot", type=Path, metavar="FILE.png",
                         help="also plot psi(t), the cornering force and the normal load")
-
-
-def _write_atomically(path: Path, write) -> None:
-    temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        write(temporary)
-        os.replace(temporary, path)
-    finally:
-        temporary.unlink(missing_ok=True)
 
 
 def _finite_positive(name: str, value: float) -> float:
@@ -77,7 +68,7 @@ def _simulate(args: argparse.Namespace, params: Parameters) -> int:
               "eta_dot in/s; N lb; F_t lb; M_t in lb; gamma rad; delta in; road in\n")
     data = np.column_stack([result.t, result.x, outputs])
     comments = "".join(f"# {line}\n" for line in header.splitlines())
-    _write_atomically(args.out, lambda tmp: np.savetxt(
+    write_atomically(args.out, lambda tmp: np.savetxt(
         tmp, data, delimiter=",", fmt="%.12g", header=comments + ",".join(columns), comments=""))
     print(result.message)
     if result.success:
@@ -118,6 +109,6 @@ def _plot(result, outputs, path: Path) -> None:
     axes[0].set_title(f"full model: V0 = {p.V0:g} in/s, T = {p.T:g} in, beta = {p.beta:g} rad"
                       f" -- {result.message}", fontsize=9)
     try:
-        _write_atomically(path, lambda tmp: fig.savefig(tmp, format="png", dpi=130))
+        write_atomically(path, lambda tmp: fig.savefig(tmp, format="png", dpi=130))
     finally:
         plt.close(fig)
