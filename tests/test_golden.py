@@ -1,0 +1,69 @@
+"""Golden-file check: the committed generated/ is exactly what derivation/
+produces now.
+
+``python -m derivation.regenerate --out TMPDIR`` (PYTHONHASHSEED=0, as
+``make regenerate``) runs in a subprocess (about two minutes) and every file
+must match the committed one byte for byte; the set of files must match too.
+Each committed file's banner must name the SymPy version in use and the
+inputs hash of the current derivation/*.py, so an edit to the derivation
+that was not followed by ``make regenerate`` fails here even when the
+emitted code happens not to change.
+"""
+import difflib
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+sp = pytest.importorskip("sympy")
+
+from derivation import codegen, regenerate  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+GENERATED = ROOT / "generated"
+COMMITTED = sorted(p.name for p in GENERATED.glob("*.py"))
+BANNER = re.compile(r"^# SymPy (\S+); inputs sha256 ([0-9a-f]{64})$")
+
+
+@pytest.fixture(scope="module")
+def regenerated(tmp_path_factory):
+    out = tmp_path_factory.mktemp("regenerated")
+    env = {**os.environ, "PYTHONHASHSEED": "0"}
+    done = subprocess.run([sys.executable, "-m", "derivation.regenerate", "--out", str(out)],
+                          cwd=ROOT, env=env, capture_output=True, text=True, timeout=900)
+    assert done.returncode == 0, done.stderr
+    return out
+
+
+def _diff(committed: Path, fresh: Path, lines=40):
+    diff = difflib.unified_diff(committed.read_text().splitlines(), fresh.read_text().splitlines(),
+                                str(committed), str(fresh), lineterm="")
+    return "\n".join(list(diff)[:lines])
+
+
+def test_regenerate_writes_the_committed_files(regenerated):
+    assert sorted(p.name for p in regenerated.glob("*.py")) == COMMITTED
+
+
+@pytest.mark.parametrize("name", COMMITTED)
+def test_committed_file_is_what_derivation_produces(regenerated, name):
+    fresh = regenerated / name
+    assert fresh.exists(), f"regenerate no longer writes {name}"
+    assert (GENERATED / name).read_bytes() == fresh.read_bytes(), \
+        f"generated/{name} is stale; run `make regenerate`:\n" + _diff(GENERATED / name, fresh)
+
+
+@pytest.mark.parametrize("name", COMMITTED)
+def test_banner_names_current_inputs_hash(name):
+    lines = (GENERATED / name).read_text(encoding="utf-8").splitlines()
+    assert lines[0] == f"# {codegen.BANNER}."
+    match = BANNER.match(lines[1])
+    assert match, lines[1]
+    version, digest = match.groups()
+    assert version == sp.__version__
+    assert digest == codegen.inputs_hash(regenerate.INPUTS), (
+        f"generated/{name} was made from other derivation/ sources "
+        f"({', '.join(p.name for p in regenerate.INPUTS)}); run `make regenerate`")
