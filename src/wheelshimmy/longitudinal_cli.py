@@ -1,0 +1,75 @@
+"""The ``wheelshimmy longitudinal`` command: the results of the paper's
+ref. [15] -- constant acceleration (full-model runs along paths through the
+V0-T plane) and braking-traction forces (the change of E_r of [B]) -- as
+the markdown section "Results of ref. [15] reproduced"."""
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+
+from .cli import UsageError, command
+from .figures import write_atomically
+from .longitudinal import (BRAKING_FRACTIONS, LANDING, REPORT_TITLE, TAKE_OFF, PlanePath,
+                           acceleration_report, acceleration_run, braking_grid, braking_report)
+from .params import Parameters
+
+_PATH_OPTIONS = ("T", "V_start", "V_end", "a")
+
+
+def _fractions(text: str) -> tuple[float, ...]:
+    """``"-0.2,0.1"`` -> ``(-0.2, 0.1)``."""
+    try:
+        values = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a comma-separated list of numbers") from None
+    if not all(math.isfinite(v) and v != 0 for v in values):
+        raise argparse.ArgumentTypeError(f"{text!r}: every F_x/N0 must be finite and nonzero")
+    return values
+
+
+def _arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--only", choices=("acceleration", "braking"),
+                        help="one part only (default: both)")
+    parser.add_argument("--T", type=float, metavar="IN",
+                        help="trail of a custom acceleration path (with --V-start, --V-end, --a; "
+                             "default: the take-off and landing paths at T = 5 in)")
+    parser.add_argument("--V-start", type=float, metavar="IN_PER_S", help="speed at the start of the path")
+    parser.add_argument("--V-end", type=float, metavar="IN_PER_S", help="speed at the end of the path")
+    parser.add_argument("--a", type=float, metavar="IN_PER_S2",
+                        help="constant acceleration along the path (in/s^2; < 0 decelerates)")
+    parser.add_argument("--psi0", type=float, default=1e-4, metavar="RAD",
+                        help="initial shimmy amplitude of the runs (rad, default 1e-4; smaller for "
+                             "long unstable paths, the model is linear there)")
+    parser.add_argument("--fractions", type=_fractions, default=BRAKING_FRACTIONS, metavar="F,...",
+                        help="F_x/N0 values, braking < 0 < traction; write --fractions=-0.2,0.1 "
+                             "when the list starts with a minus (default: -0.2,-0.1,0.1,0.2)")
+    parser.add_argument("--out", type=Path, metavar="FILE.md", help="also write the report to this file")
+
+
+@command("longitudinal", "results of ref. [15]: constant acceleration (full-model runs against the "
+         "quasi-static E_r) and braking-traction forces (change of E_r over the V0-T plane)",
+         _arguments)
+def _longitudinal(args: argparse.Namespace, params: Parameters) -> int:
+    given = [getattr(args, name) is not None for name in _PATH_OPTIONS]
+    if any(given) and not all(given):
+        missing = [f"--{n.replace('_', '-')}" for n, g in zip(_PATH_OPTIONS, given) if not g]
+        raise UsageError(f"a custom path needs --T, --V-start, --V-end and --a: missing {', '.join(missing)}")
+    sections = [REPORT_TITLE, ""]
+    try:
+        if args.only != "braking":
+            if all(given):
+                paths = [PlanePath("custom path", args.T, args.V_start, args.V_end, args.a)]
+            else:
+                paths = [TAKE_OFF, LANDING]
+            runs = [acceleration_run(params, path, psi0=args.psi0) for path in paths]
+            sections += [acceleration_report(params, runs), ""]
+        if args.only != "acceleration":
+            sections += [braking_report(params, braking_grid(params, args.fractions)), ""]
+    except (ValueError, ArithmeticError) as err:
+        raise UsageError(str(err)) from None
+    text = "\n".join(sections)
+    print(text, end="")
+    if args.out is not None:
+        write_atomically(args.out, lambda tmp: tmp.write_text(text))
+    return 0

@@ -1,0 +1,202 @@
+"""``wheelshimmy reproduce`` and its report: the files, a self-contained
+HTML page, the claims table drawn from `claims.evaluate` (the function the
+claim tests use), the errata file, atomic writes and Ctrl-C."""
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from html.parser import HTMLParser
+from pathlib import Path
+
+import pytest
+
+from wheelshimmy import Parameters
+from wheelshimmy.claims import CLAIMS, Measurement, evaluate
+from wheelshimmy.cli import UsageError
+from wheelshimmy.report import (CAPTIONS, Document, FigureRun, build_report, check_out_dir,
+                                figure_heading, load_errata, render_html, render_markdown)
+
+ROOT = Path(__file__).resolve().parents[1]
+PAPER = Parameters.paper()
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+def run(*args, cwd=None, env=None):
+    return subprocess.run([sys.executable, "-m", "wheelshimmy", *map(str, args)],
+                          capture_output=True, text=True, timeout=600, cwd=cwd, env=env)
+
+
+@pytest.fixture(scope="module")
+def reproduced(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reproduce") / "figures"
+    result = run("reproduce", "--only", "9", "--out", out, "--no-progress",
+                 "--params", ROOT / "parameters" / "paper.toml")
+    assert result.returncode == 0, result.stderr
+    return out, result
+
+
+def test_reproduce_writes_figures_report_and_nothing_else(reproduced):
+    out, result = reproduced
+    names = sorted(p.name for p in out.iterdir())
+    assert names == ["claims.json", "fig09_stability_diagram.csv", "fig09_stability_diagram.png",
+                     "parameters.toml", "report.html", "report.md"]
+    assert (out / "fig09_stability_diagram.png").read_bytes()[:8] == PNG
+    assert re.search(r"Fig\.  9: +\d+\.\d s", result.stdout)          # per-figure timing
+    assert "claims:" in result.stdout
+
+
+def test_parameter_file_of_the_run_reads_back(reproduced):
+    out, _ = reproduced
+    assert Parameters.from_toml(out / "parameters.toml") == PAPER
+
+
+def test_report_claims_are_the_claims_of_claims_evaluate(reproduced):
+    """The report's numbers come from `claims.evaluate`, which the claim tests call."""
+    out, _ = reproduced
+    table = {row["id"]: row for row in json.loads((out / "claims.json").read_text())}
+    assert set(table) == set(CLAIMS)
+    markdown = (out / "report.md").read_text()
+    for claim_id in CLAIMS:
+        fresh = evaluate(claim_id, PAPER)
+        assert table[claim_id]["status"] == fresh.status
+        assert table[claim_id]["value"] == pytest.approx(fresh.value, rel=1e-9, abs=1e-12)
+        row = next(line for line in markdown.splitlines() if line.startswith(f"| `{claim_id}` |"))
+        assert f"| {fresh.status} |" in row
+
+
+def test_report_shows_every_figure_with_the_papers_caption(reproduced):
+    out, _ = reproduced
+    markdown = (out / "report.md").read_text()
+    for key, caption in CAPTIONS.items():
+        assert f"### {figure_heading(key)}" in markdown
+        assert caption.paper in markdown
+    assert f"![{figure_heading('9')}](fig09_stability_diagram.png)" in markdown
+    for heading in ("## Claims", "## Errata found by the audit", "## Our choices", "## Timings"):
+        assert heading in markdown
+    for choice in ("R_e = R0 - N0/(3 K_T)", "g = 386.088", "V0 50-3000 in/s, T 0-8 in", "mu1f = 8900"):
+        assert choice in markdown
+
+
+class _Tags(HTMLParser):
+    VOID = {"meta", "img", "br", "hr", "link", "input"}
+
+    def __init__(self):
+        super().__init__()
+        self.stack, self.images, self.links, self.balanced = [], [], [], True
+
+    def handle_starttag(self, tag, attrs):
+        attrs = dict(attrs)
+        if tag == "img":
+            self.images.append(attrs.get("src", ""))
+        if tag in ("link", "script") and (attrs.get("href") or attrs.get("src")):
+            self.links.append(attrs.get("href") or attrs.get("src"))
+        if tag not in self.VOID:
+            self.stack.append(tag)
+
+    def handle_endtag(self, tag):
+        if not self.stack or self.stack.pop() != tag:
+            self.balanced = False
+
+
+def test_html_is_self_contained(reproduced):
+    out, _ = reproduced
+    parser = _Tags()
+    parser.feed((out / "report.html").read_text())
+    assert parser.balanced and not parser.stack
+    assert parser.images and all(src.startswith("data:image/png;base64,") for src in parser.images)
+    assert parser.links == []
+
+
+def test_no_temporary_files_are_left(reproduced):
+    out, _ = reproduced
+    assert not [p for p in out.iterdir() if p.name.startswith(".")]
+
+
+def test_interrupt_leaves_only_complete_files(tmp_path):
+    """Ctrl-C during the figures: exit status 130, one line, no temporary or
+    half-written file (every PNG complete)."""
+    out = tmp_path / "figures"
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    process = subprocess.Popen([sys.executable, "-m", "wheelshimmy", "reproduce", "--only", "9,11",
+                                "--out", str(out), "--no-progress"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    assert process.stdout.readline().startswith("Fig.  9:")       # Fig. 9 done, Fig. 11 running
+    time.sleep(0.5)
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=300)
+    assert process.returncode == 130, stderr
+    assert len(stderr.splitlines()) == 1 and "interrupted" in stderr and "Traceback" not in stderr
+    files = list(out.iterdir())
+    assert not [p for p in files if p.name.startswith(".")]
+    assert "report.md" not in {p.name for p in files}
+    for png in out.glob("*.png"):
+        data = png.read_bytes()
+        assert data[:8] == PNG and data[-8:-4] == b"IEND"
+
+
+def test_bad_out_is_refused_before_anything_is_written(tmp_path):
+    target = tmp_path / "a-file"
+    target.write_text("keep me")
+    result = run("reproduce", "--out", target, "--only", "9")
+    assert result.returncode == 2 and len(result.stderr.splitlines()) == 1
+    assert "--out" in result.stderr and "not a directory" in result.stderr
+    assert target.read_text() == "keep me" and sorted(tmp_path.iterdir()) == [target]
+    with pytest.raises(UsageError, match="--out"):
+        check_out_dir(target / "below")
+
+
+# -- in-process: errata, rendering ---------------------------------------------
+
+def _claim(status_ok=True):
+    from wheelshimmy.claims import Claim, ClaimSpec
+
+    spec = ClaimSpec("demo", "9", "The paper says so.", "Section 3",
+                     lambda p: Measurement(1.0, "1/s", "> 0", status_ok))
+    return Claim(spec, 1.0, "1/s", "> 0", status_ok, "at a | point", 0.01)
+
+
+def test_errata_are_listed(tmp_path):
+    errata = tmp_path / "errata.toml"
+    errata.write_text('[[erratum]]\nid = "B43-sign"\nequation = "24:B43"\nclass = "sign"\n'
+                      'reason = "the printed sign of V0 C_L cos^2(nu) is wrong"\n\n'
+                      '[[reading]]\nprinted = "L_r"\nread_as = "L_f"\nequation = "6"\n')
+    doc = build_report(PAPER, "test", tmp_path, [], [_claim()], errata=load_errata(errata))
+    markdown = render_markdown(doc)
+    assert "| `B43-sign` | 24:B43 | sign | the printed sign of V0 C_L cos^2(nu) is wrong |" in markdown
+    assert "| L_r | L_f | 6 |" in markdown
+    assert "| at a \\| point" in markdown                       # table cells are escaped
+
+
+@pytest.mark.parametrize("content, note", [(None, "was not found"), ("x = = 1", "could not be read"),
+                                            ("# placeholder\n", "lists no errata yet")])
+def test_missing_or_empty_errata_give_a_note(tmp_path, content, note):
+    path = tmp_path / "errata.toml"
+    if content is not None:
+        path.write_text(content)
+    errata = load_errata(path)
+    assert errata.errata == [] and note in errata.note
+    assert note in render_markdown(build_report(PAPER, "test", tmp_path, [], [], errata=errata))
+
+
+def test_html_escapes_and_embeds(tmp_path):
+    png = tmp_path / "x.png"
+    png.write_bytes(PNG + b"rest")
+    doc = Document()
+    doc.text("a <b> & `c<d>` [link](x.csv)")
+    doc.image(png, "x.png", "alt")
+    doc.table(["h"], [["PASS"], ["<i>"]])
+    page = render_html(doc, "t")
+    assert "a &lt;b&gt; &amp; <code>c&lt;d&gt;</code> <a href=\"x.csv\">link</a>" in page
+    assert 'src="data:image/png;base64,iVBORw0KGgpyZXN0"' in page
+    assert '<td class="PASS">PASS</td>' in page and "<td>&lt;i&gt;</td>" in page
+
+
+def test_failed_figure_is_reported(tmp_path):
+    runs = [FigureRun("9", [], 0.5, "ValueError: no shimmy mode")]
+    markdown = render_markdown(build_report(PAPER, "test", tmp_path, runs, [_claim(False)]))
+    assert "This figure failed: ValueError: no shimmy mode" in markdown
+    assert "Figures that failed: 9." in markdown
+    assert "| FAIL |" in markdown
