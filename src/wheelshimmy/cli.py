@@ -27,6 +27,13 @@ COMMAND_MODULES: tuple[str, ...] = (
     "wheelshimmy.figures_linear",
     "wheelshimmy.simulate_cli",
     "wheelshimmy.forced",
+    "wheelshimmy.sweep_cli",
+    "wheelshimmy.floquet_cli",
+    "wheelshimmy.figures_floquet",
+    "wheelshimmy.longitudinal_cli",
+    "wheelshimmy.figures_longitudinal",
+    "wheelshimmy.report",
+    "wheelshimmy.check",
 )
 """Modules that register further commands with `command` (or figures with
 `figures.figure`)."""
@@ -87,6 +94,12 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _params_only() -> argparse.ArgumentParser:
+    early = argparse.ArgumentParser(add_help=False)
+    early.add_argument("--params", type=Path)
+    return early
+
+
 def load_parameters(path: Path | None) -> Parameters:
     """The parameters of ``--params``, or the paper's reference case."""
     return Parameters.paper() if path is None else Parameters.from_toml(path)
@@ -94,9 +107,17 @@ def load_parameters(path: Path | None) -> Parameters:
 
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; the exit status."""
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    # A bad --params file is reported first, even when other arguments of
+    # the command are missing too.
+    early, _ = _params_only().parse_known_args(argv)
     try:
-        return args.run(args, load_parameters(args.params))
+        params = load_parameters(early.params)
+    except ParameterError as err:
+        return _fail(str(err))
+    args = parser.parse_args(argv)
+    try:
+        return args.run(args, params)
     except (ParameterError, UsageError) as err:
         return _fail(str(err))
     except OSError as err:
@@ -139,11 +160,6 @@ def _run_figures(keys: list[str], params: Parameters, out_dir: Path) -> int:
     for path in make_figures(keys, params, out_dir):
         print(path)
     return 0
-
-
-@command("reproduce", "make every registered figure of the paper", _out_argument)
-def _reproduce(args: argparse.Namespace, params: Parameters) -> int:
-    return _run_figures(list(FIGURES), params, args.out)
 
 
 @command("figures", "make some of the paper's figures", _figures_arguments)
