@@ -63,8 +63,12 @@ def save_png(fig, path: Path, dpi: int = 150) -> Path:
         plt.close(fig)
 
 
-def save_csv(path: Path, header: str, columns: list[str], data: np.ndarray) -> Path:
-    """Write the plotted data as CSV (``header`` lines as # comments), atomically."""
+def save_csv(path: Path, header: str, columns, data: np.ndarray | None = None) -> Path:
+    """Write the plotted data as CSV (``header`` lines as # comments), atomically:
+    ``columns`` names the columns of ``data``, or is a dict name -> values."""
+    if data is None:
+        data = np.column_stack([np.ravel(v) for v in columns.values()])
+        columns = list(columns)
     comments = "".join(f"# {line}\n" for line in header.splitlines())
     return write_atomically(path, lambda tmp: np.savetxt(
         tmp, data, delimiter=",", fmt="%.10g", header=comments + ",".join(columns), comments=""))

@@ -7,8 +7,41 @@ is the monodromy ``W(P)``; its eigenvalues ``xi_i`` are the Floquet
 multipliers and ``E_i = ln|xi_i| / P`` (Eq. 31, units 1/s) the growth-decay
 rates.  ``E_max = max E_i > 0`` means parametric instability.
 
-This module is the generic layer: any periodic ``A``, any dimension.  The
-model-specific ``shimmy_exponents`` is built on it (see the end of the module).
+The generic layer takes any periodic ``A``, any dimension.  The
+model-specific layer at the end of the module (``shimmy_exponents``,
+``floquet_points``, ``floquet_map``; cases A-G of Fig. 14 in ``CASES``) puts
+the generated ``reduced_model.matrix`` -- [B] of Eq. 24 with the load-dependent
+tire constants of Eq. 22 and the direct N terms B41, B43 -- inside a compiled
+A that forms N(t) itself from a parameter row.  The phase of Eq. 30 only moves
+the time origin, which leaves the multipliers unchanged.
+
+The shimmy equation with N(t): what the stiffness means for [B]
+----------------------------------------------------------------
+* [B] has two real eigenvalues and the shimmy pair E_r +- i omega_s.  The
+  fast real one is the tire lag, ~ -(1 + C C_L V0) / C1 (B22): -1.9e4 1/s at
+  50 in/s, -9.7e3 at 100, -1.4e3 at 1000, -770 at 3000 in/s; N(t) moves it
+  by tens of percent, since C1 = C1v dN + (C1fv + C1vv dN) V0 changes by
+  +-35 % over the cycle at delta_N/N0 = 0.1 and high speed.
+* The period runs from 0.034 s (omega = 2 omega_s) to 1.6 s (omega =
+  omega_c = V0/R_e at 50 in/s), so |lambda_f| P is 25 to 3e4: the fast
+  multiplier exp(int lambda_f dt) is far below round-off and underflows
+  outright (< 1e-308) once |lambda_f| P > 708.  Its computed E_i is then
+  round-off or -inf (reported, flagged by ``exponent_floor``), never used:
+  E_max belongs to the shimmy pair, separated from the fast multiplier by
+  hundreds of orders of magnitude, hence well conditioned, and the Magnus
+  steps propagate the fast mode by exact exponentials, so it decays instead
+  of feeding round-off back into the dominant multipliers.
+* Steps per period (``default_steps``): from 64 up to P rho / 8 at low speed
+  (h |lambda_f| <= 8, which keeps every step propagator numerically
+  non-singular for the Liouville check) -- 150-300 in the cruise range,
+  ~1300 below 200 in/s, ~4000 at 50 in/s with omega = omega_c.
+* Tire constants out of range: Eq. 22 is linear in N, so C, C1, K1 are
+  extreme at N0 +- |delta_N|; if N or one of them reaches zero or below
+  there, ``LoadRangeError`` names the constant, the load and the speed (C1
+  first: at 1500 in/s it vanishes at delta_N/N0 = 0.298).  mu1 of Table 2
+  changes sign at delta_N/N0 = 0.237 (an aligning torque that turns the
+  wheel away from the slip) without making Eq. 24 singular; it is not
+  refused.
 
 Why a Magnus integrator
 -----------------------
@@ -39,9 +72,10 @@ eigenvalue itself oscillates by tens of percent over the period.
   what the step has to resolve.  ``det expm(Omega) = exp(tr Omega)`` with
   ``tr Omega = h/2 tr(A1 + A2)`` (commutators are traceless), so Liouville's
   formula holds by construction up to the Gauss quadrature of ``tr A``.
-  ``expm`` is the degree-13 scaling-and-squaring Pade approximant (Higham
-  2005), written for small dense matrices so that the whole integration is
-  compiled and runs inside ``prange`` loops.
+  ``expm`` is the scaling-and-squaring algorithm of Higham (2005) (Pade
+  degree 3, 5, 7, 9 or 13 chosen from ||Omega||_1; in the shimmy maps ~55 %
+  of the steps need only degree 7), written for small dense matrices so that
+  the whole integration is compiled and runs inside ``prange`` loops.
 
 Why the fast multipliers do not matter for ``E_max``, and how it stays accurate
 -------------------------------------------------------------------------------
@@ -103,6 +137,9 @@ import numpy as np
 from numba.extending import is_jitted
 from scipy import integrate
 
+from .generated import reduced_model as _reduced
+from .params import ParameterError, Parameters
+
 __all__ = [
     "FloquetResult",
     "LiouvilleError",
@@ -114,6 +151,15 @@ __all__ = [
     "batch_default_steps",
     "batch_max_exponent",
     "magnus_step_flops",
+    "CASES",
+    "CASE_DESCRIPTIONS",
+    "LoadRangeError",
+    "ShimmyExponents",
+    "case_parameters",
+    "shimmy_exponents",
+    "floquet_points",
+    "floquet_map",
+    "source_load",
 ]
 
 # 2-point Gauss-Legendre nodes on [0, 1] and the Magnus-4 commutator weight.
@@ -130,6 +176,19 @@ _PADE13 = (
     960960.0, 16380.0, 182.0, 1.0,
 )
 _THETA13 = 5.371920351148152
+
+# Lower-degree diagonal Pade approximants m = 3, 5, 7, 9 (coefficients b_0..b_m,
+# zero-padded) and their thresholds theta_m on ||X||_1 (Higham 2005, Table 2.3).
+_PADE_LOW = np.zeros((4, 10))
+for _row, _coefficients in enumerate((
+        (120.0, 60.0, 12.0, 1.0),
+        (30240.0, 15120.0, 3360.0, 420.0, 30.0, 1.0),
+        (17297280.0, 8648640.0, 1995840.0, 277200.0, 25200.0, 1512.0, 56.0, 1.0),
+        (17643225600.0, 8821612800.0, 2075673600.0, 302702400.0, 30270240.0, 2162160.0,
+         110880.0, 3960.0, 90.0, 1.0))):
+    _PADE_LOW[_row, :len(_coefficients)] = _coefficients
+_THETA_LOW = (1.495585217958292e-2, 2.539398330063230e-1, 9.504178996162932e-1,
+              2.097847961257068e0)
 
 # Balancing: samples of A per period and the sweep limit (see ``_balance``).
 _BALANCE_SAMPLES = 8
@@ -161,8 +220,18 @@ class LiouvilleWarning(RuntimeWarning):
 
 @numba.njit(cache=True)
 def _matmul(a, b, out):
-    """``out = a @ b`` for square matrices (``out`` distinct from a, b)."""
+    """``out = a @ b`` for square matrices (``out`` distinct from a, b).
+
+    n = 4 (the shimmy system, Eq. 24) has its own path with fixed trip
+    counts, which the compiler unrolls: 25 % faster per product.
+    """
     n = a.shape[0]
+    if n == 4:
+        for i in range(4):
+            for j in range(4):
+                out[i, j] = (a[i, 0] * b[0, j] + a[i, 1] * b[1, j]
+                             + a[i, 2] * b[2, j] + a[i, 3] * b[3, j])
+        return
     for i in range(n):
         for j in range(n):
             s = 0.0
@@ -171,11 +240,14 @@ def _matmul(a, b, out):
             out[i, j] = s
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _lu_inplace(a, piv):
     """LU with partial pivoting in place (row swaps in piv); returns |det a|.
 
     The diagonal of U is replaced by its reciprocals (for ``_lu_solve_inplace``).
+    A singular ``a`` (a step propagator whose fast mode underflowed to an
+    exact zero) gives |det a| = 0 and inf/NaN factors instead of raising, so
+    that the Liouville check reports it (also inside ``prange`` kernels).
     """
     n = a.shape[0]
     abs_det = 1.0
@@ -238,25 +310,74 @@ def _norm1(a):
 
 
 @numba.njit(cache=True)
-def _squarings(x):
-    """Scaling exponent s with ``||x / 2^s||_1 <= theta_13``."""
+def _expm_degree(x):
+    """(Pade degree m, squarings s) that ``_expm`` uses for ``x`` (Higham 2005):
+    the lowest m in 3, 5, 7, 9 with ||x||_1 <= theta_m, else m = 13 with the
+    least s for which ||x / 2^s||_1 <= theta_13."""
     norm = _norm1(x)
+    for k in range(4):
+        if norm <= _THETA_LOW[k]:
+            return 3 + 2 * k, 0
     if norm <= _THETA13:
-        return 0
-    return int(math.ceil(math.log2(norm / _THETA13)))
+        return 13, 0
+    return 13, int(math.ceil(math.log2(norm / _THETA13)))
+
+
+@numba.njit(cache=True)
+def _pade_solve(u, v, out, work, piv):
+    """``out = (V - U)^-1 (V + U)`` for ``u = U``, ``v = V``; ``work``: scratch."""
+    n = u.shape[0]
+    for i in range(n):
+        for j in range(n):
+            work[i, j] = v[i, j] - u[i, j]
+            out[i, j] = v[i, j] + u[i, j]
+    _lu_inplace(work, piv)
+    _lu_solve_inplace(work, piv, out)
 
 
 @numba.njit(cache=True)
 def _expm(x, out, work, piv):
-    """``out = expm(x)``: scaling and squaring, degree-13 Pade (Higham 2005).
+    """``out = expm(x)``: the scaling-and-squaring algorithm of Higham (2005)
+    with diagonal Pade approximants of degree m = 3, 5, 7, 9 or 13 chosen
+    from ||x||_1 (``_expm_degree``), so each is accurate to unit roundoff.
 
     ``work`` is scratch of shape (6, n, n), ``piv`` int scratch of length n.
     """
     n = x.shape[0]
-    b = _PADE13
-    s = _squarings(x)
-    scale = 2.0 ** (-s)
+    m, s = _expm_degree(x)
     a, a2, a4, a6, t1, t2 = work[0], work[1], work[2], work[3], work[4], work[5]
+    if m < 13:
+        # U = x (b_1 I + b_3 x^2 + ...), V = b_0 I + b_2 x^2 + ..., powers up to x^(m-1)
+        b = _PADE_LOW[(m - 3) // 2]
+        _matmul(x, x, a2)
+        if m >= 5:
+            _matmul(a2, a2, a4)
+        if m >= 7:
+            _matmul(a4, a2, a6)
+        if m >= 9:
+            _matmul(a6, a2, a)                      # x^8
+        for i in range(n):
+            for j in range(n):
+                u = b[3] * a2[i, j]
+                v = b[2] * a2[i, j]
+                if m >= 5:
+                    u += b[5] * a4[i, j]
+                    v += b[4] * a4[i, j]
+                if m >= 7:
+                    u += b[7] * a6[i, j]
+                    v += b[6] * a6[i, j]
+                if m >= 9:
+                    u += b[9] * a[i, j]
+                    v += b[8] * a[i, j]
+                t2[i, j] = u
+                t1[i, j] = v
+            t2[i, i] += b[1]
+            t1[i, i] += b[0]
+        _matmul(x, t2, a4)                          # U
+        _pade_solve(a4, t1, out, a2, piv)
+        return
+    b = _PADE13
+    scale = 2.0 ** (-s)
     for i in range(n):
         for j in range(n):
             a[i, j] = x[i, j] * scale
@@ -283,12 +404,7 @@ def _expm(x, out, work, piv):
             out[i, j] += b[6] * a6[i, j] + b[4] * a4[i, j] + b[2] * a2[i, j]
         out[i, i] += b[0]
     # r = (V - U)^-1 (V + U), then square s times.
-    for i in range(n):
-        for j in range(n):
-            a2[i, j] = out[i, j] - t1[i, j]
-            a4[i, j] = out[i, j] + t1[i, j]
-    _lu_inplace(a2, piv)
-    _lu_solve_inplace(a2, piv, a4)
+    _pade_solve(t1, out, a4, a2, piv)
     for _ in range(s):
         _matmul(a4, a4, a6)
         a4, a6 = a6, a4
@@ -531,25 +647,36 @@ def batch_max_exponent(A, args, periods, n_steps, dim):
     return e_max, liouville_error
 
 
-def magnus_step_flops(n=4, squarings=0):
+def magnus_step_flops(n=4, squarings=0, degree=13):
     """Floating-point operations of one Magnus step, A evaluations excluded.
 
     Counts +, -, *, / (abs, comparisons, pivot search and the per-step
     ``frexp`` excluded) in ``_magnus_step`` and its caller's Liouville
-    accumulation, for an n x n system whose ``expm`` needs ``squarings``
-    squarings, s = ceil(log2(||Omega||_1 / 5.37)).  Matrix products are
-    counted at their minimum 2n^3 - n^2.  Add ``2 * (flops of one A
-    evaluation)`` for a full step.  For n = 4: 1724 + 112 s.
+    accumulation, for an n x n system whose ``expm`` uses the Pade
+    ``degree`` m (3, 5, 7, 9, 13) and ``squarings`` s (m = 13 only), as
+    ``_expm_degree(Omega)`` returns them.  Matrix products are counted at
+    their minimum 2n^3 - n^2.  Add ``2 * (flops of one A evaluation)`` for a
+    full step.  For n = 4: 1724 + 112 s (m = 13), 1465 (m = 9), 1289 (m = 7),
+    1113 (m = 5), 937 (m = 3).
     """
+    if degree not in (3, 5, 7, 9, 13):
+        raise ValueError(f"degree must be 3, 5, 7, 9 or 13, got {degree!r}")
     matmul = 2 * n**3 - n**2
     lu = 2 * n + n * (n - 1) // 2 + (n - 1) * n * (2 * n - 1) // 3
     solve = 2 * n * n * (n - 1) + n * n              # forward + backward, n columns
     omega = 2 * matmul + 6 * n**2                    # [A2, A1], combination, balancing
-    scaling = n * (n - 1) + 3 + n**2                 # ||.||_1, s, Omega / 2^s
-    pade = 6 * matmul + 24 * n**2 + 2 * n + lu + solve
+    norm = n * (n - 1)                               # ||Omega||_1
+    if degree == 13:
+        scaling = norm + 3 + n**2                    # s, Omega / 2^s
+        pade = 6 * matmul + 24 * n**2 + 2 * n + lu + solve + squarings * matmul
+    else:
+        powers = (degree - 1) // 2                   # x^2 .. x^(m-1), then x (...) for U
+        scaling = norm
+        pade = ((powers + 1) * matmul + (2 + 4 * (powers - 1)) * n**2 + 2 * n + 2 * n**2
+                + lu + solve)
     update = matmul                                  # Phi @ W
     liouville = lu + 1                               # |det Phi| by LU, accumulated
-    return omega + scaling + pade + update + liouville + squarings * matmul
+    return omega + scaling + pade + update + liouville
 
 
 # --------------------------------------------------------------------------
@@ -743,7 +870,318 @@ def converged_monodromy(A, period, e_tol=1e-6, args=(), *, dim=None,
 
 
 # --------------------------------------------------------------------------
-# Model-specific layer (Eq. 24 with N(t) of Eq. 30): shimmy_exponents goes
-# below, built on monodromy / batch_max_exponent and the generated
-# reduced_model.matrix.
+# Model-specific layer: Eq. 24 with N(t) = N0 + delta_N cos(omega t) (Eq. 30)
 # --------------------------------------------------------------------------
+
+class LoadRangeError(ParameterError):
+    """N(t) leaves the range where the tire law (Eq. 22) is meaningful.
+
+    Raised, never a number returned, when over the load cycle the normal load
+    or one of the tire constants C, C1, K1 reaches zero or below (C1 = 0 makes
+    Eq. 20 singular: B21..B24 = ... / C1).  A ``ParameterError``, so the
+    command line reports it as one line with exit status 2.
+    """
+
+
+CASES: dict[str, tuple[str, ...]] = {
+    "A": (),
+    "B": ("K1v", "CLv", "mu1v", "C1v", "C1vv", "C_v", "C2v"),
+    "C": ("K1v", "CLv", "mu1v", "C1v", "C1vv", "C2v"),
+    "D": ("K1v", "CLv", "mu1v", "C_v", "C2v"),
+    "E": ("K1v", "CLv", "C1v", "C1vv", "C_v", "C2v"),
+    "F": ("K1v", "mu1v", "C1v", "C1vv", "C_v", "C2v"),
+    "G": ("CLv", "mu1v", "C1v", "C1vv", "C_v", "C2v"),
+}
+"""The paper's tire-constant cases (Fig. 14): case -> load coefficients of
+Eq. 22 set to zero, copied from the paper's lists.  A: Table 2; B: no
+constant depends on N (only the direct N terms B41, B43 oscillate); C: only
+C; D: only C1; E: only mu1; F: only C_L; G: only K1.  (C2v is 0 in Table 2
+already.)  The speed coefficient C1fv is not a load coefficient and is kept.
+With N0 = N_ref (the paper's 3100 lb) the constants at the mean load are
+those of Table 2 in every case; for another N0 the zeroed coefficients also
+move the mean constants, exactly as the paper's lists imply."""
+
+CASE_DESCRIPTIONS: dict[str, str] = {
+    "A": "tire constants of Table 2",
+    "B": "tire constants independent of N",
+    "C": "only C varies with N",
+    "D": "only C1 varies with N",
+    "E": "only mu1 varies with N",
+    "F": "only C_L varies with N",
+    "G": "only K1 varies with N",
+}
+
+# Row of the compiled shimmy matrix: [V0, T, N0, delta_N, omega, *p].
+_ROW_HEAD = 5
+_P_NAMES = _reduced.PARAM_NAMES
+_CHECKED_CONSTANTS = (("C", "rad/lb"), ("C1", "s/rad"), ("K1", "lb/in"))
+
+
+def case_parameters(params: Parameters, case: str = "A") -> Parameters:
+    """``params`` with the load coefficients of ``case`` (``CASES``) set to 0."""
+    try:
+        zeroed = CASES[case]
+    except (KeyError, TypeError):
+        raise ParameterError(f"case = {case!r} is not one of {', '.join(CASES)}") from None
+    return params.replace(**{name: 0.0 for name in zeroed})
+
+
+@numba.njit(cache=True)
+def _shimmy_matrix(t, row, out):
+    """[B] of Eq. 24 at time t (s) with N(t) = N0 + delta_N cos(omega t).
+
+    ``row = [V0, T, N0, delta_N, omega, *p]``, p in ``reduced_model.PARAM_NAMES``
+    order.  The load enters through the tire constants (Eq. 22) and directly
+    (B41, B43), both inside the generated ``reduced_model.matrix``.
+    """
+    _reduced.matrix(row[0], row[1], row[2] + row[3] * math.cos(row[4] * t),
+                    row[_ROW_HEAD:], out)
+
+
+def _check_load_range(params, V0, T, N0, delta_N, omega, case):
+    """Raise ``LoadRangeError`` for the first point whose load cycle leaves
+    the range (arrays broadcast together; scalars allowed).
+
+    The tire constants are linear in N (Eq. 22), so their minimum over the
+    cycle N0 - |delta_N| <= N <= N0 + |delta_N| is at one of its ends: the
+    check is exact, not sampled.
+    """
+    V0, T, delta_N, omega = np.broadcast_arrays(*(np.asarray(x, dtype=float)
+                                                  for x in (V0, T, delta_N, omega)))
+    where = f"(N0 = {N0:.6g} lb, delta_N = {{dN:.6g}} lb, V0 = {{V:.6g}} in/s, T = {{T:.6g}} in, case {case})"
+    for name, value in (("V0", V0), ("omega", omega)):
+        bad = ~(np.isfinite(value) & (value > 0))
+        if bad.any():
+            i = np.flatnonzero(bad.ravel())[0]
+            raise ParameterError(f"{name} = {value.ravel()[i]!r} is out of range: must be > 0 "
+                                 f"({'in/s' if name == 'V0' else 'rad/s'})")
+    for name, value in (("T", T), ("delta_N", delta_N)):
+        bad = ~np.isfinite(value)
+        if bad.any():
+            i = np.flatnonzero(bad.ravel())[0]
+            raise ParameterError(f"{name} = {value.ravel()[i]!r} is not finite")
+    amplitude = np.abs(delta_N)
+    low = N0 - amplitude
+    bad = ~(low > 0)
+    if bad.any():
+        i = np.flatnonzero(bad.ravel())[0]
+        raise LoadRangeError(
+            f"normal load N0 - |delta_N| = {low.ravel()[i]:.6g} lb is out of range: the tire "
+            f"leaves the road during the cycle "
+            + where.format(dN=delta_N.ravel()[i], V=V0.ravel()[i], T=T.ravel()[i]))
+    for N in (low, N0 + amplitude):
+        constants = params.tire_constants(N, V0)
+        for name, units in _CHECKED_CONSTANTS:
+            value = np.asarray(getattr(constants, name))
+            bad = ~(value > 0)
+            if bad.any():
+                i = np.flatnonzero(bad.ravel())[0]
+                raise LoadRangeError(
+                    f"tire constant {name} = {value.ravel()[i]:.6g} {units} (Eq. 22) at "
+                    f"N = {N.ravel()[i]:.6g} lb, V0 = {V0.ravel()[i]:.6g} in/s is out of range: "
+                    f"must be > 0 over the load cycle "
+                    + where.format(dN=delta_N.ravel()[i], V=V0.ravel()[i], T=T.ravel()[i]))
+
+
+def _shimmy_row(p, V0, T, N0, delta_N, omega):
+    return np.concatenate(([V0, T, N0, delta_N, omega], p))
+
+
+@dataclass(frozen=True)
+class ShimmyExponents:
+    """Floquet growth-decay rates of the shimmy (Eq. 31) at one point.
+
+    V0 (in/s), T (in), N0 and delta_N (lb), omega (rad/s), case (A-G) and
+    the period P = 2 pi / omega (s) define the problem.
+    e_max : E_max (1/s), > 0 means parametric instability.
+    exponents : all four E_i (1/s), descending (a fast, well-damped mode's
+        value may be round-off or -inf: see ``floquet.exponent_floor``).
+    liouville_error : relative Liouville error of the monodromy (<= 1e-8,
+        else ``LiouvilleError`` was raised).
+    n_steps : Magnus steps per period used.
+    e_change : |E_max(n_steps) - E_max(n_steps/2)| (1/s) from the step
+        doubling (<= e_tol; the error itself is about e_change/15), or None
+        when n_steps was given.
+    floquet : the underlying ``FloquetResult`` (monodromy, multipliers).
+    """
+
+    V0: float
+    T: float
+    N0: float
+    delta_N: float
+    omega: float
+    case: str
+    e_max: float
+    exponents: np.ndarray
+    liouville_error: float
+    n_steps: int
+    e_change: float | None
+    floquet: FloquetResult
+
+    @property
+    def period(self) -> float:
+        return self.floquet.period
+
+    @property
+    def stable(self) -> bool:
+        """E_max < 0: the shimmy decays."""
+        return self.e_max < 0.0
+
+
+def shimmy_exponents(params: Parameters, V0: float, T: float, delta_N: float,
+                     omega: float, case: str = "A", *, e_tol: float = 1e-6,
+                     n_steps: int | None = None,
+                     liouville_tol: float = 1e-8) -> ShimmyExponents:
+    """Floquet exponents of Eq. 24 with N(t) = N0 + delta_N cos(omega t).
+
+    params : the model (``N0 = params.N0``; ``params.V0``, ``params.T`` are
+        not used, the point is ``V0`` (in/s), ``T`` (in)).
+    delta_N : load amplitude (lb); omega : its frequency (rad/s), period
+        P = 2 pi / omega.  The phase of Eq. 30 only shifts the time origin,
+        which leaves the multipliers unchanged, so it is not an argument.
+    case : "A"-"G", the tire-constant assumptions of Fig. 14 (``CASES``).
+    e_tol : E_max accuracy (1/s): steps are doubled from ``default_steps``
+        until E_max changes by at most e_tol (``converged_monodromy``);
+        ``n_steps`` fixes the step count instead (no doubling).
+    liouville_tol : ``LiouvilleError`` if the monodromy's relative
+        Liouville error exceeds it.
+
+    Raises ``LoadRangeError`` if over the cycle N, C, C1 or K1 reach zero
+    or below, ``ParameterError`` for a bad V0, omega or case.
+    """
+    model = case_parameters(params, case)
+    V0, T, delta_N, omega = (float(x) for x in (V0, T, delta_N, omega))
+    _check_load_range(model, V0, T, model.N0, delta_N, omega, case)
+    row = _shimmy_row(model.vector(_P_NAMES), V0, T, model.N0, delta_N, omega)
+    period = 2.0 * math.pi / omega
+    check = dict(liouville_tol=liouville_tol, on_liouville_failure="raise")
+    if n_steps is None:
+        result, change = converged_monodromy(_shimmy_matrix, period, e_tol, (row,),
+                                             dim=4, **check)
+    else:
+        result, change = monodromy(_shimmy_matrix, period, int(n_steps), (row,),
+                                   dim=4, **check), None
+    return ShimmyExponents(V0=V0, T=T, N0=model.N0, delta_N=delta_N, omega=omega,
+                           case=case, e_max=result.e_max, exponents=result.exponents,
+                           liouville_error=result.liouville_error,
+                           n_steps=result.n_steps, e_change=change, floquet=result)
+
+
+def _on_grid(value, V0, T, name):
+    """``value`` (scalar, array broadcastable to the grid, or callable of
+    (V0, T) called per point with floats) as a float array of the grid's shape."""
+    if callable(value):
+        flat = [float(value(v, t)) for v, t in zip(V0.ravel(), T.ravel())]
+        return np.array(flat).reshape(V0.shape)
+    try:
+        return np.broadcast_to(np.asarray(value, dtype=float), V0.shape).copy()
+    except ValueError:
+        raise ParameterError(f"{name} has shape {np.shape(value)}, not broadcastable to the "
+                             f"grid shape {V0.shape}") from None
+
+
+def floquet_points(params: Parameters, V0, T, delta_N, omega, case: str = "A", *,
+                   e_tol: float = 1e-6, n_steps=None, liouville_tol: float = 1e-8):
+    """E_max (Eq. 31) at many points (V0_k, T_k, delta_N_k, omega_k), compiled, parallel.
+
+    V0 (in/s), T (in), delta_N (lb), omega (rad/s) : arrays broadcast
+        together (scalars allowed), or for delta_N and omega callables
+        ``f(V0, T) -> float`` called once per point.
+    case : "A"-"G" (``CASES``).
+    e_tol : E_max accuracy (1/s) of the a-priori step rule
+        (``batch_default_steps``); it is not re-verified by doubling at each
+        point (``shimmy_exponents`` does that for one point).  ``n_steps``
+        (int or array) overrides the rule.
+
+    Every point runs ``batch_max_exponent`` with the generated matrix inside
+    the compiled A, N(t) computed there from the point's row.  Raises
+    ``LoadRangeError`` (first offending point) before computing anything, and
+    ``LiouvilleError`` if any point's Liouville error exceeds ``liouville_tol``.
+
+    Returns ``(e_max, liouville_error, n_steps)``, arrays of the broadcast shape.
+    """
+    model = case_parameters(params, case)
+    arrays = [np.asarray(x, dtype=float) for x in (V0, T, delta_N, omega) if not callable(x)]
+    try:
+        shape = np.broadcast_shapes(*(a.shape for a in arrays))
+    except ValueError:
+        raise ParameterError("V0, T, delta_N and omega have shapes "
+                             f"{[a.shape for a in arrays]} that do not broadcast together") from None
+    V0 = np.broadcast_to(np.asarray(V0, dtype=float), shape)
+    T = np.broadcast_to(np.asarray(T, dtype=float), shape)
+    dN = _on_grid(delta_N, V0, T, "delta_N")
+    om = _on_grid(omega, V0, T, "omega")
+    _check_load_range(model, V0, T, model.N0, dN, om, case)
+    p = model.vector(_P_NAMES)
+    rows = np.empty((V0.size, _ROW_HEAD + p.size))
+    rows[:, 0], rows[:, 1], rows[:, 2] = V0.ravel(), T.ravel(), model.N0
+    rows[:, 3], rows[:, 4], rows[:, _ROW_HEAD:] = dN.ravel(), om.ravel(), p
+    periods = 2.0 * np.pi / rows[:, 4]
+    if n_steps is None:
+        steps = batch_default_steps(_shimmy_matrix, rows, periods, 4, e_tol)
+    else:
+        steps = np.broadcast_to(np.asarray(n_steps, dtype=np.int64), V0.shape).ravel().copy()
+        if not np.all(steps >= 1):
+            raise ParameterError("n_steps must be at least 1")
+    e_max, error = batch_max_exponent(_shimmy_matrix, rows, periods, steps, 4)
+    worst = int(np.argmax(np.where(np.isfinite(error), error, np.inf)))
+    if not error[worst] <= liouville_tol:
+        raise LiouvilleError(
+            f"Liouville check failed at V0 = {rows[worst, 0]:.6g} in/s, T = {rows[worst, 1]:.6g} in, "
+            f"omega = {rows[worst, 4]:.6g} rad/s: error {error[worst]:.3g} > {liouville_tol:.3g} "
+            f"with {steps[worst]} steps per period")
+    return e_max.reshape(shape), error.reshape(shape), steps.reshape(shape)
+
+
+def floquet_map(params: Parameters, V0_grid, T_grid, delta_N, omega, case: str = "A",
+                *, e_tol: float = 1e-6, n_steps=None, liouville_tol: float = 1e-8):
+    """E_max (Eq. 31) over a (T, V0) grid: ``floquet_points`` on the mesh.
+
+    V0_grid (in/s), T_grid (in) : 1-D grids.
+    delta_N (lb), omega (rad/s) : scalars, arrays broadcastable to shape
+        (len(T_grid), len(V0_grid)), or callables ``f(V0, T) -> float``
+        (called once per point), e.g. ``omega = lambda V0, T: V0 / params.R_e``
+        and ``delta_N`` from ``loads.normal_load`` (see ``source_load``).
+    case, e_tol, n_steps, liouville_tol : as for ``floquet_points``.
+
+    Returns an ``xarray.Dataset`` with dims (T, V0): ``E_max`` (1/s),
+    ``liouville_error``, ``n_steps``, ``delta_N`` (lb), ``omega`` (rad/s).
+    """
+    import xarray as xr
+
+    V0_grid = np.atleast_1d(np.asarray(V0_grid, dtype=float))
+    T_grid = np.atleast_1d(np.asarray(T_grid, dtype=float))
+    if V0_grid.ndim != 1 or T_grid.ndim != 1:
+        raise ParameterError("V0_grid and T_grid must be one-dimensional")
+    V0, T = np.meshgrid(V0_grid, T_grid)
+    dN = _on_grid(delta_N, V0, T, "delta_N")
+    om = _on_grid(omega, V0, T, "omega")
+    e_max, error, steps = floquet_points(params, V0, T, dN, om, case, e_tol=e_tol,
+                                         n_steps=n_steps, liouville_tol=liouville_tol)
+    dims = ("T", "V0")
+    return xr.Dataset(
+        {"E_max": (dims, e_max, {"units": "1/s", "long_name": "E_max (Eq. 31)"}),
+         "liouville_error": (dims, error),
+         "n_steps": (dims, steps),
+         "delta_N": (dims, dN, {"units": "lb"}),
+         "omega": (dims, om, {"units": "rad/s"})},
+        coords={"T": ("T", T_grid, {"units": "in"}), "V0": ("V0", V0_grid, {"units": "in/s"})},
+        attrs={"case": case, "N0": params.N0, "e_tol": e_tol, "liouville_tol": liouville_tol})
+
+
+def source_load(params: Parameters, source: str):
+    """``(delta_N, omega)`` callables of (V0, T) for ``floquet_map``: the
+    steady load oscillation of an irregularity in ``params`` (Eq. 29-30,
+    ``loads.normal_load(params.replace(V0=V0, T=T), source)``), e.g.
+    ``source="imbalance"`` with ``params.e1 = 0.25``."""
+    from .loads import normal_load
+
+    cache = {}
+
+    def load(V0, T):
+        key = (float(V0), float(T))
+        if key not in cache:
+            cache[key] = normal_load(params.replace(V0=key[0], T=key[1]), source)
+        return cache[key]
+
+    return (lambda V0, T: load(V0, T).delta_N), (lambda V0, T: load(V0, T).omega)

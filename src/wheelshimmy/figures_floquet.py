@@ -1,0 +1,582 @@
+"""Figures 12-17: normal-load oscillations and Floquet theory (Eqs. 28-31).
+
+All growth-decay rates E_max come from `floquet.floquet_points` (Eq. 24 with
+N(t) = N0 + delta_N cos(omega t), Eq. 31); the reference-case E_r and
+omega_s from `linear`.  Each figure writes a PNG and a CSV of the plotted
+data, both through a temporary file moved into place.  Every monodromy
+behind a figure passed the Liouville check (relative error <= 1e-8; the
+Floquet layer raises otherwise) and the CSVs list each point's error.
+
+Our choices (the paper does not print them):
+
+* ``DELTA_RATIO = 0.1`` (delta_N/N0) for Figs. 12 and 14: about twice the
+  load oscillation of the paper's unbalanced wheel (e1 = 0.25 in gives
+  delta_N = 0.023-0.051 N0 along omega_c = 2 omega_s, 0.046 N0 = 144 lb
+  where that curve crosses the reference stability boundary), so the
+  resonance is clear, and well inside the range where the tire law stays
+  meaningful (mu1 of Table 2 changes sign at delta_N/N0 = 0.237, C1 at
+  0.28-0.33).  Fig. 13 runs delta_N/N0 from 0 to 0.2 for the same reason.
+* ``POINTS``: three stable reference-case points with different margins,
+  E_r = -1.38, -2.26 and -7.89 1/s (see the constant).
+* ``CASE_POINT`` for Fig. 14: the large-margin point (500 in/s, 6.5 in).
+  The ranking of the cases depends on the point: near T = tan(nu)/|K1v| =
+  4.7 in the K1 variation cancels the direct N term of B41 (N sin(nu) +
+  K1 T cos(nu)), so at (2000 in/s, 5 in) case G changes E_max less (0.10
+  1/s) than case B (0.13 1/s); at (500, 6.5) B is clearly the smallest.
+* Figs. 15-17 use the reference diagram's ranges (`figures_linear.V0_RANGE`,
+  `T_RANGE`); Fig. 15 uses a 200 x 200 grid (the instability band along
+  omega_c = 2 omega_s is only ~+-1.5 % of V0 wide, a coarser grid misses
+  parts of it) and a zoom of that band on its own 121 x 111 grid.
+* ``FIG17_TRAIL = 4.3`` in: the reference case is only slightly stable on
+  omega_c = 2 omega_s there (E_r = -0.22 1/s), so the imbalance makes it unstable.
+
+Simulation points of Fig. 16 (full model, `simulate`): the full model has
+no longitudinal tire law, so the spin of an unbalanced wheel is not held at
+V0/R_e: the suspension damper C_s dissipates the energy of the
+imbalance-driven heave, which comes out of the wheel spin (theta'' ~ -5
+rad/s^2 at 2200 in/s, which would carry omega_c out of the narrow resonance
+band within a fraction of a second).  On the road that energy is supplied by
+the tire's rolling resistance, a small backward force at the contact point.
+Each unbalanced run therefore applies the constant contact-point force F_x
+(about -1.3 to -7.2 lb) for which the mean spin rate stays at V0/R_e, found
+from two short runs (`rolling_resistance`).  Its effect on the lateral
+dynamics is negligible (F_x cos(nu) against K1 T cos(nu) ~ 6e3 lb in B41).
+
+What Fig. 16 shows beyond the paper: the reference-case simulations agree
+with E_r to 0.007 1/s, but the unbalanced wheel simulates up to 0.46 1/s
+less stable than Eq. 24's Floquet E_max at T = 3-5 in (and 0.05 1/s more
+stable at T = 7 in).  The simulations are right for the full model -- they
+agree to ~0.02 1/s with the Floquet exponents of the full model's own
+variational equation (tests/test_floquet_shimmy.py) -- and the difference is
+what Eq. 24 leaves out: the trail change with the tire deflection, dT = -dN
+tan(nu)/K_T (about +0.1 to +0.24 1/s along the curve), and the eccentric-mass
+terms of Eq. 12 (B1 m_w d in I_psi, psi' theta' B2 m_w (B1 - d)), which
+modulate inertia and damping at omega_c themselves (about -0.24 to +0.34 1/s).
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .figures import figure, save_csv, save_png
+from .figures_linear import T_RANGE, V0_RANGE
+from .floquet import CASE_DESCRIPTIONS, CASES, floquet_points, source_load
+from .linear import NoResonanceError, resonance_speed, shimmy_mode, stability_map
+from .params import Parameters
+
+DELTA_RATIO = 0.1
+"""delta_N/N0 of Figs. 12 and 14 (see the module docstring)."""
+
+POINTS = ((2000.0, 5.0), (1000.0, 6.0), (500.0, 6.5))
+"""(V0 in/s, T in) of Figs. 12-13: stable reference points with E_r = -1.38,
+-2.26 and -7.89 1/s (small, moderate and large margin)."""
+
+CASE_POINT = (500.0, 6.5)
+"""(V0, T) of Fig. 14."""
+
+IMBALANCE = {"e1": 0.25, "e2": 0.0}
+"""The paper's statically unbalanced wheel (Fig. 15), in."""
+
+FIG15_GRID = (200, 200)
+"""(V0 points, T points) of Fig. 15's full diagram."""
+FIG15_ZOOM = ((1950.0, 2650.0, 121), (3.9, 5.0, 111))
+"""(V0 low, high, points), (T low, high, points) of Fig. 15's zoom."""
+
+FIG16_TRAILS = np.linspace(T_RANGE[0], T_RANGE[1], 81)
+"""Trails (in) at which omega_c = 2 omega_s is followed in Fig. 16."""
+FIG16_SIMULATED = (1.0, 2.0, 3.0, 4.0, 4.25, 4.5, 5.0, 6.0, 7.0)
+"""Trails (in) of Fig. 16's simulation points."""
+
+FIG17_TRAIL = 4.3
+"""Trail (in) of Fig. 17."""
+
+_COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown",
+            "tab:gray")
+
+
+def _subplots(*args, **kwargs):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt.subplots(*args, layout="constrained", **kwargs)
+
+
+def _point_label(V0: float, T: float, E_r: float) -> str:
+    return f"$V_0$ = {V0:g} in/s, $T$ = {T:g} in ($E_r$ = {E_r:.2f} 1/s)"
+
+
+# -- data -------------------------------------------------------------------------
+
+def _ratio_grid() -> np.ndarray:
+    """omega/omega_s from 0.5 to 3, dense across the band at 2 and across the
+    much narrower second-order resonance just above 1 (width ~0.002)."""
+    return np.unique(np.concatenate([np.linspace(0.5, 3.0, 251), np.linspace(1.95, 2.05, 201),
+                                     np.linspace(0.995, 1.005, 101)]))
+
+
+def frequency_sweep(params: Parameters, points=POINTS, delta_ratio: float = DELTA_RATIO,
+                    ratios=None, case: str = "A") -> dict:
+    """Fig. 12 data: E_max against omega/omega_s at fixed delta_N/N0 for each point.
+
+    Returns a dict with ``ratio`` (m,), and per point (arrays of shape
+    (k,) or (k, m)): ``V0``, ``T``, ``E_r``, ``omega_s``, ``E_max``,
+    ``liouville_error``, ``n_steps``.
+    """
+    ratios = _ratio_grid() if ratios is None else np.asarray(ratios, dtype=float)
+    modes = [shimmy_mode(params, V0, T) for V0, T in points]
+    V0 = np.array([m.V0 for m in modes])
+    T = np.array([m.T for m in modes])
+    omega_s = np.array([m.omega_s for m in modes])
+    e_max, error, steps = floquet_points(params, V0[:, None], T[:, None],
+                                         delta_ratio * params.N0,
+                                         omega_s[:, None] * ratios[None, :], case)
+    return {"ratio": ratios, "V0": V0, "T": T, "E_r": np.array([m.E_r for m in modes]),
+            "omega_s": omega_s, "E_max": e_max, "liouville_error": error, "n_steps": steps,
+            "delta_ratio": delta_ratio, "case": case}
+
+
+def amplitude_sweep(params: Parameters, points=POINTS, deltas=None, ratio: float = 2.0,
+                    case: str = "A") -> dict:
+    """Fig. 13 data: E_max against delta_N/N0 at omega = ratio * omega_s."""
+    deltas = np.linspace(0.0, 0.2, 41) if deltas is None else np.asarray(deltas, dtype=float)
+    modes = [shimmy_mode(params, V0, T) for V0, T in points]
+    V0 = np.array([m.V0 for m in modes])
+    T = np.array([m.T for m in modes])
+    omega_s = np.array([m.omega_s for m in modes])
+    e_max, error, steps = floquet_points(params, V0[:, None], T[:, None],
+                                         deltas[None, :] * params.N0,
+                                         ratio * omega_s[:, None], case)
+    return {"delta_ratio": deltas, "V0": V0, "T": T, "E_r": np.array([m.E_r for m in modes]),
+            "omega_s": omega_s, "E_max": e_max, "liouville_error": error, "n_steps": steps,
+            "ratio": ratio, "case": case}
+
+
+def case_sweep(params: Parameters, point=CASE_POINT, delta_ratio: float = DELTA_RATIO,
+               ratios=None, cases=tuple(CASES)) -> dict:
+    """Fig. 14 data: E_max against omega for the tire-constant cases A-G."""
+    ratios = np.linspace(1.95, 2.05, 401) if ratios is None else np.asarray(ratios, dtype=float)
+    mode = shimmy_mode(params, *point)
+    omega = ratios * mode.omega_s
+    results = [floquet_points(params, mode.V0, mode.T, delta_ratio * params.N0, omega, case)
+               for case in cases]
+    return {"cases": tuple(cases), "ratio": ratios, "omega": omega, "V0": mode.V0,
+            "T": mode.T, "E_r": mode.E_r, "omega_s": mode.omega_s,
+            "E_max": np.array([r[0] for r in results]),
+            "liouville_error": np.array([r[1] for r in results]),
+            "n_steps": np.array([r[2] for r in results]), "delta_ratio": delta_ratio}
+
+
+def unbalanced(params: Parameters) -> Parameters:
+    """``params`` with the paper's static imbalance e1 = 0.25 in, e2 = 0."""
+    return params.replace(**IMBALANCE)
+
+
+def unbalanced_exponents(params: Parameters, V0, T):
+    """E_max of the unbalanced wheel at points (V0, T): omega = omega_c = V0/R_e,
+    delta_N from `loads.normal_load` (Eq. 29-30).  Returns
+    (e_max, liouville_error, n_steps, delta_N, omega) arrays."""
+    wheel = unbalanced(params)
+    delta_N, omega = source_load(wheel, "imbalance")
+    V0, T = np.broadcast_arrays(np.asarray(V0, dtype=float), np.asarray(T, dtype=float))
+    dN = np.array([delta_N(v, t) for v, t in zip(V0.ravel(), T.ravel())]).reshape(V0.shape)
+    om = np.array([omega(v, t) for v, t in zip(V0.ravel(), T.ravel())]).reshape(V0.shape)
+    e_max, error, steps = floquet_points(wheel, V0, T, dN, om)
+    return e_max, error, steps, dN, om
+
+
+def unbalanced_diagram(params: Parameters, V0_grid, T_grid) -> dict:
+    """Fig. 15 data: E_max of the unbalanced wheel and E_r of the reference
+    case over a (T, V0) grid."""
+    V0_grid = np.asarray(V0_grid, dtype=float)
+    T_grid = np.asarray(T_grid, dtype=float)
+    V0, T = np.meshgrid(V0_grid, T_grid)
+    e_max, error, steps, dN, om = unbalanced_exponents(params, V0, T)
+    reference = stability_map(params, V0_grid, T_grid)
+    return {"V0": V0_grid, "T": T_grid, "E_max": e_max, "E_r": reference["E_r"].values,
+            "omega_s": reference["omega_s"].values, "liouville_error": error,
+            "n_steps": steps, "delta_N": dN, "omega": om}
+
+
+def _resonance_curve(params: Parameters, T, harmonic: int) -> np.ndarray:
+    """V0 (in/s) of V0/R_e = harmonic * omega_s at each trail; NaN where none."""
+    speeds = np.full(len(T), np.nan)
+    for k, trail in enumerate(T):
+        try:
+            speeds[k] = resonance_speed(params, trail, harmonic, V0_RANGE)
+        except NoResonanceError:
+            pass
+    return speeds
+
+
+def rolling_resistance(wheel: Parameters, t_end: float = 1.5, probe: float = -5.0) -> float:
+    """The contact-point force F_x (lb) that keeps the mean spin rate of the
+    simulated (full-model) wheel at V0/R_e (see the module docstring).
+
+    The spin acceleration is linear in F_x; it is measured (a straight-line
+    fit of theta'(t) after 0.3 s) with F_x = 0 and F_x = ``probe`` from steady
+    rolling with psi = 1e-6 rad, and F_x interpolated to zero acceleration.
+    """
+    from .simulate import simulate_batch, steady_rolling
+
+    runs = [wheel.replace(F_x=0.0), wheel.replace(F_x=probe)]
+    t_eval = np.linspace(0.0, t_end, int(round(t_end * 1000)) + 1)
+    results = simulate_batch(runs, t_end, np.array([steady_rolling(r, 1e-6) for r in runs]),
+                             t_eval=t_eval)
+    keep = t_eval > 0.3
+    slopes = [np.polyfit(r.t[keep], r.state("theta_dot")[keep], 1)[0] for r in results]
+    return probe * slopes[0] / (slopes[0] - slopes[1])
+
+
+def simulated_rates(runs: list[Parameters], expected) -> np.ndarray:
+    """Growth rates (1/s) of psi(t) from full-model simulations (`simulate`).
+
+    ``expected`` (1/s, one per run, e.g. the Floquet E_max) sets only the
+    record: growing runs start at psi = 1e-6 rad and end before psi reaches
+    ~1e-2 rad (linear range); decaying ones start at 1e-3 rad and stop
+    before psi falls to ~1e-9 rad.  The rate is fitted (`growth_rate`) on the
+    second half of the record, after the faster Floquet mode has died out.
+    """
+    from .simulate import growth_rate, simulate_batch, steady_rolling
+
+    expected = np.asarray(expected, dtype=float)
+    psi0 = np.where(expected > 0, 1e-6, 1e-3)
+    t_end = np.clip(np.where(expected > 0, 9.0, 13.0) / np.maximum(np.abs(expected), 1e-3),
+                    1.5, 6.0)
+    n_out = 4001
+    t_eval = np.array([np.linspace(0.0, te, n_out) for te in t_end])
+    x0 = np.array([steady_rolling(r, a) for r, a in zip(runs, psi0)])
+    atol = np.full(8, 1e-10)
+    atol[[0, 1, 2, 5]] = 1e-15        # lateral states: Delta, psi_t, psi, psi'
+    results = simulate_batch(runs, t_end, x0, t_eval=t_eval, atol=atol)
+    rates = np.empty(len(runs))
+    for k, result in enumerate(results):
+        if not result.success:
+            raise RuntimeError(f"simulation {k} of Fig. 16 failed: {result.message}")
+        rates[k] = growth_rate(result, t_skip=0.5 * t_end[k]).rate
+    return rates
+
+
+def resonance_line(params: Parameters, trails=FIG16_TRAILS, simulated=FIG16_SIMULATED,
+                   simulate: bool = True) -> dict:
+    """Fig. 16 data: along omega_c = 2 omega_s, E_r (reference) and E_max of
+    the unbalanced wheel (Floquet), and simulated growth rates of both."""
+    trails = np.asarray(trails, dtype=float)
+    V0 = _resonance_curve(params, trails, 2)
+    ok = np.isfinite(V0)
+    trails, V0 = trails[ok], V0[ok]
+    E_r = np.array([shimmy_mode(params, v, t).E_r for v, t in zip(V0, trails)])
+    e_max, error, steps, dN, om = unbalanced_exponents(params, V0, trails)
+    data = {"T": trails, "V0": V0, "E_r": E_r, "E_max": e_max, "liouville_error": error,
+            "n_steps": steps, "delta_N": dN, "omega": om}
+    if simulate:
+        T_sim = np.asarray(simulated, dtype=float)
+        V_sim = _resonance_curve(params, T_sim, 2)
+        T_sim, V_sim = T_sim[np.isfinite(V_sim)], V_sim[np.isfinite(V_sim)]
+        E_r_sim = np.array([shimmy_mode(params, v, t).E_r for v, t in zip(V_sim, T_sim)])
+        e_sim, *_ = unbalanced_exponents(params, V_sim, T_sim)
+        wheels = [unbalanced(params).replace(V0=v, T=t) for v, t in zip(V_sim, T_sim)]
+        wheels = [w.replace(F_x=rolling_resistance(w)) for w in wheels]
+        references = [params.replace(V0=v, T=t) for v, t in zip(V_sim, T_sim)]
+        data.update({"T_sim": T_sim, "V0_sim": V_sim, "E_r_at_sim": E_r_sim,
+                     "E_max_at_sim": e_sim, "F_x_sim": np.array([w.F_x for w in wheels]),
+                     "rate_unbalanced_sim": simulated_rates(wheels, e_sim),
+                     "rate_reference_sim": simulated_rates(references, E_r_sim)})
+    return data
+
+
+def trail_section(params: Parameters, T: float = FIG17_TRAIL, V0=None) -> dict:
+    """Fig. 17 data: E_r (reference) and E_max (unbalanced) against V0 at trail T."""
+    resonance = {h: _resonance_curve(params, [T], h)[0] for h in (1, 2)}
+    if V0 is None:
+        V0 = np.linspace(V0_RANGE[0], V0_RANGE[1], 296)
+        if np.isfinite(resonance[2]):
+            V0 = np.union1d(V0, np.linspace(resonance[2] - 80.0, resonance[2] + 80.0, 161))
+    V0 = np.asarray(V0, dtype=float)
+    E_r = stability_map(params, V0, [T])["E_r"].values[0]
+    e_max, error, steps, dN, om = unbalanced_exponents(params, V0, np.full(V0.shape, T))
+    return {"T": T, "V0": V0, "E_r": E_r, "E_max": e_max, "liouville_error": error,
+            "n_steps": steps, "delta_N": dN, "omega": om, "resonance": resonance}
+
+
+# -- figures --------------------------------------------------------------------------
+
+def _finish(fig, ax_list, title: str, note: str) -> None:
+    for ax in ax_list:
+        limits = ax.get_ylim()
+        ax.axhline(0.0, color="black", lw=0.8)     # E_max = 0: the stability limit,
+        ax.set_ylim(limits)                         # drawn only where it is in range
+        ax.grid(True, lw=0.4, alpha=0.5)
+    fig.suptitle(title)
+    fig.supxlabel(note, fontsize=7.5)
+
+
+@figure("12")
+def fig12(params: Parameters, out_dir: Path) -> list[Path]:
+    """Fig. 12: E_max against omega/omega_s at delta_N/N0 = 0.1, three points."""
+    d = frequency_sweep(params)
+    fig, (ax, zoom) = _subplots(1, 2, figsize=(12.0, 5.0), width_ratios=(3, 2))
+    for k in range(len(d["V0"])):
+        label = _point_label(d["V0"][k], d["T"][k], d["E_r"][k])
+        for a in (ax, zoom):
+            a.plot(d["ratio"], d["E_max"][k], color=_COLOURS[k], lw=1.6,
+                   label=label if a is ax else None)
+            a.axhline(d["E_r"][k], color=_COLOURS[k], lw=0.9, ls="--")
+    ax.set_xlim(0.5, 3.0)
+    zoom.set_xlim(1.95, 2.05)
+    for a in (ax, zoom):
+        a.set_xlabel(r"$\omega / \omega_s$")
+        a.set_ylabel(r"$E_{max}$ (1/s)")
+    ax.set_title("0.5 to 3", fontsize=10)
+    zoom.set_title("zoom near 2", fontsize=10)
+    ax.legend(fontsize=8.5, loc="center", title="solid: $E_{max}$; dashed: $E_r$ "
+              "(constant load, $\\delta_N$ = 0)", title_fontsize=8.5)
+    _finish(fig, (ax, zoom),
+            f"Fig. 12  Effect of normal load oscillation frequency on stability "
+            f"($\\delta_N/N_0$ = {d['delta_ratio']:g}, case A)",
+            f"Eq. 24 with $N(t) = N_0 + \\delta_N \\cos\\omega t$, Floquet (Eq. 31); "
+            f"$N_0$ = {params.N0:g} lb; points and $\\delta_N/N_0$ are our choice")
+    header = (f"Fig. 12: E_max (Eq. 31) of Eq. 24 with N(t) = N0 + delta_N cos(omega t), "
+              f"delta_N/N0 = {d['delta_ratio']!r}, N0 = {params.N0!r} lb, case A\n"
+              "columns: V0 (in/s), T (in), E_r (1/s, reference), omega_s (rad/s), "
+              "omega/omega_s, omega (rad/s), E_max (1/s), Liouville error, Magnus steps")
+    n = d["ratio"].size
+    rep = lambda key: np.repeat(d[key], n)  # noqa: E731
+    columns = {"V0_in_per_s": rep("V0"), "T_in": rep("T"), "E_r_per_s": rep("E_r"),
+               "omega_s_rad_per_s": rep("omega_s"), "omega_ratio": np.tile(d["ratio"], len(d["V0"])),
+               "omega_rad_per_s": d["omega_s"][:, None] * d["ratio"][None, :],
+               "E_max_per_s": d["E_max"], "liouville_error": d["liouville_error"],
+               "n_steps": d["n_steps"]}
+    return [save_png(fig, out_dir / "fig12_load_frequency.png"),
+            save_csv(out_dir / "fig12_load_frequency.csv", header, columns)]
+
+
+@figure("13")
+def fig13(params: Parameters, out_dir: Path) -> list[Path]:
+    """Fig. 13: E_max against delta_N/N0 at omega = 2 omega_s, same points."""
+    d = amplitude_sweep(params)
+    fig, ax = _subplots(figsize=(9.0, 5.2))
+    for k in range(len(d["V0"])):
+        ax.plot(d["delta_ratio"], d["E_max"][k], color=_COLOURS[k], lw=1.8,
+                label=_point_label(d["V0"][k], d["T"][k], d["E_r"][k]))
+        ax.axhline(d["E_r"][k], color=_COLOURS[k], lw=0.9, ls="--")
+    ax.set_xlim(d["delta_ratio"][0], d["delta_ratio"][-1])
+    ax.set_xlabel(r"$\delta_N / N_0$")
+    ax.set_ylabel(r"$E_{max}$ (1/s)")
+    ax.legend(fontsize=9, loc="lower right", title="solid: $E_{max}$; dashed: $E_r$",
+              title_fontsize=9)
+    _finish(fig, (ax,),
+            r"Fig. 13  Effect of normal load oscillation magnitude on stability "
+            r"($\omega = 2\,\omega_s$, case A)",
+            f"Eq. 24 with $N(t) = N_0 + \\delta_N \\cos\\omega t$, Floquet (Eq. 31); "
+            f"$N_0$ = {params.N0:g} lb; range of $\\delta_N/N_0$ our choice "
+            f"($\\mu_1$ of Table 2 changes sign at 0.237)")
+    n = d["delta_ratio"].size
+    rep = lambda key: np.repeat(d[key], n)  # noqa: E731
+    header = (f"Fig. 13: E_max (Eq. 31) at omega = {d['ratio']!r} omega_s, N0 = {params.N0!r} lb, "
+              "case A\ncolumns: V0 (in/s), T (in), E_r (1/s), omega_s (rad/s), delta_N/N0, "
+              "E_max (1/s), Liouville error, Magnus steps")
+    columns = {"V0_in_per_s": rep("V0"), "T_in": rep("T"), "E_r_per_s": rep("E_r"),
+               "omega_s_rad_per_s": rep("omega_s"),
+               "delta_N_over_N0": np.tile(d["delta_ratio"], len(d["V0"])),
+               "E_max_per_s": d["E_max"], "liouville_error": d["liouville_error"],
+               "n_steps": d["n_steps"]}
+    return [save_png(fig, out_dir / "fig13_load_magnitude.png"),
+            save_csv(out_dir / "fig13_load_magnitude.csv", header, columns)]
+
+
+@figure("14")
+def fig14(params: Parameters, out_dir: Path) -> list[Path]:
+    """Fig. 14: E_max against omega for the tire-constant cases A-G."""
+    d = case_sweep(params)
+    fig, ax = _subplots(figsize=(10.5, 5.8))
+    styles = ("-", "-", "--", "-.", ":", "--", "-.")
+    for k, case in enumerate(d["cases"]):
+        ax.plot(d["omega"], d["E_max"][k], color=_COLOURS[k], ls=styles[k],
+                lw=2.2 if case in "AB" else 1.6, label=f"{case}: {CASE_DESCRIPTIONS[case]}")
+    ax.axhline(d["E_r"], color="black", lw=1.0, ls=(0, (1, 1)),
+               label=f"$E_r$ (constant load) = {d['E_r']:.2f} 1/s")
+    ax.set_xlim(d["omega"][0], d["omega"][-1])
+    ax.set_xlabel(r"$\omega$ (rad/s)")
+    ax.set_ylabel(r"$E_{max}$ (1/s)")
+    top = ax.secondary_xaxis("top", functions=(lambda w: w / d["omega_s"],
+                                                lambda r: r * d["omega_s"]))
+    top.set_xlabel(r"$\omega / \omega_s$")
+    ax.legend(fontsize=8.5, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+    _finish(fig, (ax,),
+            f"Fig. 14  Effect of tire constant assumptions on stability "
+            f"($V_0$ = {d['V0']:g} in/s, $T$ = {d['T']:g} in, $\\delta_N/N_0$ = {d['delta_ratio']:g})",
+            f"cases as the paper lists them (Eq. 22 load coefficients set to zero); "
+            f"$\\omega_s$ = {d['omega_s']:.2f} rad/s, $N_0$ = {params.N0:g} lb")
+    n = d["omega"].size
+    header = (f"Fig. 14: E_max (Eq. 31) at V0 = {d['V0']!r} in/s, T = {d['T']!r} in, "
+              f"delta_N/N0 = {d['delta_ratio']!r}, N0 = {params.N0!r} lb; E_r = {d['E_r']!r} 1/s, "
+              f"omega_s = {d['omega_s']!r} rad/s\n"
+              "cases: " + "; ".join(f"{c} = {CASE_DESCRIPTIONS[c]} (zero: {', '.join(CASES[c]) or '-'})"
+                                    for c in d["cases"]) + "\n"
+              "columns: case (0 = A ... 6 = G), omega (rad/s), omega/omega_s, E_max (1/s), "
+              "Liouville error, Magnus steps")
+    columns = {"case_index": np.repeat(np.arange(len(d["cases"])), n),
+               "omega_rad_per_s": np.tile(d["omega"], len(d["cases"])),
+               "omega_ratio": np.tile(d["ratio"], len(d["cases"])),
+               "E_max_per_s": d["E_max"], "liouville_error": d["liouville_error"],
+               "n_steps": d["n_steps"]}
+    return [save_png(fig, out_dir / "fig14_tire_cases.png"),
+            save_csv(out_dir / "fig14_tire_cases.csv", header, columns)]
+
+
+def _diagram(ax, d, first, second, trails) -> list:
+    """Shade the reference (E_r) and unbalanced-wheel (E_max) regions; the legend handles."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    V0, T = d["V0"], d["T"]
+    ref_unstable = d["E_r"] > 0
+    new_unstable = (d["E_max"] > 0) & ~ref_unstable
+    ax.contourf(V0, T, ref_unstable.astype(float), levels=[-0.5, 0.5, 1.5],
+                colors=["#cfe3f5", "#f7d0c8"])
+    ax.contourf(V0, T, new_unstable.astype(float), levels=[0.5, 1.5], colors=["#d62728"])
+    ax.contour(V0, T, d["E_r"], levels=[0.0], colors="black", linewidths=1.8)
+    ax.contour(V0, T, d["E_max"], levels=[0.0], colors="#8b0000", linewidths=1.0)
+    ax.plot(first, trails, color="tab:purple", lw=1.4, ls=":")
+    ax.plot(second, trails, color="tab:green", lw=1.6, ls="-.")
+    ax.set_xlim(V0[0], V0[-1])
+    ax.set_ylim(T[0], T[-1])
+    ax.set_xlabel("forward speed $V_0$ (in/s)")
+    ax.set_ylabel("trail $T$ (in)")
+    return [Patch(color="#cfe3f5", label="stable"),
+            Patch(color="#f7d0c8", label="unstable, reference case ($E_r > 0$)"),
+            Patch(color="#d62728", label="unstable only with the imbalance ($E_{max} > 0$)"),
+            Line2D([], [], color="black", lw=1.8, label="$E_r = 0$ (reference, Fig. 9)"),
+            Line2D([], [], color="#8b0000", lw=1.0, label="$E_{max} = 0$ (unbalanced wheel)"),
+            Line2D([], [], color="tab:green", lw=1.6, ls="-.", label=r"$\omega_c = 2\,\omega_s$"),
+            Line2D([], [], color="tab:purple", lw=1.4, ls=":", label=r"$\omega_c = \omega_s$")]
+
+
+@figure("15")
+def fig15(params: Parameters, out_dir: Path) -> list[Path]:
+    """Fig. 15: stability diagram of the unbalanced wheel (e1 = 0.25 in) by
+    Floquet theory over the reference diagram, with omega_c = 2 omega_s."""
+    from matplotlib.patches import Rectangle
+
+    n_V0, n_T = FIG15_GRID
+    full = unbalanced_diagram(params, np.linspace(*V0_RANGE, n_V0), np.linspace(*T_RANGE, n_T))
+    (v_lo, v_hi, v_n), (t_lo, t_hi, t_n) = FIG15_ZOOM
+    zoom = unbalanced_diagram(params, np.linspace(v_lo, v_hi, v_n), np.linspace(t_lo, t_hi, t_n))
+    trails = np.linspace(*T_RANGE, 161)
+    first, second = _resonance_curve(params, trails, 1), _resonance_curve(params, trails, 2)
+    fig, (ax, ax_zoom) = _subplots(1, 2, figsize=(14.0, 6.0), width_ratios=(1.35, 1))
+    handles = _diagram(ax, full, first, second, trails)
+    _diagram(ax_zoom, zoom, first, second, trails)
+    ax.add_patch(Rectangle((v_lo, t_lo), v_hi - v_lo, t_hi - t_lo, fill=False, ec="0.2",
+                           lw=0.9, ls="--"))
+    ax.set_title(f"full diagram ({n_V0} x {n_T} grid)", fontsize=10)
+    ax_zoom.set_title(f"zoom on the band along $\\omega_c = 2\\,\\omega_s$ ({v_n} x {t_n} grid)",
+                      fontsize=10)
+    fig.legend(handles=handles, loc="outside lower center", ncol=4, fontsize=8.5)
+    fig.suptitle("Fig. 15  Stability diagram, unbalanced wheel ($e_1$ = 0.25 in, $e_2$ = 0), "
+                 "Floquet theory")
+    header = (f"Fig. 15: unbalanced wheel e1 = 0.25 in, e2 = 0: omega = omega_c = V0/R_e "
+              f"(R_e = {params.R_e!r} in), delta_N from loads.normal_load (Eq. 29-30), E_max by "
+              f"Floquet (Eq. 31) of Eq. 24; E_r of the reference case (Eq. 24, N0 = {params.N0!r} lb)\n"
+              "rows: the full diagram, then the zoom (column 'zoom' = 1)\n"
+              "columns: zoom, V0 (in/s), T (in), E_r (1/s), E_max (1/s), delta_N (lb), "
+              "omega (rad/s), Liouville error, Magnus steps")
+    parts = []
+    for flag, d in ((0, full), (1, zoom)):
+        V0, T = np.meshgrid(d["V0"], d["T"])
+        parts.append({"zoom": np.full(V0.size, flag), "V0_in_per_s": V0, "T_in": T,
+                      "E_r_per_s": d["E_r"], "E_max_per_s": d["E_max"],
+                      "delta_N_lb": d["delta_N"], "omega_rad_per_s": d["omega"],
+                      "liouville_error": d["liouville_error"], "n_steps": d["n_steps"]})
+    columns = {k: np.concatenate([np.ravel(p[k]) for p in parts]) for k in parts[0]}
+    return [save_png(fig, out_dir / "fig15_unbalanced_diagram.png"),
+            save_csv(out_dir / "fig15_unbalanced_diagram.csv", header, columns)]
+
+
+@figure("16")
+def fig16(params: Parameters, out_dir: Path) -> list[Path]:
+    """Fig. 16: E_max along omega_c = 2 omega_s, reference and unbalanced wheel,
+    Floquet curves and full-model simulation points."""
+    d = resonance_line(params)
+    fig, ax = _subplots(figsize=(10.0, 5.8))
+    ax.plot(d["T"], d["E_r"], color="tab:blue", lw=1.8, label="reference case, $E_r$ (Eq. 24)")
+    ax.plot(d["T"], d["E_max"], color="tab:red", lw=1.8,
+            label="unbalanced wheel, $E_{max}$ (Floquet, Eq. 24)")
+    ax.plot(d["T_sim"], d["rate_reference_sim"], "o", mfc="none", mec="tab:blue", ms=8, mew=1.6,
+            label="reference case, simulation (full model)")
+    ax.plot(d["T_sim"], d["rate_unbalanced_sim"], "s", mfc="none", mec="tab:red", ms=8, mew=1.6,
+            label="unbalanced wheel, simulation (full model)")
+    ax.set_xlim(d["T"][0], d["T"][-1])
+    ax.set_xlabel("trail $T$ (in) on the curve $\\omega_c = 2\\,\\omega_s$")
+    ax.set_ylabel("$E_{max}$ (1/s)")
+    T_of_V = lambda v: np.interp(v, d["V0"], d["T"])  # noqa: E731
+    V_of_T = lambda t: np.interp(t, d["T"], d["V0"])  # noqa: E731
+    top = ax.secondary_xaxis("top", functions=(V_of_T, T_of_V))
+    ticks = np.arange(200.0 * math.ceil(d["V0"][0] / 200.0), d["V0"][-1], 200.0)
+    top.set_xticks(ticks)
+    top.set_xlabel("$V_0$ (in/s) on the curve")
+    ax.legend(fontsize=9, loc="upper right")
+    _finish(fig, (ax,), r"Fig. 16  Stability on $\omega_c = 2\,\omega_s$ ($e_1$ = 0.25 in, $e_2$ = 0)",
+            "simulations: full model (Eq. 21) from steady rolling, rate of $\\psi(t)$ fitted after the "
+            "transient; unbalanced runs with the rolling-resistance $F_x$ that holds $\\omega_c$")
+    header = (f"Fig. 16: along V0/R_e = 2 omega_s(V0, T), N0 = {params.N0!r} lb, e1 = 0.25 in\n"
+              "columns: T (in), V0 (in/s), E_r (1/s, reference), E_max (1/s, unbalanced, Floquet), "
+              "delta_N (lb), omega (rad/s), Liouville error, Magnus steps")
+    columns = {k: d[v] for k, v in (("T_in", "T"), ("V0_in_per_s", "V0"), ("E_r_per_s", "E_r"),
+                                    ("E_max_per_s", "E_max"), ("delta_N_lb", "delta_N"),
+                                    ("omega_rad_per_s", "omega"), ("liouville_error", "liouville_error"),
+                                    ("n_steps", "n_steps"))}
+    sim_header = ("Fig. 16 simulation points (full model, simulate.simulate_batch; growth_rate of psi)\n"
+                  "columns: T (in), V0 (in/s), E_r (1/s), E_max Floquet (1/s), F_x applied (lb), "
+                  "rate of the unbalanced wheel (1/s), rate of the reference case (1/s)")
+    sim_columns = {k: d[v] for k, v in (("T_in", "T_sim"), ("V0_in_per_s", "V0_sim"),
+                                        ("E_r_per_s", "E_r_at_sim"), ("E_max_per_s", "E_max_at_sim"),
+                                        ("F_x_lb", "F_x_sim"),
+                                        ("rate_unbalanced_sim_per_s", "rate_unbalanced_sim"),
+                                        ("rate_reference_sim_per_s", "rate_reference_sim"))}
+    return [save_png(fig, out_dir / "fig16_resonance_line.png"),
+            save_csv(out_dir / "fig16_resonance_line.csv", header, columns),
+            save_csv(out_dir / "fig16_simulations.csv", sim_header, sim_columns)]
+
+
+@figure("17")
+def fig17(params: Parameters, out_dir: Path) -> list[Path]:
+    """Fig. 17: E_max against V0 at constant trail, reference and unbalanced."""
+    d = trail_section(params)
+    fig, (ax, zoom) = _subplots(1, 2, figsize=(13.0, 5.4), width_ratios=(3, 2))
+    resonance = d["resonance"][2]
+    for a in (ax, zoom):
+        a.plot(d["V0"], d["E_r"], color="tab:blue", lw=1.8, label="reference case, $E_r$")
+        a.plot(d["V0"], d["E_max"], color="tab:red", lw=1.4,
+               label="unbalanced wheel ($e_1$ = 0.25 in), $E_{max}$ (Floquet)")
+        for h, style, colour, name in ((1, ":", "tab:purple", r"$\omega_c = \omega_s$"),
+                                       (2, "-.", "tab:green", r"$\omega_c = 2\,\omega_s$")):
+            if np.isfinite(d["resonance"][h]):
+                a.axvline(d["resonance"][h], color=colour, ls=style, lw=1.2,
+                          label=f"{name} ($V_0$ = {d['resonance'][h]:.0f} in/s)")
+        a.set_xlabel("forward speed $V_0$ (in/s)")
+        a.set_ylabel("$E_{max}$ (1/s)")
+    ax.set_xlim(d["V0"][0], d["V0"][-1])
+    ax.legend(fontsize=9, loc="lower left")
+    if np.isfinite(resonance):
+        near = np.abs(d["V0"] - resonance) <= 80.0
+        zoom.set_xlim(resonance - 80.0, resonance + 80.0)
+        values = np.concatenate([d["E_r"][near], d["E_max"][near]])
+        pad = 0.1 * np.ptp(values) + 0.05
+        zoom.set_ylim(values.min() - pad, values.max() + pad)
+        zoom.set_title("zoom near $\\omega_c = 2\\,\\omega_s$", fontsize=10)
+    _finish(fig, (ax, zoom), f"Fig. 17  Stability at constant trail, $T$ = {d['T']:g} in",
+            f"$\\omega = \\omega_c = V_0/R_e$, $\\delta_N$ from Eq. 29-30 (loads.normal_load); "
+            f"$N_0$ = {params.N0:g} lb; trail our choice")
+    header = (f"Fig. 17: T = {d['T']!r} in, N0 = {params.N0!r} lb, unbalanced wheel e1 = 0.25 in\n"
+              "columns: V0 (in/s), E_r (1/s, reference), E_max (1/s, unbalanced, Floquet), delta_N (lb), "
+              "omega (rad/s), Liouville error, Magnus steps")
+    columns = {"V0_in_per_s": d["V0"], "E_r_per_s": d["E_r"], "E_max_per_s": d["E_max"],
+               "delta_N_lb": d["delta_N"], "omega_rad_per_s": d["omega"],
+               "liouville_error": d["liouville_error"], "n_steps": d["n_steps"]}
+    return [save_png(fig, out_dir / "fig17_constant_trail.png"),
+            save_csv(out_dir / "fig17_constant_trail.csv", header, columns)]

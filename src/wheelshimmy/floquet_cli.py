@@ -1,0 +1,79 @@
+"""The ``wheelshimmy floquet`` command: Floquet exponents (Eq. 31) of the
+shimmy equation (Eq. 24) with an oscillating normal load at one point."""
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+
+from .cli import UsageError, command
+from .floquet import CASE_DESCRIPTIONS, CASES, LiouvilleError, shimmy_exponents
+from .linear import shimmy_mode
+from .params import Parameters
+
+
+def _floquet_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--V0", type=float, metavar="IN_PER_S",
+                        help="forward speed V0 (in/s, > 0; default: V0 of the parameters)")
+    parser.add_argument("--T", type=float, metavar="IN",
+                        help="trail T (in, Eq. 25; default: T of the parameters)")
+    parser.add_argument("--delta-N", type=float, default=0.0, metavar="LB",
+                        help="amplitude delta_N of N(t) = N0 + delta_N cos(omega t) (lb, Eq. 30; "
+                             "default 0: the reference case)")
+    frequency = parser.add_mutually_exclusive_group()
+    frequency.add_argument("--omega", type=float, metavar="RAD_PER_S",
+                           help="frequency omega of the load oscillation (rad/s, > 0)")
+    frequency.add_argument("--omega-ratio", type=float, metavar="R",
+                           help="omega as a multiple of the shimmy frequency omega_s(V0, T) "
+                                "(default 2: the parametric resonance)")
+    parser.add_argument("--case", default="A", choices=tuple(CASES),
+                        help="tire-constant assumptions of Fig. 14 (default A: Table 2)")
+    parser.add_argument("--e-tol", type=float, default=1e-6, metavar="PER_S",
+                        help="accuracy of E_max by step doubling (1/s, default 1e-6)")
+
+
+def _format_rate(value: float) -> str:
+    return "-inf (underflowed)" if value == -math.inf else f"{value:.6g}"
+
+
+@command("floquet", "Floquet growth-decay rates E_i (Eq. 31) of Eq. 24 with the normal load "
+         "N(t) = N0 + delta_N cos(omega t), and the verdict", _floquet_arguments)
+def _floquet(args: argparse.Namespace, params: Parameters) -> int:
+    V0 = params.V0 if args.V0 is None else args.V0
+    T = params.T if args.T is None else args.T
+    if not (args.e_tol > 0 and math.isfinite(args.e_tol)):
+        raise UsageError(f"--e-tol = {args.e_tol!r} is out of range: must be > 0 (1/s)")
+    try:
+        mode = shimmy_mode(params, V0, T)
+    except ValueError as err:
+        raise UsageError(str(err)) from None
+    if args.omega is not None:
+        omega = args.omega
+    else:
+        omega = (2.0 if args.omega_ratio is None else args.omega_ratio) * mode.omega_s
+        if not omega > 0:
+            raise UsageError(f"--omega-ratio = {args.omega_ratio!r} is out of range: must be > 0")
+    try:
+        result = shimmy_exponents(params, V0, T, args.delta_N, omega, args.case, e_tol=args.e_tol)
+    except (LiouvilleError, RuntimeError) as err:
+        print(f"wheelshimmy: error: {' '.join(str(err).split())}", file=sys.stderr)
+        return 1
+    print(f"Eq. 24 with N(t) = N0 + delta_N cos(omega t), case {result.case} "
+          f"({CASE_DESCRIPTIONS[result.case]})")
+    print(f"V0 = {result.V0:g} in/s, T = {result.T:g} in, N0 = {result.N0:g} lb, "
+          f"delta_N = {result.delta_N:g} lb (delta_N/N0 = {result.delta_N / result.N0:.4g})")
+    print(f"omega = {result.omega:.6g} rad/s (omega/omega_s = {result.omega / mode.omega_s:.6g}), "
+          f"period P = {result.period:.6g} s")
+    print(f"E_max = {result.e_max:.6g} 1/s")
+    print("E_i (1/s): " + ", ".join(_format_rate(e) for e in result.exponents))
+    print(f"  (rates below {result.floquet.exponent_floor:.4g} 1/s are round-off of "
+          f"fast, well-damped modes, not their true values)")
+    print(f"Liouville error = {result.liouville_error:.3g} (relative; tolerance 1e-8)")
+    print(f"Magnus steps per period = {result.n_steps} "
+          f"(E_max changed by {result.e_change:.2g} 1/s on the last doubling)")
+    print(f"reference case (delta_N = 0): E_r = {mode.E_r:.6g} 1/s, "
+          f"omega_s = {mode.omega_s:.6g} rad/s")
+    verdict = ("stable (E_max < 0: the shimmy decays)" if result.stable
+               else "unstable (E_max >= 0: the shimmy grows)")
+    print(f"verdict: {verdict}")
+    return 0

@@ -1,0 +1,352 @@
+"""Eq. 24 with an oscillating normal load: the paper's claims, quantified.
+
+Section 3, "The Effect of Normal Load Oscillations on Wheel Shimmy": Floquet
+theory (Eq. 31) of Eq. 24 with N(t) = N0 + delta_N cos(omega t) (Eq. 30),
+cases A-G (Fig. 14), the unbalanced wheel (Figs. 15-17).
+
+Independent routes used as references:
+
+* delta_N = 0: the eigenvalues of [B] (``linear.shimmy_mode``, LAPACK) --
+  the monodromy route must give E_max = E_r;
+* step refinement (Richardson) for the accuracy of E_max;
+* the case lists checked through what they mean: which tire constants of
+  Eq. 22 (``Parameters.tire_constants``) then change with N;
+* simulations of the full model (``simulate``) and, for them, the Floquet
+  exponents of the full model itself: the variational equation of its
+  lateral states along the simulated periodic orbit (the generated analytic
+  Jacobian), integrated by the generic ``floquet.monodromy``.
+"""
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from scipy.interpolate import CubicSpline
+
+from wheelshimmy import Parameters
+from wheelshimmy import figures_floquet as ff
+from wheelshimmy import floquet as fq
+from wheelshimmy.generated import full_model
+from wheelshimmy.linear import resonance_speed, shimmy_mode
+from wheelshimmy.simulate import simulate, steady_rolling
+
+PAPER = Parameters.paper()
+N0 = PAPER.N0
+
+
+def tolerance(rate):
+    """The agreement asked for along Fig. 16: 5 % of |E_max| + 0.1 1/s."""
+    return 0.05 * abs(rate) + 0.1
+
+
+# -- cases A-G ------------------------------------------------------------------
+
+# Transcribed from the paper's list above Fig. 14 (coefficients set to zero).
+PAPER_LISTS = {
+    "A": set(),
+    "B": {"K1v", "CLv", "mu1v", "C1v", "C1vv", "C_v", "C2v"},
+    "C": {"K1v", "CLv", "mu1v", "C1v", "C1vv", "C2v"},
+    "D": {"K1v", "CLv", "mu1v", "C_v", "C2v"},
+    "E": {"K1v", "CLv", "C1v", "C1vv", "C_v", "C2v"},
+    "F": {"K1v", "mu1v", "C1v", "C1vv", "C_v", "C2v"},
+    "G": {"CLv", "mu1v", "C1v", "C1vv", "C_v", "C2v"},
+}
+# What each case means: the constants that still vary with N (C2v = 0 in Table 2).
+VARYING = {"A": {"C", "C1", "mu1", "K1", "C_L"}, "B": set(), "C": {"C"}, "D": {"C1"},
+           "E": {"mu1"}, "F": {"C_L"}, "G": {"K1"}}
+
+
+@pytest.mark.parametrize("case", "ABCDEFG")
+def test_cases_are_the_paper_lists_and_mean_what_they_say(case):
+    assert set(fq.CASES[case]) == PAPER_LISTS[case]
+    model = fq.case_parameters(PAPER, case)
+    low, high = model.tire_constants(N0 - 300.0, 1500.0), model.tire_constants(N0 + 300.0, 1500.0)
+    varying = {name for name in low._fields if getattr(low, name) != getattr(high, name)}
+    assert varying == VARYING[case]
+    # N0 = N_ref: the constants at the mean load are Table 2's in every case
+    assert model.tire_constants(N0, 1500.0) == PAPER.tire_constants(N0, 1500.0)
+
+
+def test_unknown_case_is_rejected():
+    with pytest.raises(fq.ParameterError, match="case = 'H'"):
+        fq.shimmy_exponents(PAPER, 1000.0, 4.0, 100.0, 150.0, case="H")
+
+
+# -- delta_N = 0: Floquet = eigenvalues -----------------------------------------
+
+@pytest.mark.parametrize("V0, T", [(100.0, 4.0), (1000.0, 4.0), (2000.0, 5.0), (3000.0, 7.0)])
+def test_zero_amplitude_gives_the_eigenvalues(V0, T):
+    """An independent route: LAPACK eigenvalues of [B] vs the monodromy of
+    the (then constant) Eq. 24 over an arbitrary period."""
+    mode = shimmy_mode(PAPER, V0, T)
+    for omega in (0.7 * mode.omega_s, 2.0 * mode.omega_s):
+        result = fq.shimmy_exponents(PAPER, V0, T, 0.0, omega)
+        assert abs(result.e_max - mode.E_r) < 1e-6
+        assert abs(result.exponents[1] - mode.E_r) < 1e-6          # the conjugate pair
+        slow = mode.eigenvalues[1].real                            # the slower real mode
+        assert abs(result.exponents[2] - slow) < 1e-6 * abs(slow)
+        assert result.liouville_error < 1e-8
+    points = fq.floquet_points(PAPER, V0, T, 0.0, 2.0 * mode.omega_s)[0]
+    assert abs(points - mode.E_r) < 1e-6
+
+
+# -- accuracy ---------------------------------------------------------------------
+
+@pytest.mark.parametrize("V0, T, ratio", [(2000.0, 5.0, 2.0),     # inside the tongue
+                                          (200.0, 5.0, 2.0),      # stiff: fast mode ~ -5e3 1/s
+                                          (1000.0, 6.0, 2.02)])   # near a tongue edge
+def test_e_max_converges_to_1e_6_under_step_refinement(V0, T, ratio):
+    omega = ratio * shimmy_mode(PAPER, V0, T).omega_s
+    result = fq.shimmy_exponents(PAPER, V0, T, 0.1 * N0, omega)
+    n = result.n_steps
+    fine = [fq.shimmy_exponents(PAPER, V0, T, 0.1 * N0, omega, n_steps=k * n).e_max
+            for k in (2, 4)]
+    # 4th order: the change drops ~16x per doubling; extrapolate
+    extrapolated = fine[1] + (fine[1] - fine[0]) / 15.0
+    assert abs(fine[1] - fine[0]) < abs(result.e_max - fine[0]) / 8 + 1e-9
+    assert abs(result.e_max - extrapolated) < 1e-6
+    assert result.e_change <= 1e-6
+    # the compiled map with its a-priori step rule, within a few 1e-6
+    assert abs(fq.floquet_points(PAPER, V0, T, 0.1 * N0, omega)[0] - extrapolated) < 3e-6
+
+
+def test_map_matches_single_points_and_takes_callables():
+    V0_grid, T_grid = np.array([500.0, 1500.0, 2500.0]), np.array([4.0, 6.0])
+    ds = fq.floquet_map(PAPER, V0_grid, T_grid, lambda V0, T: 0.05 * N0,
+                        lambda V0, T: V0 / PAPER.R_e)
+    assert ds["E_max"].dims == ("T", "V0") and ds["E_max"].shape == (2, 3)
+    for j, T in enumerate(T_grid):
+        for i, V0 in enumerate(V0_grid):
+            single = fq.shimmy_exponents(PAPER, V0, T, 0.05 * N0, V0 / PAPER.R_e)
+            assert abs(ds["E_max"].values[j, i] - single.e_max) < 3e-6
+    assert float(ds["liouville_error"].max()) < 1e-8
+
+
+def test_liouville_failure_raises():
+    """Too few steps for the stiff mode at 100 in/s: the step propagators are
+    numerically singular and the Liouville check must catch it."""
+    with pytest.raises(fq.LiouvilleError, match="Liouville check failed at V0 = 100"):
+        fq.floquet_points(PAPER, 100.0, 4.0, 310.0, 7.9, n_steps=8)
+    with pytest.raises(fq.LiouvilleError):
+        fq.shimmy_exponents(PAPER, 100.0, 4.0, 310.0, 7.9, n_steps=8)
+
+
+# -- out-of-range loads -------------------------------------------------------------
+
+def critical_amplitude(V0):
+    """delta_N at which C1 = C1v dN + (C1fv + C1vv dN) V0 (Eq. 22, C1f = 0)
+    reaches 0 at N = N0 - delta_N."""
+    p = PAPER
+    return p.C1fv * V0 / (p.C1v + p.C1vv * V0)
+
+
+def test_c1_out_of_range_raises_with_constant_load_and_speed():
+    critical = critical_amplitude(1500.0)
+    assert 0.29 < critical / N0 < 0.30          # so delta_N/N0 = 0.3 must fail at 1500 in/s
+    with pytest.raises(fq.LoadRangeError) as info:
+        fq.shimmy_exponents(PAPER, 1500.0, 4.0, 0.3 * N0, 160.0)
+    message = str(info.value)
+    assert "C1" in message and "N = 2170 lb" in message and "V0 = 1500 in/s" in message
+    fq.shimmy_exponents(PAPER, 1500.0, 4.0, 0.999 * critical, 160.0)    # just inside: a number
+    with pytest.raises(fq.LoadRangeError, match="C1"):
+        fq.shimmy_exponents(PAPER, 1500.0, 4.0, -1.001 * critical, 160.0)  # sign of delta_N
+    with pytest.raises(fq.LoadRangeError, match="V0 = 2000 in/s"):
+        fq.floquet_map(PAPER, [500.0, 2000.0], [4.0], 0.3 * N0, 100.0)
+
+
+def test_other_constants_and_lift_off_raise():
+    with pytest.raises(fq.LoadRangeError, match="tire leaves the road"):
+        fq.shimmy_exponents(PAPER, 1000.0, 4.0, 1.0 * N0, 100.0)
+    # C = C_f + C_v (N - 3100) reaches 0 at N = 864 lb, K1 = K1f + K1v (N - 3100)
+    # at 1485 lb with K1v = 1; C1 is made load-independent so that it stays > 0
+    with pytest.raises(fq.LoadRangeError, match="tire constant C "):
+        fq.shimmy_exponents(PAPER.replace(C1vv=0.0, C1v=0.0), 1000.0, 4.0, 0.75 * N0, 100.0)
+    with pytest.raises(fq.LoadRangeError, match="tire constant K1 "):
+        fq.shimmy_exponents(PAPER.replace(K1v=1.0, C1v=0.0, C1vv=0.0), 1000.0, 4.0, 0.6 * N0, 100.0)
+
+
+def test_command_line():
+    run = lambda *a: subprocess.run([sys.executable, "-m", "wheelshimmy", "floquet", *a],  # noqa: E731
+                                    capture_output=True, text=True, timeout=300)
+    ok = run("--V0", "2000", "--T", "5", "--delta-N", "310", "--omega-ratio", "2")
+    assert ok.returncode == 0, ok.stderr
+    expected = fq.shimmy_exponents(PAPER, 2000.0, 5.0, 310.0,
+                                   2.0 * shimmy_mode(PAPER, 2000.0, 5.0).omega_s)
+    assert f"E_max = {expected.e_max:.6g} 1/s" in ok.stdout
+    assert "Liouville error" in ok.stdout and "verdict: unstable" in ok.stdout
+    bad = run("--V0", "1500", "--T", "4", "--delta-N", "930", "--omega", "160")
+    assert bad.returncode == 2 and len(bad.stderr.splitlines()) == 1
+    assert "C1" in bad.stderr and "Traceback" not in bad.stderr
+
+
+# -- Figs. 12-14 ------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def sweep():
+    ratios = np.unique(np.concatenate([np.arange(0.5, 3.0001, 0.005),
+                                       np.linspace(0.995, 1.005, 201),
+                                       np.linspace(1.95, 2.05, 401)]))
+    return ff.frequency_sweep(PAPER, ratios=ratios)
+
+
+def test_load_oscillation_matters_only_near_twice_the_shimmy_frequency(sweep):
+    """Fig. 12 (delta_N/N0 = 0.1).  |E_max - E_r| > 0.1 |E_r| + 0.01 only in a
+    band 1.97 < omega/omega_s < 2.04 (0.03-0.065 wide at the two points with
+    |E_r| < 3 1/s; at E_r = -7.9 1/s the peak, 0.75 1/s, stays below that
+    threshold), apart from the second-order resonance at omega ~ omega_s,
+    0.002 wide, which crosses it only at the small-margin point and there by
+    < 0.09 1/s.  Everywhere else E_max - E_r is a uniform shift (the mean
+    effect of the load cycle on [B]) at least 10x smaller than the peak at 2."""
+    r = sweep["ratio"]
+    main = (r > 1.97) & (r < 2.04)
+    second = (r > 0.999) & (r < 1.003)
+    for k in range(len(sweep["V0"])):
+        deviation = np.abs(sweep["E_max"][k] - sweep["E_r"][k])
+        threshold = 0.1 * abs(sweep["E_r"][k]) + 0.01
+        appreciable = deviation > threshold
+        assert not np.any(appreciable & ~main & ~second)
+        if abs(sweep["E_r"][k]) < 3.0:
+            assert 0.03 < np.ptp(r[appreciable & main]) < 0.065
+            assert (deviation[main] - threshold).max() > 0.5
+        assert (deviation[second] - threshold).max() < 0.09
+        assert deviation[main].max() > 10 * deviation[~main & ~second].max()
+    assert sweep["liouville_error"].max() < 1e-8
+
+
+def test_e_max_rises_monotonically_with_the_amplitude_at_twice_the_shimmy_frequency():
+    """Fig. 13: at omega = 2 omega_s, E_max rises with delta_N/N0 (0 to 0.2);
+    at 0 it is E_r; the small-margin point turns unstable."""
+    d = ff.amplitude_sweep(PAPER)
+    assert np.all(np.diff(d["E_max"], axis=1) > 0)
+    assert np.allclose(d["E_max"][:, 0], d["E_r"], atol=3e-6)
+    assert d["E_max"][0, -1] > 0 > d["E_r"][0]
+    assert d["liouville_error"].max() < 1e-8
+
+
+def test_case_b_changes_e_max_least_and_case_c_most():
+    """Fig. 14 at (500 in/s, 6.5 in): the direct N terms alone (B) change
+    E_max least, the cornering stiffness C alone (C) most; and C changes it
+    more than all constants together (A)."""
+    d = ff.case_sweep(PAPER)
+    change = dict(zip(d["cases"], np.abs(d["E_max"] - d["E_r"]).max(axis=1)))
+    assert min(change, key=change.get) == "B"
+    assert max((c for c in change if c in "CDEFG"), key=change.get) == "C"
+    assert change["C"] > change["A"] > 5 * change["B"]
+    assert d["liouville_error"].max() < 1e-8
+
+
+# -- Figs. 15-17: the unbalanced wheel ------------------------------------------------------
+
+def test_unbalanced_wheel_adds_a_narrow_unstable_band_on_the_parametric_resonance():
+    """Fig. 15: with e1 = 0.25 in, points where the reference case is stable
+    (E_r < 0) become unstable (E_max > 0) only along omega_c = 2 omega_s,
+    where E_r is slightly negative: T from about 4.22 to 4.40 in."""
+    (v_lo, v_hi, _), (t_lo, t_hi, _) = ff.FIG15_ZOOM
+    d = ff.unbalanced_diagram(PAPER, np.linspace(v_lo, v_hi, 71), np.linspace(t_lo, t_hi, 45))
+    V0, T = np.meshgrid(d["V0"], d["T"])
+    ratio = V0 / PAPER.R_e / (2.0 * d["omega_s"])
+    new = (d["E_max"] > 0) & (d["E_r"] < 0)
+    band = new & (d["E_r"] < -0.05)          # beyond the slight shift of the whole boundary
+    assert band.sum() >= 10
+    assert np.all(np.abs(ratio[band] - 1.0) < 0.01)
+    assert 4.15 < T[band].min() < 4.3 and 4.3 < T[band].max() < 4.45
+    assert np.all(d["E_r"][new] > -0.65)      # only where the reference margin is small
+    assert d["liouville_error"].max() < 1e-8
+    # off the band the diagram is the reference one, up to a small shift
+    off = np.abs(ratio - 1.0) > 0.03
+    assert np.all(np.abs(d["E_max"] - d["E_r"])[off] < 0.05)
+
+
+def test_loss_of_stability_all_along_the_resonance_curve():
+    """Fig. 16 (Floquet curves): E_max > E_r + 0.15 1/s along all of
+    omega_c = 2 omega_s (the smallest gap, 0.2 1/s, near T = 2 in)."""
+    d = ff.resonance_line(PAPER, trails=np.linspace(0.0, 8.0, 17), simulate=False)
+    assert np.all(d["E_max"] - d["E_r"] > 0.15)
+    assert d["liouville_error"].max() < 1e-8
+
+
+def test_constant_trail_section():
+    """Fig. 17 (T = 4.3 in): E_max exceeds E_r appreciably only near the
+    omega_c = 2 omega_s speed, and turns positive there."""
+    d = ff.trail_section(PAPER)
+    resonance = d["resonance"][2]
+    near = np.abs(d["V0"] - resonance) < 30.0
+    assert d["E_max"][near].max() > 0.3 and d["E_r"][near].max() < 0
+    assert np.all(np.abs(d["E_max"] - d["E_r"])[~near] < 0.1)
+    assert d["liouville_error"].max() < 1e-8
+
+
+# -- Fig. 16: Floquet against simulation -----------------------------------------------------
+
+LATERAL = [full_model.STATE_NAMES.index(s) for s in ("Delta", "psi_t", "psi", "psi_dot")]
+
+
+def full_model_exponent(wheel, settle=3.0, n_steps=600):
+    """E_max of the full model's own lateral variational equation along its
+    periodic orbit (psi = 0, heave and spin driven by the imbalance): the
+    orbit by simulation, one wheel revolution taken as the period, the
+    lateral block of the generated Jacobian along it, ``floquet.monodromy``."""
+    period = 2.0 * math.pi * wheel.R_e / wheel.V0
+    t_end = settle + 2.0 * period
+    t = np.linspace(0.0, t_end, int(t_end / period * 4000) + 1)
+    orbit = simulate(wheel, t_end, steady_rolling(wheel, 0.0), t_eval=t, rtol=1e-11, atol=1e-12)
+    assert orbit.success
+    theta = orbit.state("theta")
+    k0 = np.searchsorted(t, settle)
+    k1 = np.nonzero((t > t[k0]) & (theta <= theta[k0] - 2.0 * math.pi))[0][0]
+    t1 = np.interp(theta[k0] - 2.0 * math.pi, theta[[k1, k1 - 1]], t[[k1, k1 - 1]])
+    spline = CubicSpline(t, orbit.x, axis=0)
+    p = wheel.vector(full_model.PARAM_NAMES)
+    jacobian = np.empty((8, 8))
+
+    def A(s):
+        full_model.jacobian(t[k0] + s, np.ascontiguousarray(spline(t[k0] + s)), p, jacobian)
+        return jacobian[np.ix_(LATERAL, LATERAL)].copy()
+
+    return fq.monodromy(A, t1 - t[k0], n_steps).e_max
+
+
+@pytest.fixture(scope="module")
+def simulated():
+    trails = np.array([3.0, 4.5, 6.0])
+    V0 = np.array([resonance_speed(PAPER, T, 2) for T in trails])
+    E_r = np.array([shimmy_mode(PAPER, v, T).E_r for v, T in zip(V0, trails)])
+    e_max = ff.unbalanced_exponents(PAPER, V0, trails)[0]
+    wheels = [ff.unbalanced(PAPER).replace(V0=v, T=T) for v, T in zip(V0, trails)]
+    wheels = [w.replace(F_x=ff.rolling_resistance(w)) for w in wheels]
+    references = [PAPER.replace(V0=v, T=T) for v, T in zip(V0, trails)]
+    return {"T": trails, "E_r": E_r, "E_max": e_max, "wheels": wheels,
+            "sim_unbalanced": ff.simulated_rates(wheels, e_max),
+            "sim_reference": ff.simulated_rates(references, E_r)}
+
+
+def test_reference_case_simulation_agrees_with_e_r(simulated):
+    for rate, E_r in zip(simulated["sim_reference"], simulated["E_r"]):
+        assert abs(rate - E_r) < 0.01 * abs(E_r) + 0.01
+
+
+def test_unbalanced_simulation_measures_a_floquet_exponent_of_the_full_model(simulated):
+    """The simulated growth rate is the full model's own E_max (same model,
+    independent route), to 5 % + 0.1 1/s -- in fact to ~0.02 1/s."""
+    for rate, wheel in zip(simulated["sim_unbalanced"], simulated["wheels"]):
+        assert abs(rate - full_model_exponent(wheel)) < min(tolerance(rate), 0.03)
+
+
+def test_simulation_and_eq24_floquet_show_the_same_loss_of_stability(simulated):
+    """Both routes put the unbalanced wheel well above the reference case
+    along omega_c = 2 omega_s, and agree to within 0.5 1/s (see the next,
+    expected-to-fail test for the 5 % + 0.1 1/s asked for)."""
+    sim, floquet, E_r = simulated["sim_unbalanced"], simulated["E_max"], simulated["E_r"]
+    assert np.all(sim - E_r > 0.2) and np.all(floquet - E_r > 0.2)
+    assert np.all(np.abs(sim - floquet) < 0.05 * np.abs(floquet) + 0.5)
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "Eq. 24 (the paper's Floquet model) omits two effects the full model has: the trail "
+    "change with the tire deflection, dT = -dN tan(nu)/K_T (about +0.1 to +0.24 1/s), and the "
+    "eccentric-mass terms of Eq. 12 (B1 m_w d in I_psi, psi' theta' B2 m_w (B1 - d)), "
+    "about -0.24 to +0.34 1/s; the simulation is 0.3-0.5 1/s less stable than Eq. 24 at T = 3-5 in"))
+def test_simulation_agrees_with_eq24_floquet_to_5_percent_plus_0_1(simulated):
+    for rate, e_max in zip(simulated["sim_unbalanced"], simulated["E_max"]):
+        assert abs(rate - e_max) < tolerance(e_max)
