@@ -90,6 +90,7 @@ import xarray as xr
 from tqdm import tqdm
 
 from . import floquet, linear
+from .figures import write_atomically
 from .generated import reduced_model
 from .params import FIELD_INFO, ParameterError, Parameters
 
@@ -585,18 +586,6 @@ class ChunkStore:
             raise OSError(f"{path}: chunk file unreadable or not of this sweep (deleted): "
                           f"run the same sweep again to recompute it")
         return values
-
-
-def write_atomically(path: Path, write: Callable[[Path], None]) -> None:
-    """``write(temporary)`` to a temporary file beside ``path``, then rename
-    it to ``path`` (`os.replace`: readers see the old file or the new one,
-    never a part)."""
-    temporary = path.with_name(f".{path.name}.{uuid.uuid4().hex}.tmp")
-    try:
-        write(temporary)
-        os.replace(temporary, path)
-    finally:
-        temporary.unlink(missing_ok=True)
 
 
 # -- the sweep -------------------------------------------------------------------------------
