@@ -487,7 +487,7 @@ def _balance(samples):
     return ratio
 
 
-@numba.njit
+@numba.njit(inline="always")
 def _monodromy_compiled(A, args, period, n_steps, dim):
     """Balanced monodromy for a compiled ``A(t, *args, out)``.
 
@@ -538,7 +538,7 @@ def _monodromy_sampled(nodes, h):
 # Batch kernel for stability maps
 # --------------------------------------------------------------------------
 
-@numba.njit
+@numba.njit(inline="always")
 def _periodic_trace_integral(A, args, period, dim):
     """int_0^P tr A dt by the periodic trapezoidal rule, doubling the nodes.
 
@@ -594,7 +594,7 @@ def _steps_rule(rho, period, e_tol):
     return max(_MIN_STEPS, int(math.ceil(max(n_conditioning, n_accuracy))))
 
 
-@numba.njit
+@numba.njit(inline="always")
 def _default_steps_compiled(A, args, period, dim, e_tol):
     """``_steps_rule`` with rho sampled at 8 equispaced times (compiled A)."""
     out = np.empty((dim, dim))
@@ -607,12 +607,25 @@ def _default_steps_compiled(A, args, period, dim, e_tol):
 
 @numba.njit(parallel=True)
 def batch_default_steps(A, args, periods, dim, e_tol=1e-6):
-    """``default_steps`` for each row of ``args`` (compiled ``A(t, row, out)``)."""
+    """``default_steps`` for each row of ``args`` (compiled ``A(t, row, out)``).
+
+    Not cacheable (A is a function argument, compiled again per process);
+    ``_shimmy_batch_default_steps`` is the cached form for Eq. 24.
+    """
     m = args.shape[0]
     n_steps = np.empty(m, dtype=np.int64)
     for i in numba.prange(m):
         n_steps[i] = _default_steps_compiled(A, (args[i],), periods[i], dim, e_tol)
     return n_steps
+
+
+@numba.njit(inline="always")
+def _max_exponent_point(A, args, period, n_steps, dim):
+    """``(e_max, liouville_error)`` of one point: the body of ``batch_max_exponent``."""
+    w, log_det, _ = _monodromy_compiled(A, args, period, n_steps, dim)
+    trace_integral = _periodic_trace_integral(A, args, period, dim)
+    e_max = math.log(_spectral_radius(w)) / period
+    return e_max, abs(log_det - trace_integral) / max(abs(trace_integral), 1.0)
 
 
 @numba.njit(parallel=True)
@@ -634,16 +647,15 @@ def batch_max_exponent(A, args, periods, n_steps, dim):
     periodic trapezoidal rule.  The caller must check
     ``liouville_error <= tol`` (the kernel cannot raise per point).
     Callable from njit code; points run in parallel (``numba.prange``).
+    Not cacheable (A is a function argument, compiled again per process);
+    ``_shimmy_batch_max_exponent`` is the cached form for Eq. 24.
     """
     m = args.shape[0]
     e_max = np.empty(m)
     liouville_error = np.empty(m)
     for i in numba.prange(m):
-        row = (args[i],)
-        w, log_det, _ = _monodromy_compiled(A, row, periods[i], n_steps[i], dim)
-        trace_integral = _periodic_trace_integral(A, row, periods[i], dim)
-        e_max[i] = math.log(_spectral_radius(w)) / periods[i]
-        liouville_error[i] = abs(log_det - trace_integral) / max(abs(trace_integral), 1.0)
+        e_max[i], liouville_error[i] = _max_exponent_point(A, (args[i],), periods[i],
+                                                           n_steps[i], dim)
     return e_max, liouville_error
 
 
@@ -938,6 +950,48 @@ def _shimmy_matrix(t, row, out):
                     row[_ROW_HEAD:], out)
 
 
+# The batch kernels specialised to Eq. 24: ``_shimmy_matrix`` is a global of
+# the compiled code, not a function argument, so numba caches them
+# (``cache=True``) and processes after the first skip their compilation.  They
+# run the same per-point helpers as ``batch_default_steps`` and
+# ``batch_max_exponent`` with A = ``_shimmy_matrix``, dim = 4.  The
+# per-point wrappers are separate (non-parallel) functions because a
+# dispatcher referenced inside a ``prange`` body becomes an argument of the
+# outlined parallel loop, which numba cannot cache; for the same reason the
+# helpers taking A are inlined (``inline="always"``, numba IR level), so A is
+# never passed on as a value (a dispatcher value is a process address).
+
+@numba.njit(cache=True)
+def _shimmy_default_steps(row, period, e_tol):
+    return _default_steps_compiled(_shimmy_matrix, (row,), period, 4, e_tol)
+
+
+@numba.njit(cache=True)
+def _shimmy_max_exponent(row, period, n_steps):
+    return _max_exponent_point(_shimmy_matrix, (row,), period, n_steps, 4)
+
+
+@numba.njit(parallel=True, cache=True)
+def _shimmy_batch_default_steps(rows, periods, e_tol):
+    """``batch_default_steps(_shimmy_matrix, rows, periods, 4, e_tol)``, cached."""
+    m = rows.shape[0]
+    n_steps = np.empty(m, dtype=np.int64)
+    for i in numba.prange(m):
+        n_steps[i] = _shimmy_default_steps(rows[i], periods[i], e_tol)
+    return n_steps
+
+
+@numba.njit(parallel=True, cache=True)
+def _shimmy_batch_max_exponent(rows, periods, n_steps):
+    """``batch_max_exponent(_shimmy_matrix, rows, periods, n_steps, 4)``, cached."""
+    m = rows.shape[0]
+    e_max = np.empty(m)
+    liouville_error = np.empty(m)
+    for i in numba.prange(m):
+        e_max[i], liouville_error[i] = _shimmy_max_exponent(rows[i], periods[i], n_steps[i])
+    return e_max, liouville_error
+
+
 def _check_load_range(params, V0, T, N0, delta_N, omega, case):
     """Raise ``LoadRangeError`` for the first point whose load cycle leaves
     the range (arrays broadcast together; scalars allowed).
@@ -1093,8 +1147,9 @@ def floquet_points(params: Parameters, V0, T, delta_N, omega, case: str = "A", *
         point (``shimmy_exponents`` does that for one point).  ``n_steps``
         (int or array) overrides the rule.
 
-    Every point runs ``batch_max_exponent`` with the generated matrix inside
-    the compiled A, N(t) computed there from the point's row.  Raises
+    Every point runs ``batch_max_exponent`` (as its cached specialisation
+    ``_shimmy_batch_max_exponent``) with the generated matrix inside the
+    compiled A, N(t) computed there from the point's row.  Raises
     ``LoadRangeError`` (first offending point) before computing anything, and
     ``LiouvilleError`` if any point's Liouville error exceeds ``liouville_tol``.
 
@@ -1118,12 +1173,12 @@ def floquet_points(params: Parameters, V0, T, delta_N, omega, case: str = "A", *
     rows[:, 3], rows[:, 4], rows[:, _ROW_HEAD:] = dN.ravel(), om.ravel(), p
     periods = 2.0 * np.pi / rows[:, 4]
     if n_steps is None:
-        steps = batch_default_steps(_shimmy_matrix, rows, periods, 4, e_tol)
+        steps = _shimmy_batch_default_steps(rows, periods, float(e_tol))
     else:
         steps = np.broadcast_to(np.asarray(n_steps, dtype=np.int64), V0.shape).ravel().copy()
         if not np.all(steps >= 1):
             raise ParameterError("n_steps must be at least 1")
-    e_max, error = batch_max_exponent(_shimmy_matrix, rows, periods, steps, 4)
+    e_max, error = _shimmy_batch_max_exponent(rows, periods, steps)
     worst = int(np.argmax(np.where(np.isfinite(error), error, np.inf)))
     if not error[worst] <= liouville_tol:
         raise LiouvilleError(
