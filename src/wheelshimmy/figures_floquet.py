@@ -61,9 +61,9 @@ from pathlib import Path
 import numpy as np
 
 from .figures import figure, save_csv, save_png
-from .figures_linear import T_RANGE, V0_RANGE
+from .figures_linear import T_RANGE, V0_RANGE, _resonance_curve
 from .floquet import CASE_DESCRIPTIONS, CASES, floquet_points, source_load
-from .linear import NoResonanceError, resonance_speed, shimmy_mode, stability_map
+from .linear import shimmy_mode, stability_map
 from .params import Parameters
 
 DELTA_RATIO = 0.1
@@ -199,17 +199,6 @@ def unbalanced_diagram(params: Parameters, V0_grid, T_grid) -> dict:
     return {"V0": V0_grid, "T": T_grid, "E_max": e_max, "E_r": reference["E_r"].values,
             "omega_s": reference["omega_s"].values, "liouville_error": error,
             "n_steps": steps, "delta_N": dN, "omega": om}
-
-
-def _resonance_curve(params: Parameters, T, harmonic: int) -> np.ndarray:
-    """V0 (in/s) of V0/R_e = harmonic * omega_s at each trail; NaN where none."""
-    speeds = np.full(len(T), np.nan)
-    for k, trail in enumerate(T):
-        try:
-            speeds[k] = resonance_speed(params, trail, harmonic, V0_RANGE)
-        except NoResonanceError:
-            pass
-    return speeds
 
 
 def rolling_resistance(wheel: Parameters, t_end: float = 1.5, probe: float = -5.0) -> float:

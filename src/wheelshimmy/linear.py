@@ -226,8 +226,9 @@ def _largest_cubic_root(b, c, d):
 
 
 @numba.njit(cache=True)
-def _newton_real(c3, c2, c1, c0, s):
-    """Newton polish of a real root s of s^4 + c3 s^3 + c2 s^2 + c1 s + c0."""
+def _newton_quartic(c3, c2, c1, c0, s):
+    """Newton polish of a root s (real or complex: numba compiles one
+    version for each) of s^4 + c3 s^3 + c2 s^2 + c1 s + c0."""
     for _ in range(4):
         slope = ((4.0 * s + 3.0 * c3) * s + 2.0 * c2) * s + c1
         if slope == 0.0:
@@ -237,20 +238,6 @@ def _newton_real(c3, c2, c1, c0, s):
         if abs(step) <= 1e-15 * abs(s):
             break
     return s
-
-
-@numba.njit(cache=True)
-def _newton_complex(c3, c2, c1, c0, z):
-    """Newton polish of a complex root z of the same quartic."""
-    for _ in range(4):
-        slope = ((4.0 * z + 3.0 * c3) * z + 2.0 * c2) * z + c1
-        if slope == 0.0:
-            break
-        step = ((((z + c3) * z + c2) * z + c1) * z + c0) / slope
-        z -= step
-        if abs(step) <= 1e-15 * abs(z):
-            break
-    return z
 
 
 @numba.njit(cache=True)
@@ -295,9 +282,9 @@ def _quartic_shimmy_roots(c3, c2, c1, c0):
     else:
         return False, 0.0, 0.0, 0.0, 0.0
     q = -0.5 * (a_real + math.copysign(math.sqrt(d_real), a_real))
-    r1 = _newton_real(c3, c2, c1, c0, q)
-    r2 = _newton_real(c3, c2, c1, c0, b_real / q if q != 0.0 else 0.0)
-    z = _newton_complex(c3, c2, c1, c0, complex(-0.5 * a_pair, 0.5 * math.sqrt(-d_pair)))
+    r1 = _newton_quartic(c3, c2, c1, c0, q)
+    r2 = _newton_quartic(c3, c2, c1, c0, b_real / q if q != 0.0 else 0.0)
+    z = _newton_quartic(c3, c2, c1, c0, complex(-0.5 * a_pair, 0.5 * math.sqrt(-d_pair)))
     if r1 > r2:
         r1, r2 = r2, r1
     return True, r1, r2, z.real, abs(z.imag)
