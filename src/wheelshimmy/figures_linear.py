@@ -100,9 +100,9 @@ def stability_diagram(params: Parameters, out_dir: Path) -> list[Path]:
                       ["V0_in_per_s", "T_in", "E_r_per_s", "omega_s_rad_per_s"], data)]
 
 
-def _resonance_curve(params: Parameters, T: np.ndarray, harmonic: int) -> np.ndarray:
+def _resonance_curve(params: Parameters, T, harmonic: int) -> np.ndarray:
     """V0 (in/s) solving Eq. 27 at each trail; NaN where the range has no root."""
-    speeds = np.full(T.size, np.nan)
+    speeds = np.full(len(T), np.nan)
     for k, trail in enumerate(T):
         try:
             speeds[k] = resonance_speed(params, trail, harmonic, V0_RANGE)
