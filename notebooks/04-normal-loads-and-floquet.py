@@ -33,6 +33,7 @@ from wheelshimmy.claims import evaluate, floquet_effect, peak_floquet_effect, un
 from wheelshimmy.floquet import CASE_DESCRIPTIONS, floquet_map, shimmy_exponents
 from wheelshimmy.linear import resonance_speed, shimmy_mode
 from wheelshimmy.loads import normal_load
+from wheelshimmy.orbit import orbit_exponents
 
 QUICK = os.environ.get("WHEELSHIMMY_QUICK") == "1"
 P = Parameters.paper()
@@ -95,6 +96,17 @@ for case, text in CASE_DESCRIPTIONS.items():
 for T in np.linspace(0.0, 8.0, 5 if QUICK else 17):
     V0, E_r, E_max = unbalanced_on_resonance(P, T)
     print(f"T = {T:4.1f} in, V0 = {V0:7.1f} in/s: E_r = {E_r:7.3f}, E_max = {E_max:7.3f} 1/s")
+
+# %% [markdown]
+# The same curve in the full model (`orbit`): its periodic rolling orbit with
+# the imbalance, and the Floquet exponents of its lateral equation along it.
+
+# %%
+for T in (3.0, 4.5) if QUICK else (2.0, 3.0, 4.0, 4.5, 5.0, 6.0):
+    V0, E_r, E_max = unbalanced_on_resonance(P, T)
+    full = orbit_exponents(P.replace(V0=V0, T=T, e1=0.25))
+    print(f"T = {T:4.1f} in: E_max Eq. 24 = {E_max:7.3f}, full model = {full.e_max:7.3f} 1/s "
+          f"(F_x = {full.orbit.F_x:.2f} lb holds the spin)")
 
 # %% [markdown]
 # ## A piece of Fig. 15: E_max near the band (compiled, parallel `floquet_map`)

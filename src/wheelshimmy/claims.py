@@ -580,6 +580,36 @@ def _loss_along_curve(params: Parameters) -> Measurement:
                        f"(T = 0, 1, ..., 8 in; e1 = {e1:g} in)")
 
 
+@claim("fig16-floquet-matches-simulation", figure="16", source="Section 3, Fig. 16",
+       text="Floquet theory (Eq. 24 with the oscillating load) and simulation agree well along "
+            "the resonance curve omega_c = 2 omega_s.", expected=False,
+       deviation="Against simulations of the full model (Eq. 21) Eq. 24's E_max is up to 0.46 "
+                 "1/s too low at T = 2-5 in: Eq. 24 holds the trail at its mean-load value and "
+                 "omits the eccentric-mass terms of Eq. 12. The Floquet exponents of the full "
+                 "model along its rolling orbit (wheelshimmy.orbit) agree with the same "
+                 "simulations to about 0.06 1/s.")
+def _floquet_matches_simulation(params: Parameters) -> Measurement:
+    from .orbit import orbit_exponents
+
+    ff = _floquet_choices()
+    trails = (3.0, 4.5, 6.0)
+    worst, worst_full, where = 0.0, 0.0, math.nan
+    for T in trails:
+        V0, _, E_max = unbalanced_on_resonance(params, T, **ff.IMBALANCE)
+        full = orbit_exponents(ff.unbalanced(params).replace(V0=V0, T=T))
+        rate, = ff.simulated_rates([full.orbit.params], [full.e_max], [full.orbit.x0])
+        ratio = abs(rate - E_max) / (0.05 * abs(E_max) + 0.1)
+        worst_full = max(worst_full, abs(rate - full.e_max) / (0.05 * abs(full.e_max) + 0.1))
+        if ratio > worst:
+            worst, where = ratio, T
+    return Measurement(worst, "", "<= 1", worst <= 1.0,
+                       f"largest |simulated rate - E_max of Eq. 24| / (5 % |E_max| + 0.1 1/s) on "
+                       f"the curve at T = {', '.join(f'{t:g}' for t in trails)} in (worst at "
+                       f"T = {where:g} in; e1 = {ff.IMBALANCE['e1']:g} in, full-model simulations "
+                       f"from the rolling orbit); the same ratio for the full model's own Floquet "
+                       f"E_max: {worst_full:.2f}. The criterion (5 % + 0.1 1/s) is ours")
+
+
 @claim("fig17-peak-at-resonance", figure="17", source="Section 3, Fig. 17",
        text="At constant trail E_max increases (the stability decreases) when V0 is close to the "
             "resonance curve omega_c = 2 omega_s.")

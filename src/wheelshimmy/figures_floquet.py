@@ -30,28 +30,23 @@ Our choices (the paper does not print them):
 * ``FIG17_TRAIL = 4.3`` in: the reference case is only slightly stable on
   omega_c = 2 omega_s there (E_r = -0.22 1/s), so the imbalance makes it unstable.
 
-Simulation points of Fig. 16 (full model, `simulate`): the full model has
-no longitudinal tire law, so the spin of an unbalanced wheel is not held at
-V0/R_e: the suspension damper C_s dissipates the energy of the
-imbalance-driven heave, which comes out of the wheel spin (theta'' ~ -5
-rad/s^2 at 2200 in/s, which would carry omega_c out of the narrow resonance
-band within a fraction of a second).  On the road that energy is supplied by
-the tire's rolling resistance, a small backward force at the contact point.
-Each unbalanced run therefore applies the constant contact-point force F_x
-(about -1.3 to -7.2 lb) for which the mean spin rate stays at V0/R_e, found
-from two short runs (`rolling_resistance`).  Its effect on the lateral
-dynamics is negligible (F_x cos(nu) against K1 T cos(nu) ~ 6e3 lb in B41).
-
-What Fig. 16 shows beyond the paper: the reference-case simulations agree
-with E_r to 0.007 1/s, but the unbalanced wheel simulates up to 0.46 1/s
-less stable than Eq. 24's Floquet E_max at T = 3-5 in (and 0.05 1/s more
-stable at T = 7 in).  The simulations are right for the full model -- they
-agree to ~0.02 1/s with the Floquet exponents of the full model's own
-variational equation (tests/test_floquet_shimmy.py) -- and the difference is
-what Eq. 24 leaves out: the trail change with the tire deflection, dT = -dN
-tan(nu)/K_T (about +0.1 to +0.24 1/s along the curve), and the eccentric-mass
-terms of Eq. 12 (B1 m_w d in I_psi, psi' theta' B2 m_w (B1 - d)), which
-modulate inertia and damping at omega_c themselves (about -0.24 to +0.34 1/s).
+Fig. 16 beyond the paper: the full model along omega_c = 2 omega_s
+(`orbit`).  The unbalanced wheel's periodic rolling orbit of the full model
+(heave and spin driven by the imbalance, psi = 0) is found by shooting,
+together with the constant contact-point force F_x (about -1.3 to -7.2 lb, a
+rolling resistance) that holds the mean spin at V0/R_e -- the full model has
+no longitudinal tire law, and without it the damper C_s would drain the spin
+and carry omega_c out of the narrow resonance band within a fraction of a
+second.  Two full-model routes then give the unbalanced wheel's growth rate:
+the Floquet exponents of the lateral variational equation along the orbit
+(`orbit.orbit_exponents`, a dashed curve) and simulations started on the
+orbit with psi perturbed (points), the rate fitted on psi(t).  They agree to
+~0.02 1/s at T >= 3 in (0.07-0.11 1/s at T = 1-2 in, where the growth is
+fastest), and the reference-case simulations agree with E_r to 0.007 1/s.
+Eq. 24's Floquet E_max lies up to 0.46 1/s below them at T = 2-5 in (0.05 1/s
+above at T = 7 in), and at T = 4.5 in it calls stable (-0.38 1/s) what the full
+model finds neutral (+0.004 1/s): Eq. 24 keeps the trail at its mean-load
+value and omits the eccentric-mass terms of Eq. 12 (see `orbit`).
 """
 from __future__ import annotations
 
@@ -88,6 +83,8 @@ FIG16_TRAILS = np.linspace(T_RANGE[0], T_RANGE[1], 81)
 """Trails (in) at which omega_c = 2 omega_s is followed in Fig. 16."""
 FIG16_SIMULATED = (1.0, 2.0, 3.0, 4.0, 4.25, 4.5, 5.0, 6.0, 7.0)
 """Trails (in) of Fig. 16's simulation points."""
+FIG16_FULL_TRAILS = np.linspace(T_RANGE[0], T_RANGE[1], 41)
+"""Trails (in) of Fig. 16's full-model Floquet curve (`orbit.orbit_exponents`)."""
 
 FIG17_TRAIL = 4.3
 """Trail (in) of Fig. 17."""
@@ -201,35 +198,18 @@ def unbalanced_diagram(params: Parameters, V0_grid, T_grid) -> dict:
             "n_steps": steps, "delta_N": dN, "omega": om}
 
 
-def rolling_resistance(wheel: Parameters, t_end: float = 1.5, probe: float = -5.0) -> float:
-    """The contact-point force F_x (lb) that keeps the mean spin rate of the
-    simulated (full-model) wheel at V0/R_e (see the module docstring).
-
-    The spin acceleration is linear in F_x; it is measured (a straight-line
-    fit of theta'(t) after 0.3 s) with F_x = 0 and F_x = ``probe`` from steady
-    rolling with psi = 1e-6 rad, and F_x interpolated to zero acceleration.
-    """
-    from .simulate import simulate_batch, steady_rolling
-
-    runs = [wheel.replace(F_x=0.0), wheel.replace(F_x=probe)]
-    t_eval = np.linspace(0.0, t_end, int(round(t_end * 1000)) + 1)
-    results = simulate_batch(runs, t_end, np.array([steady_rolling(r, 1e-6) for r in runs]),
-                             t_eval=t_eval)
-    keep = t_eval > 0.3
-    slopes = [np.polyfit(r.t[keep], r.state("theta_dot")[keep], 1)[0] for r in results]
-    return probe * slopes[0] / (slopes[0] - slopes[1])
-
-
-def simulated_rates(runs: list[Parameters], expected) -> np.ndarray:
+def simulated_rates(runs: list[Parameters], expected, starts=None) -> np.ndarray:
     """Growth rates (1/s) of psi(t) from full-model simulations (`simulate`).
 
     ``expected`` (1/s, one per run, e.g. the Floquet E_max) sets only the
     record: growing runs start at psi = 1e-6 rad and end before psi reaches
     ~1e-2 rad (linear range); decaying ones start at 1e-3 rad and stop
-    before psi falls to ~1e-9 rad.  The rate is fitted (`growth_rate`) on the
-    second half of the record, after the faster Floquet mode has died out.
+    before psi falls to ~1e-9 rad.  ``starts`` (runs, 8): the states psi is
+    added to, by default steady rolling (e.g. ``RollingOrbit.x0`` for an
+    unbalanced wheel).  The rate is fitted (`growth_rate`) on the second
+    half of the record, after the faster Floquet mode has died out.
     """
-    from .simulate import growth_rate, simulate_batch, steady_rolling
+    from .simulate import STATE_NAMES, growth_rate, simulate_batch, steady_rolling
 
     expected = np.asarray(expected, dtype=float)
     psi0 = np.where(expected > 0, 1e-6, 1e-3)
@@ -237,7 +217,11 @@ def simulated_rates(runs: list[Parameters], expected) -> np.ndarray:
                     1.5, 6.0)
     n_out = 4001
     t_eval = np.array([np.linspace(0.0, te, n_out) for te in t_end])
-    x0 = np.array([steady_rolling(r, a) for r, a in zip(runs, psi0)])
+    if starts is None:
+        x0 = np.array([steady_rolling(r, a) for r, a in zip(runs, psi0)])
+    else:
+        x0 = np.array(starts, dtype=float)
+        x0[:, STATE_NAMES.index("psi")] += psi0
     atol = np.full(8, 1e-10)
     atol[[0, 1, 2, 5]] = 1e-15        # lateral states: Delta, psi_t, psi, psi'
     results = simulate_batch(runs, t_end, x0, t_eval=t_eval, atol=atol)
@@ -250,9 +234,14 @@ def simulated_rates(runs: list[Parameters], expected) -> np.ndarray:
 
 
 def resonance_line(params: Parameters, trails=FIG16_TRAILS, simulated=FIG16_SIMULATED,
-                   simulate: bool = True) -> dict:
-    """Fig. 16 data: along omega_c = 2 omega_s, E_r (reference) and E_max of
-    the unbalanced wheel (Floquet), and simulated growth rates of both."""
+                   full_trails=FIG16_FULL_TRAILS, simulate: bool = True) -> dict:
+    """Fig. 16 data along omega_c = 2 omega_s: E_r (reference) and Eq. 24's
+    Floquet E_max of the unbalanced wheel at ``trails``; with ``simulate``
+    also the full model's (module docstring): Floquet E_max along its rolling
+    orbit at ``full_trails`` and, at ``simulated``, that E_max again and the
+    simulated growth rates of the unbalanced wheel and of the reference case."""
+    from .orbit import orbit_exponents
+
     trails = np.asarray(trails, dtype=float)
     V0 = _resonance_curve(params, trails, 2)
     ok = np.isfinite(V0)
@@ -261,19 +250,36 @@ def resonance_line(params: Parameters, trails=FIG16_TRAILS, simulated=FIG16_SIMU
     e_max, error, steps, dN, om = unbalanced_exponents(params, V0, trails)
     data = {"T": trails, "V0": V0, "E_r": E_r, "E_max": e_max, "liouville_error": error,
             "n_steps": steps, "delta_N": dN, "omega": om}
-    if simulate:
-        T_sim = np.asarray(simulated, dtype=float)
-        V_sim = _resonance_curve(params, T_sim, 2)
-        T_sim, V_sim = T_sim[np.isfinite(V_sim)], V_sim[np.isfinite(V_sim)]
-        E_r_sim = np.array([shimmy_mode(params, v, t).E_r for v, t in zip(V_sim, T_sim)])
-        e_sim, *_ = unbalanced_exponents(params, V_sim, T_sim)
-        wheels = [unbalanced(params).replace(V0=v, T=t) for v, t in zip(V_sim, T_sim)]
-        wheels = [w.replace(F_x=rolling_resistance(w)) for w in wheels]
-        references = [params.replace(V0=v, T=t) for v, t in zip(V_sim, T_sim)]
-        data.update({"T_sim": T_sim, "V0_sim": V_sim, "E_r_at_sim": E_r_sim,
-                     "E_max_at_sim": e_sim, "F_x_sim": np.array([w.F_x for w in wheels]),
-                     "rate_unbalanced_sim": simulated_rates(wheels, e_sim),
-                     "rate_reference_sim": simulated_rates(references, E_r_sim)})
+    if not simulate:
+        return data
+
+    def on_curve(values):
+        values = np.asarray(values, dtype=float)
+        speeds = _resonance_curve(params, values, 2)
+        return values[np.isfinite(speeds)], speeds[np.isfinite(speeds)]
+
+    def full_model(T_points, V_points):
+        return [orbit_exponents(unbalanced(params).replace(V0=v, T=t))
+                for v, t in zip(V_points, T_points)]
+
+    T_full, V_full = on_curve(full_trails)
+    curve = full_model(T_full, V_full)
+    data.update({"T_full": T_full, "V0_full": V_full,
+                 "E_max_full": np.array([r.e_max for r in curve]),
+                 "F_x_full": np.array([r.orbit.F_x for r in curve]),
+                 "liouville_error_full": np.array([r.floquet.liouville_error for r in curve])})
+    T_sim, V_sim = on_curve(simulated)
+    E_r_sim = np.array([shimmy_mode(params, v, t).E_r for v, t in zip(V_sim, T_sim)])
+    e_sim, *_ = unbalanced_exponents(params, V_sim, T_sim)
+    points = full_model(T_sim, V_sim)
+    e_full = np.array([r.e_max for r in points])
+    references = [params.replace(V0=v, T=t) for v, t in zip(V_sim, T_sim)]
+    data.update({"T_sim": T_sim, "V0_sim": V_sim, "E_r_at_sim": E_r_sim,
+                 "E_max_at_sim": e_sim, "E_max_full_at_sim": e_full,
+                 "F_x_sim": np.array([r.orbit.F_x for r in points]),
+                 "rate_unbalanced_sim": simulated_rates([r.orbit.params for r in points], e_full,
+                                                        [r.orbit.x0 for r in points]),
+                 "rate_reference_sim": simulated_rates(references, E_r_sim)})
     return data
 
 
@@ -488,20 +494,29 @@ def fig15(params: Parameters, out_dir: Path) -> list[Path]:
 
 @figure("16")
 def fig16(params: Parameters, out_dir: Path) -> list[Path]:
-    """Fig. 16: E_max along omega_c = 2 omega_s, reference and unbalanced wheel,
-    Floquet curves and full-model simulation points."""
+    """Fig. 16: E_max along omega_c = 2 omega_s, reference case and unbalanced
+    wheel: Eq. 24's Floquet curve, the full model's Floquet curve along its
+    rolling orbit (`orbit`) and full-model simulation points; below, the
+    loss of stability E_max - E_r."""
     d = resonance_line(params)
-    fig, ax = _subplots(figsize=(10.0, 5.8))
-    ax.plot(d["T"], d["E_r"], color="tab:blue", lw=1.8, label="reference case, $E_r$ (Eq. 24)")
-    ax.plot(d["T"], d["E_max"], color="tab:red", lw=1.8,
-            label="unbalanced wheel, $E_{max}$ (Floquet, Eq. 24)")
-    ax.plot(d["T_sim"], d["rate_reference_sim"], "o", mfc="none", mec="tab:blue", ms=8, mew=1.6,
-            label="reference case, simulation (full model)")
-    ax.plot(d["T_sim"], d["rate_unbalanced_sim"], "s", mfc="none", mec="tab:red", ms=8, mew=1.6,
-            label="unbalanced wheel, simulation (full model)")
+    fig, (ax, gap) = _subplots(2, 1, figsize=(10.0, 8.0), sharex=True, height_ratios=(3, 2))
+    E_r_full = np.interp(d["T_full"], d["T"], d["E_r"])
+    for axis, shift, shift_full, shift_sim in ((ax, 0.0, 0.0, 0.0),
+                                               (gap, d["E_r"], E_r_full, d["E_r_at_sim"])):
+        axis.plot(d["T"], d["E_r"] - shift, color="tab:blue", lw=1.8,
+                  label="reference case, $E_r$ (Eq. 24)")
+        axis.plot(d["T"], d["E_max"] - shift, color="tab:red", lw=1.8,
+                  label="unbalanced wheel, $E_{max}$ (Floquet, Eq. 24)")
+        axis.plot(d["T_full"], d["E_max_full"] - shift_full, color="tab:red", lw=1.5, ls="--",
+                  label="unbalanced wheel, $E_{max}$ (Floquet, full model along its rolling orbit)")
+        axis.plot(d["T_sim"], d["rate_reference_sim"] - shift_sim, "o", mfc="none",
+                  mec="tab:blue", ms=8, mew=1.6, label="reference case, simulation (full model)")
+        axis.plot(d["T_sim"], d["rate_unbalanced_sim"] - shift_sim, "s", mfc="none",
+                  mec="tab:red", ms=8, mew=1.6, label="unbalanced wheel, simulation (full model)")
     ax.set_xlim(d["T"][0], d["T"][-1])
-    ax.set_xlabel("trail $T$ (in) on the curve $\\omega_c = 2\\,\\omega_s$")
+    gap.set_xlabel("trail $T$ (in) on the curve $\\omega_c = 2\\,\\omega_s$")
     ax.set_ylabel("$E_{max}$ (1/s)")
+    gap.set_ylabel("$E_{max} - E_r$ (1/s)")
     T_of_V = lambda v: np.interp(v, d["V0"], d["T"])  # noqa: E731
     V_of_T = lambda t: np.interp(t, d["T"], d["V0"])  # noqa: E731
     top = ax.secondary_xaxis("top", functions=(V_of_T, T_of_V))
@@ -509,9 +524,9 @@ def fig16(params: Parameters, out_dir: Path) -> list[Path]:
     top.set_xticks(ticks)
     top.set_xlabel("$V_0$ (in/s) on the curve")
     ax.legend(fontsize=9, loc="upper right")
-    _finish(fig, (ax,), r"Fig. 16  Stability on $\omega_c = 2\,\omega_s$ ($e_1$ = 0.25 in, $e_2$ = 0)",
-            "simulations: full model (Eq. 21) from steady rolling, rate of $\\psi(t)$ fitted after the "
-            "transient; unbalanced runs with the rolling-resistance $F_x$ that holds $\\omega_c$")
+    _finish(fig, (ax, gap), r"Fig. 16  Stability on $\omega_c = 2\,\omega_s$ ($e_1$ = 0.25 in, $e_2$ = 0)",
+            "full model (Eq. 21): the unbalanced wheel on its periodic rolling orbit, spin held by a "
+            "rolling resistance $F_x$; simulations with $\\psi$ perturbed, rate of $\\psi(t)$ fitted")
     header = (f"Fig. 16: along V0/R_e = 2 omega_s(V0, T), N0 = {params.N0!r} lb, e1 = 0.25 in\n"
               "columns: T (in), V0 (in/s), E_r (1/s, reference), E_max (1/s, unbalanced, Floquet), "
               "delta_N (lb), omega (rad/s), Liouville error, Magnus steps")
@@ -519,16 +534,25 @@ def fig16(params: Parameters, out_dir: Path) -> list[Path]:
                                     ("E_max_per_s", "E_max"), ("delta_N_lb", "delta_N"),
                                     ("omega_rad_per_s", "omega"), ("liouville_error", "liouville_error"),
                                     ("n_steps", "n_steps"))}
+    full_header = ("Fig. 16 full-model Floquet curve (orbit.orbit_exponents: lateral variational "
+                   "equation along the unbalanced wheel's rolling orbit)\n"
+                   "columns: T (in), V0 (in/s), E_max (1/s), F_x holding the spin (lb), Liouville error")
+    full_columns = {k: d[v] for k, v in (("T_in", "T_full"), ("V0_in_per_s", "V0_full"),
+                                         ("E_max_full_per_s", "E_max_full"), ("F_x_lb", "F_x_full"),
+                                         ("liouville_error", "liouville_error_full"))}
     sim_header = ("Fig. 16 simulation points (full model, simulate.simulate_batch; growth_rate of psi)\n"
-                  "columns: T (in), V0 (in/s), E_r (1/s), E_max Floquet (1/s), F_x applied (lb), "
-                  "rate of the unbalanced wheel (1/s), rate of the reference case (1/s)")
+                  "columns: T (in), V0 (in/s), E_r (1/s), E_max Floquet of Eq. 24 (1/s), E_max "
+                  "Floquet of the full model (1/s), F_x applied (lb), rate of the unbalanced wheel "
+                  "(1/s), rate of the reference case (1/s)")
     sim_columns = {k: d[v] for k, v in (("T_in", "T_sim"), ("V0_in_per_s", "V0_sim"),
                                         ("E_r_per_s", "E_r_at_sim"), ("E_max_per_s", "E_max_at_sim"),
+                                        ("E_max_full_per_s", "E_max_full_at_sim"),
                                         ("F_x_lb", "F_x_sim"),
                                         ("rate_unbalanced_sim_per_s", "rate_unbalanced_sim"),
                                         ("rate_reference_sim_per_s", "rate_reference_sim"))}
     return [save_png(fig, out_dir / "fig16_resonance_line.png"),
             save_csv(out_dir / "fig16_resonance_line.csv", header, columns),
+            save_csv(out_dir / "fig16_full_model.csv", full_header, full_columns),
             save_csv(out_dir / "fig16_simulations.csv", sim_header, sim_columns)]
 
 

@@ -1,0 +1,225 @@
+"""The full model's periodic rolling orbit and the Floquet exponents of its shimmy.
+
+An unbalanced (e1) or out-of-round (e3) wheel rolling straight does not roll
+steadily: the wheel's own rotation drives heave and spin at omega_c = V0/R_e,
+and the normal load oscillates (Eqs. 28-30).  That motion is a periodic
+solution of the full model (Eq. 21) with psi = 0, of period one wheel
+revolution, P = 2 pi R_e / V0.  Shimmy is the stability of that orbit to
+lateral perturbations: the Floquet exponents (Eq. 31) of the full model's
+lateral variational equation along it.  This is the full-model counterpart of
+the paper's Floquet analysis of Eq. 24 (``floquet.shimmy_exponents``), which
+replaces the orbit by its load N(t) = N0 + delta_N cos(omega t) acting
+through the tire constants and keeps everything else at steady rolling.
+
+``rolling_orbit``: the orbit by shooting
+----------------------------------------
+The full model has no longitudinal tire law, so the free wheel is not held at
+V0/R_e: the suspension damper C_s dissipates the imbalance-driven heave
+energy, which comes out of the spin (theta'' ~ -5 rad/s^2 at 2200 in/s).  On
+the road the tire supplies it through its rolling resistance, a small
+backward force at the contact point.  The orbit is therefore sought together
+with the constant contact-point force F_x (lb) that keeps the mean spin at
+V0/R_e: four unknowns (eta, eta', theta' at theta = 0, and F_x) for four
+conditions after one period P (eta, eta' and theta' return, theta has turned
+by -2 pi), solved by ``scipy.optimize.root`` (MINPACK hybrd) on the compiled
+Radau IIA integrator of ``simulate`` (rtol 1e-12).  The perfect wheel gives
+steady rolling with F_x = 0.
+
+``orbit_exponents``: the lateral Floquet exponents
+--------------------------------------------------
+With e2 = 0 and beta = 0 the model is mirror symmetric (psi -> -psi with
+the lateral states), so the orbit lies in the invariant subspace where the
+lateral states Delta, psi_t, psi, psi' vanish, and at first order their
+variations decouple from those of heave and spin.  Their variational
+equation is ``y' = J_lat(x(t)) y`` with J_lat the lateral block of the
+generated analytic Jacobian (``full_model.jacobian``) along the orbit x(t)
+(a cubic spline through 4096 samples per period); its monodromy is
+``floquet.converged_monodromy`` (4th-order Gauss-Magnus, E_max converged to
+``e_tol`` by step doubling, Liouville-checked).  The heave/spin block is left
+out on purpose: an autonomous orbit always has the multiplier 1 (a shift
+along the orbit), which would mask every stable shimmy exponent.
+
+What Eq. 24 leaves out (measured along omega_c = 2 omega_s, Fig. 16, paper
+wheel with e1 = 0.25 in): the full model's E_max is 0.2-0.46 1/s above Eq.
+24's at T = 2-5 in.  About half of that is the trail following the tire
+deflection, dT = -(N - N0) tan(nu)/K_T (Eq. 24 with that T(t) moves 0.15-0.23
+1/s towards the full model); the rest is the eccentric-mass terms of Eq. 12
+(the wheel mass centre off the axle modulates the steering inertia and the
+gyroscopic coupling at omega_c), -0.05 to +0.32 1/s.  Simulations of the
+full model agree with ``orbit_exponents`` (tests/test_orbit.py).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import optimize
+from scipy.interpolate import CubicSpline
+
+from .floquet import FloquetResult, converged_monodromy
+from .generated import full_model
+from .params import ParameterError, Parameters
+from .simulate import STATE_NAMES, simulate
+
+LATERAL = tuple(STATE_NAMES.index(n) for n in ("Delta", "psi_t", "psi", "psi_dot"))
+"""Indices of the lateral states in the full model's state vector."""
+_ETA, _THETA, _ETA_DOT, _THETA_DOT = (STATE_NAMES.index(n)
+                                      for n in ("eta", "theta", "eta_dot", "theta_dot"))
+
+SAMPLES = 4096
+"""Orbit samples per period behind the spline of x(t)."""
+RTOL, ATOL = 1e-12, 1e-13
+"""Integration tolerances of the orbit."""
+
+
+@dataclass(frozen=True, eq=False)
+class RollingOrbit:
+    """The periodic rolling motion of the full model with psi = 0.
+
+    params : the wheel, with ``F_x`` replaced by the force that holds the spin.
+    F_x : that constant contact-point force (lb; < 0 is a rolling resistance).
+    period : P = 2 pi R_e / V0 (s), one wheel revolution.
+    t, x : (SAMPLES + 1,) times (s) over one period from theta = 0 and the
+        states (SAMPLES + 1, 8) in `STATE_NAMES` order.
+    N : (SAMPLES + 1,) normal load (lb) along the orbit.
+    residual : the largest periodicity residual of the shooting (eta in in,
+        eta' R_e/V0 in, theta' rad/s, theta rad).
+    evaluations : one-period integrations the shooting needed.
+    """
+
+    params: Parameters
+    F_x: float
+    period: float
+    t: np.ndarray
+    x: np.ndarray
+    N: np.ndarray
+    residual: float
+    evaluations: int
+
+    def state(self, name: str) -> np.ndarray:
+        """The samples of state ``name`` (one of `STATE_NAMES`)."""
+        if name not in STATE_NAMES:
+            raise ValueError(f"state {name!r} is not one of {', '.join(STATE_NAMES)}")
+        return self.x[:, STATE_NAMES.index(name)]
+
+    @property
+    def x0(self) -> np.ndarray:
+        """The state on the orbit at theta = 0 (a copy): a start without transient."""
+        return self.x[0].copy()
+
+
+@dataclass(frozen=True, eq=False)
+class OrbitExponents:
+    """Floquet exponents of the lateral variational equation along a `RollingOrbit`.
+
+    e_max : the largest growth-decay rate E_max (1/s, Eq. 31); > 0: shimmy.
+    change : the last step-doubling change of E_max (1/s), an error bound.
+    floquet : the `floquet.FloquetResult` of the lateral 4 x 4 monodromy.
+    orbit : the orbit.
+    """
+
+    e_max: float
+    change: float
+    floquet: FloquetResult
+    orbit: RollingOrbit
+
+
+def _check_symmetric(params: Parameters) -> None:
+    asymmetric = [f"{name} = {getattr(params, name)!r}" for name in ("e2", "beta")
+                  if getattr(params, name) != 0.0]
+    if asymmetric:
+        raise ParameterError(
+            f"{', '.join(asymmetric)}: the rolling orbit is computed for mirror-symmetric "
+            "wheels only (e2 = 0, beta = 0), where it keeps psi = 0 and the lateral "
+            "variations decouple")
+    if params.delta_p != 0.0:
+        raise ParameterError(
+            f"delta_p = {params.delta_p!r}: a road wave has its own period lam/V0, not one "
+            "wheel revolution; the rolling orbit covers the wheel's irregularities e1, e3")
+    if not params.V0 > 0.0:
+        raise ParameterError(f"V0 = {params.V0!r} in/s: the rolling orbit needs V0 > 0")
+
+
+def _start(z) -> np.ndarray:
+    x0 = np.zeros(len(STATE_NAMES))
+    x0[_ETA], x0[_ETA_DOT], x0[_THETA_DOT] = z[0], z[1], z[2]
+    return x0
+
+
+def rolling_orbit(params: Parameters, *, samples: int = SAMPLES) -> RollingOrbit:
+    """The full model's periodic rolling orbit (psi = 0) and the F_x holding its spin.
+
+    Shooting over one wheel revolution (module docstring): unknowns eta, eta',
+    theta' at theta = 0 and the contact-point force F_x; ``params.F_x`` is
+    replaced.  Needs e2 = 0, beta = 0, delta_p = 0 (``ParameterError``
+    otherwise).  Raises ``RuntimeError`` if the shooting does not converge or
+    the orbit leaves the symmetric subspace.
+    """
+    _check_symmetric(params)
+    period = 2.0 * math.pi * params.R_e / params.V0
+    ends = np.array([0.0, period])
+    spin_scale = params.R_e / params.V0
+
+    def residual(z):
+        x0 = _start(z)
+        run = simulate(params.replace(F_x=float(z[3])), period, x0, t_eval=ends,
+                       rtol=RTOL, atol=ATOL)
+        if not run.success:
+            raise RuntimeError(f"rolling orbit: {run.message}")
+        x1 = run.x[-1]
+        return [x1[_ETA] - x0[_ETA], (x1[_ETA_DOT] - x0[_ETA_DOT]) * spin_scale,
+                x1[_THETA_DOT] - x0[_THETA_DOT], x1[_THETA] + 2.0 * math.pi]
+
+    guess = [params.eta0, 0.0, -params.V0 / params.R_e, 0.0]
+    solution = optimize.root(residual, guess, method="hybr", options={"xtol": 1e-13})
+    worst = float(np.max(np.abs(solution.fun)))
+    if not solution.success and worst > 1e-10:
+        raise RuntimeError(f"rolling orbit at V0 = {params.V0:g} in/s, T = {params.T:g} in not "
+                           f"found: {solution.message} (residual {worst:.3g})")
+    wheel = params.replace(F_x=float(solution.x[3]))
+    t = np.linspace(0.0, period, samples + 1)
+    run = simulate(wheel, period, _start(solution.x), t_eval=t, rtol=RTOL, atol=ATOL)
+    if not run.success:
+        raise RuntimeError(f"rolling orbit: {run.message}")
+    drift = float(np.max(np.abs(run.x[:, list(LATERAL)])))
+    if drift != 0.0:
+        raise RuntimeError(f"rolling orbit left psi = 0 (lateral states up to {drift:.3g}): "
+                           "the model is not mirror symmetric with these parameters")
+    return RollingOrbit(params=wheel, F_x=wheel.F_x, period=period, t=t, x=run.x,
+                        N=run.outputs("N"), residual=worst, evaluations=int(solution.nfev))
+
+
+def lateral_matrix(orbit: RollingOrbit, params: Parameters | None = None):
+    """``A(t)``: the lateral block of ``full_model.jacobian`` along the orbit (1/s).
+
+    ``params`` (default ``orbit.params``) are the parameters the Jacobian is
+    evaluated with -- e.g. the orbit's with e1 = 0 to take the eccentric-mass
+    terms out of the lateral equations while keeping the orbit's motion.
+    """
+    spline = CubicSpline(orbit.t, orbit.x, axis=0)
+    p = (orbit.params if params is None else params).vector(full_model.PARAM_NAMES)
+    jacobian = np.empty((len(STATE_NAMES), len(STATE_NAMES)))
+    rows = np.array(LATERAL)
+
+    def A(t):
+        full_model.jacobian(t, np.ascontiguousarray(spline(t)), p, jacobian)
+        return jacobian[rows[:, None], rows]
+
+    return A
+
+
+def orbit_exponents(params: Parameters, *, e_tol: float = 1e-6,
+                    orbit: RollingOrbit | None = None) -> OrbitExponents:
+    """E_max (Eq. 31) of the full model's shimmy along its rolling orbit.
+
+    params : the wheel (V0, T and the irregularities e1, e3; e2 = beta =
+        delta_p = 0).  orbit : a `rolling_orbit` of it, computed if not given.
+    e_tol : E_max accuracy (1/s), by step doubling.
+
+    Without irregularities the orbit is steady rolling and E_max is the
+    largest real part of the full model's lateral eigenvalues there.
+    """
+    orbit = rolling_orbit(params) if orbit is None else orbit
+    result, change = converged_monodromy(lateral_matrix(orbit), orbit.period, e_tol)
+    return OrbitExponents(e_max=result.e_max, change=change, floquet=result, orbit=orbit)
