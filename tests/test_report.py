@@ -14,12 +14,13 @@ from pathlib import Path
 import pytest
 
 from wheelshimmy import Parameters
-from wheelshimmy.claims import CLAIMS, Measurement, evaluate
+from wheelshimmy.claims import Measurement, evaluate, load_claim_modules
 from wheelshimmy.cli import UsageError
 from wheelshimmy.report import (CAPTIONS, Document, FigureRun, build_report, check_out_dir,
                                 figure_heading, load_errata, render_html, render_markdown)
 
 ROOT = Path(__file__).resolve().parents[1]
+CLAIMS = load_claim_modules()      # the registry with the claims of CLAIM_MODULES
 PAPER = Parameters.paper()
 PNG = b"\x89PNG\r\n\x1a\n"
 
