@@ -8,6 +8,8 @@ holds the spin (a straight-line fit of the spin rate, not the shooting), and
 Eq. 24 itself with the trail following the load for what Eq. 24 leaves out.
 """
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -115,3 +117,18 @@ def test_what_eq24_leaves_out_is_the_trail_change_and_the_eccentric_mass(T):
     assert abs(e24.e_max - without_mass.e_max) > 0.13
     assert abs(full.e_max - without_mass.e_max) < 0.4
     assert abs(full.e_max - e24.e_max) > 0.1
+
+
+def test_command_line_full_model(tmp_path):
+    params = tmp_path / "unbalanced.toml"
+    PAPER.replace(e1=0.25).to_toml(params)
+    run = lambda *a: subprocess.run(  # noqa: E731
+        [sys.executable, "-m", "wheelshimmy", "floquet", "--params", str(params), *a],
+        capture_output=True, text=True, timeout=300)
+    ok = run("--V0", "2200", "--T", "4.25", "--full-model")
+    assert ok.returncode == 0, ok.stderr
+    expected = orbit_exponents(PAPER.replace(V0=2200.0, T=4.25, e1=0.25))
+    assert f"E_max = {expected.e_max:.6g} 1/s" in ok.stdout
+    assert f"F_x holding the spin = {expected.orbit.F_x:.6g} lb" in ok.stdout
+    bad = run("--full-model", "--delta-N", "100")
+    assert bad.returncode == 2 and "--delta-N cannot be combined with --full-model" in bad.stderr

@@ -1,5 +1,7 @@
 """The ``wheelshimmy floquet`` command: Floquet exponents (Eq. 31) of the
-shimmy equation (Eq. 24) with an oscillating normal load at one point."""
+shimmy equation (Eq. 24) with an oscillating normal load at one point, or
+(``--full-model``) of the full model along the rolling orbit of a wheel with
+the irregularities e1, e3 of the parameters (`orbit`)."""
 from __future__ import annotations
 
 import argparse
@@ -17,7 +19,12 @@ def _floquet_arguments(parser: argparse.ArgumentParser) -> None:
                         help="forward speed V0 (in/s, > 0; default: V0 of the parameters)")
     parser.add_argument("--T", type=float, metavar="IN",
                         help="trail T (in, Eq. 25; default: T of the parameters)")
-    parser.add_argument("--delta-N", type=float, default=0.0, metavar="LB",
+    parser.add_argument("--full-model", action="store_true",
+                        help="the full model instead of Eq. 24: Floquet exponents of its lateral "
+                             "variational equation along the periodic rolling orbit of the wheel "
+                             "with the imbalance e1 / out-of-round e3 of --params (no --delta-N, "
+                             "--omega, --omega-ratio, --case)")
+    parser.add_argument("--delta-N", type=float, default=None, metavar="LB",
                         help="amplitude delta_N of N(t) = N0 + delta_N cos(omega t) (lb, Eq. 30; "
                              "default 0: the reference case)")
     frequency = parser.add_mutually_exclusive_group()
@@ -26,7 +33,7 @@ def _floquet_arguments(parser: argparse.ArgumentParser) -> None:
     frequency.add_argument("--omega-ratio", type=float, metavar="R",
                            help="omega as a multiple of the shimmy frequency omega_s(V0, T) "
                                 "(default 2: the parametric resonance)")
-    parser.add_argument("--case", default="A", choices=tuple(CASES),
+    parser.add_argument("--case", default=None, choices=tuple(CASES),
                         help="tire-constant assumptions of Fig. 14 (default A: Table 2)")
     parser.add_argument("--e-tol", type=float, default=1e-6, metavar="PER_S",
                         help="accuracy of E_max by step doubling (1/s, default 1e-6)")
@@ -47,6 +54,8 @@ def _floquet(args: argparse.Namespace, params: Parameters) -> int:
         mode = shimmy_mode(params, V0, T)
     except ValueError as err:
         raise UsageError(str(err)) from None
+    if args.full_model:
+        return _full_model(args, params.replace(V0=V0, T=T), mode)
     if args.omega is not None:
         omega = args.omega
     else:
@@ -54,7 +63,8 @@ def _floquet(args: argparse.Namespace, params: Parameters) -> int:
         if not omega > 0:
             raise UsageError(f"--omega-ratio = {args.omega_ratio!r} is out of range: must be > 0")
     try:
-        result = shimmy_exponents(params, V0, T, args.delta_N, omega, args.case, e_tol=args.e_tol)
+        result = shimmy_exponents(params, V0, T, args.delta_N or 0.0, omega, args.case or "A",
+                                  e_tol=args.e_tol)
     except (LiouvilleError, RuntimeError) as err:
         print(f"wheelshimmy: error: {' '.join(str(err).split())}", file=sys.stderr)
         return 1
@@ -74,6 +84,45 @@ def _floquet(args: argparse.Namespace, params: Parameters) -> int:
     print(f"reference case (delta_N = 0): E_r = {mode.E_r:.6g} 1/s, "
           f"omega_s = {mode.omega_s:.6g} rad/s")
     verdict = ("stable (E_max < 0: the shimmy decays)" if result.stable
+               else "unstable (E_max >= 0: the shimmy grows)")
+    print(f"verdict: {verdict}")
+    return 0
+
+
+def _full_model(args: argparse.Namespace, wheel: Parameters, mode) -> int:
+    """``--full-model``: `orbit.orbit_exponents` at (V0, T) of ``wheel``."""
+    from .orbit import orbit_exponents
+
+    given = [flag for flag, value in (("--delta-N", args.delta_N), ("--omega", args.omega),
+                                      ("--omega-ratio", args.omega_ratio), ("--case", args.case))
+             if value is not None]
+    if given:
+        raise UsageError(f"{', '.join(given)} cannot be combined with --full-model (the load "
+                         "follows from the irregularities e1, e3 of --params)")
+    try:
+        result = orbit_exponents(wheel, e_tol=args.e_tol)
+    except (LiouvilleError, RuntimeError) as err:
+        print(f"wheelshimmy: error: {' '.join(str(err).split())}", file=sys.stderr)
+        return 1
+    orbit, floquet = result.orbit, result.floquet
+    N = orbit.N[:-1]
+    print(f"full model (Eq. 21) along its rolling orbit: e1 = {wheel.e1:g} in, "
+          f"e3 = {wheel.e3:g} in")
+    print(f"V0 = {wheel.V0:g} in/s, T = {wheel.T:g} in, period P = {orbit.period:.6g} s "
+          f"(one wheel revolution, omega_c = {2.0 * math.pi / orbit.period:.6g} rad/s = "
+          f"{2.0 * math.pi / orbit.period / mode.omega_s:.6g} omega_s)")
+    print(f"normal load on the orbit: {N.min():.6g} to {N.max():.6g} lb "
+          f"(N0 = {wheel.N0:g} lb); F_x holding the spin = {orbit.F_x:.6g} lb")
+    print(f"E_max = {result.e_max:.6g} 1/s")
+    print("E_i (1/s): " + ", ".join(_format_rate(e) for e in floquet.exponents))
+    print(f"  (rates below {floquet.exponent_floor:.4g} 1/s are round-off of "
+          f"fast, well-damped modes, not their true values)")
+    print(f"Liouville error = {floquet.liouville_error:.3g} (relative; tolerance 1e-8)")
+    print(f"Magnus steps per period = {floquet.n_steps} "
+          f"(E_max changed by {result.change:.2g} 1/s on the last doubling)")
+    print(f"reference case (Eq. 24, perfect wheel): E_r = {mode.E_r:.6g} 1/s, "
+          f"omega_s = {mode.omega_s:.6g} rad/s")
+    verdict = ("stable (E_max < 0: the shimmy decays)" if result.e_max < 0
                else "unstable (E_max >= 0: the shimmy grows)")
     print(f"verdict: {verdict}")
     return 0
