@@ -132,3 +132,21 @@ def test_command_line_full_model(tmp_path):
     assert f"F_x holding the spin = {expected.orbit.F_x:.6g} lb" in ok.stdout
     bad = run("--full-model", "--delta-N", "100")
     assert bad.returncode == 2 and "--delta-N cannot be combined with --full-model" in bad.stderr
+
+
+def test_full_model_and_eq24_agree_off_the_parametric_resonance():
+    """Fig. 17 (T = 4.3 in): off the omega_c = 2 omega_s tongue the imbalance
+    barely moves E_max and the two routes agree; on it the full model loses
+    more stability than Eq. 24."""
+    T = 4.3
+    V_res = resonance_speed(PAPER, T, 2)
+    for V0, on_tongue in ((V_res - 80.0, False), (V_res, True), (V_res + 80.0, False)):
+        wheel = PAPER.replace(V0=V0, T=T, e1=0.25)
+        load = normal_load(wheel, "imbalance")
+        e24 = fq.shimmy_exponents(PAPER, V0, T, load.delta_N, load.omega).e_max
+        full = orbit_exponents(wheel).e_max
+        E_r = shimmy_mode(PAPER, V0, T).E_r
+        if on_tongue:
+            assert full > e24 + 0.2 and e24 > E_r + 0.3
+        else:
+            assert abs(full - e24) < 0.05 and abs(e24 - E_r) < 0.05

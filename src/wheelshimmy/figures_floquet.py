@@ -46,7 +46,10 @@ fastest), and the reference-case simulations agree with E_r to 0.007 1/s.
 Eq. 24's Floquet E_max lies up to 0.46 1/s below them at T = 2-5 in (0.05 1/s
 above at T = 7 in), and at T = 4.5 in it calls stable (-0.38 1/s) what the full
 model finds neutral (+0.004 1/s): Eq. 24 keeps the trail at its mean-load
-value and omits the eccentric-mass terms of Eq. 12 (see `orbit`).
+value and omits the eccentric-mass terms of Eq. 12 (see `orbit`).  Fig. 17
+adds the full model's curve near omega_c = 2 omega_s: at T = 4.3 in its peak
+is 0.77 1/s at 2210 in/s (Eq. 24: 0.36 1/s at 2212 in/s) and the band where
+the imbalance makes the wheel unstable ends at 2238 in/s (Eq. 24: 2227).
 """
 from __future__ import annotations
 
@@ -88,6 +91,8 @@ FIG16_FULL_TRAILS = np.linspace(T_RANGE[0], T_RANGE[1], 41)
 
 FIG17_TRAIL = 4.3
 """Trail (in) of Fig. 17."""
+FIG17_FULL_SPEEDS = 49
+"""Speeds of Fig. 17's full-model curve near omega_c = 2 omega_s."""
 
 _COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown",
             "tab:gray")
@@ -283,8 +288,14 @@ def resonance_line(params: Parameters, trails=FIG16_TRAILS, simulated=FIG16_SIMU
     return data
 
 
-def trail_section(params: Parameters, T: float = FIG17_TRAIL, V0=None) -> dict:
-    """Fig. 17 data: E_r (reference) and E_max (unbalanced) against V0 at trail T."""
+def trail_section(params: Parameters, T: float = FIG17_TRAIL, V0=None,
+                  full_speeds: int = FIG17_FULL_SPEEDS) -> dict:
+    """Fig. 17 data: E_r (reference) and Eq. 24's E_max (unbalanced) against
+    V0 at trail T; and the full model's E_max along its rolling orbit
+    (`orbit`) at ``full_speeds`` speeds within +-80 in/s of omega_c = 2 omega_s
+    (none if 0 or off the plotted range)."""
+    from .orbit import orbit_exponents
+
     resonance = {h: _resonance_curve(params, [T], h)[0] for h in (1, 2)}
     if V0 is None:
         V0 = np.linspace(V0_RANGE[0], V0_RANGE[1], 296)
@@ -293,8 +304,13 @@ def trail_section(params: Parameters, T: float = FIG17_TRAIL, V0=None) -> dict:
     V0 = np.asarray(V0, dtype=float)
     E_r = stability_map(params, V0, [T])["E_r"].values[0]
     e_max, error, steps, dN, om = unbalanced_exponents(params, V0, np.full(V0.shape, T))
+    V_full = (np.linspace(resonance[2] - 80.0, resonance[2] + 80.0, full_speeds)
+              if full_speeds and np.isfinite(resonance[2]) else np.empty(0))
+    full = [orbit_exponents(unbalanced(params).replace(V0=v, T=T)) for v in V_full]
     return {"T": T, "V0": V0, "E_r": E_r, "E_max": e_max, "liouville_error": error,
-            "n_steps": steps, "delta_N": dN, "omega": om, "resonance": resonance}
+            "n_steps": steps, "delta_N": dN, "omega": om, "resonance": resonance,
+            "V0_full": V_full, "E_max_full": np.array([r.e_max for r in full]),
+            "liouville_error_full": np.array([r.floquet.liouville_error for r in full])}
 
 
 # -- figures --------------------------------------------------------------------------
@@ -558,14 +574,17 @@ def fig16(params: Parameters, out_dir: Path) -> list[Path]:
 
 @figure("17")
 def fig17(params: Parameters, out_dir: Path) -> list[Path]:
-    """Fig. 17: E_max against V0 at constant trail, reference and unbalanced."""
+    """Fig. 17: E_max against V0 at constant trail, reference and unbalanced
+    (Eq. 24, and the full model near omega_c = 2 omega_s)."""
     d = trail_section(params)
     fig, (ax, zoom) = _subplots(1, 2, figsize=(13.0, 5.4), width_ratios=(3, 2))
     resonance = d["resonance"][2]
     for a in (ax, zoom):
         a.plot(d["V0"], d["E_r"], color="tab:blue", lw=1.8, label="reference case, $E_r$")
         a.plot(d["V0"], d["E_max"], color="tab:red", lw=1.4,
-               label="unbalanced wheel ($e_1$ = 0.25 in), $E_{max}$ (Floquet)")
+               label="unbalanced wheel ($e_1$ = 0.25 in), $E_{max}$ (Floquet, Eq. 24)")
+        a.plot(d["V0_full"], d["E_max_full"], color="tab:red", lw=1.4, ls="--",
+               label="unbalanced wheel, $E_{max}$ (Floquet, full model along its rolling orbit)")
         for h, style, colour, name in ((1, ":", "tab:purple", r"$\omega_c = \omega_s$"),
                                        (2, "-.", "tab:green", r"$\omega_c = 2\,\omega_s$")):
             if np.isfinite(d["resonance"][h]):
@@ -578,7 +597,7 @@ def fig17(params: Parameters, out_dir: Path) -> list[Path]:
     if np.isfinite(resonance):
         near = np.abs(d["V0"] - resonance) <= 80.0
         zoom.set_xlim(resonance - 80.0, resonance + 80.0)
-        values = np.concatenate([d["E_r"][near], d["E_max"][near]])
+        values = np.concatenate([d["E_r"][near], d["E_max"][near], d["E_max_full"]])
         pad = 0.1 * np.ptp(values) + 0.05
         zoom.set_ylim(values.min() - pad, values.max() + pad)
         zoom.set_title("zoom near $\\omega_c = 2\\,\\omega_s$", fontsize=10)
@@ -591,5 +610,11 @@ def fig17(params: Parameters, out_dir: Path) -> list[Path]:
     columns = {"V0_in_per_s": d["V0"], "E_r_per_s": d["E_r"], "E_max_per_s": d["E_max"],
                "delta_N_lb": d["delta_N"], "omega_rad_per_s": d["omega"],
                "liouville_error": d["liouville_error"], "n_steps": d["n_steps"]}
+    full_header = (f"Fig. 17 full-model curve (orbit.orbit_exponents), T = {d['T']!r} in, e1 = 0.25 in\n"
+                   "columns: V0 (in/s), E_max (1/s, full model along its rolling orbit), "
+                   "Liouville error")
+    full_columns = {"V0_in_per_s": d["V0_full"], "E_max_full_per_s": d["E_max_full"],
+                    "liouville_error": d["liouville_error_full"]}
     return [save_png(fig, out_dir / "fig17_constant_trail.png"),
-            save_csv(out_dir / "fig17_constant_trail.csv", header, columns)]
+            save_csv(out_dir / "fig17_constant_trail.csv", header, columns),
+            save_csv(out_dir / "fig17_full_model.csv", full_header, full_columns)]
