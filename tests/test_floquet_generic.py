@@ -148,7 +148,7 @@ def test_expm_stiff_nonnormal():
     rng = np.random.default_rng(7)
     S = np.diag([1.0, 1e-2, 1.0, 30.0]) @ (np.eye(4) + 0.5 * rng.standard_normal((4, 4)))
     x = S @ np.diag([-1e3, -1.0, -0.3, 0.2]) @ np.linalg.inv(S)
-    assert fq._norm1(x) > 1e3
+    assert fq._norm1(x, 4) > 1e3
     work, piv, out = np.empty((6, 4, 4)), np.empty(4, np.int64), np.empty((4, 4))
     fq._expm(x, out, work, piv)
     ref = scipy.linalg.expm(x)
@@ -372,6 +372,29 @@ def test_exponents_of_underflowed_multipliers():
     assert e[2] == e[3] == -np.inf
     with pytest.raises(ValueError):
         fq.exponents(np.array([[np.nan, 0.0], [0.0, 1.0]]), 1.0)
+
+
+# ---------------------------------------------------------------------------
+# Step rule
+# ---------------------------------------------------------------------------
+
+def test_step_rule_radius_is_lapacks():
+    """rho of the step rule from the characteristic polynomial (4 x 4, two real
+    eigenvalues and a complex pair) agrees with LAPACK to round-off; other
+    structures and sizes, and a non-finite A, are LAPACK's own result."""
+    out = np.empty((4, 4))
+    for lam in (1e2, 1e3, 1e4):
+        row, period = shimmy_like(lam_f=lam)
+        for t in np.linspace(0.0, period, 8, endpoint=False):
+            modulated(t, row, out)
+            assert fq._rule_radius(out) == pytest.approx(fq._spectral_radius(out), rel=1e-13)
+    rng = np.random.default_rng(5)
+    S = np.diag([1.0, 1e-2, 1.0, 30.0]) @ (np.eye(4) + 0.5 * rng.standard_normal((4, 4)))
+    pairs = np.array([[-1.0, 50.0, 0, 0], [-50.0, -1.0, 0, 0], [0, 0, -3.0, 2.0], [0, 0, -2.0, -3.0]])
+    for a in (S @ np.diag([-1e3, -20.0, -1.0, 0.5]) @ np.linalg.inv(S),
+              S @ pairs @ np.linalg.inv(S), rng.standard_normal((3, 3))):
+        assert fq._rule_radius(a) == fq._spectral_radius(a)
+    assert np.isnan(fq._rule_radius(np.full((4, 4), np.nan)))
 
 
 # ---------------------------------------------------------------------------

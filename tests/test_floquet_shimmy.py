@@ -120,6 +120,26 @@ def test_map_matches_single_points_and_takes_callables():
     assert float(ds["liouville_error"].max()) < 1e-8
 
 
+def test_source_load_computes_each_speed_once(monkeypatch):
+    """The callables of ``source_load`` give normal_load's numbers at (V0, T),
+    with one normal_load call per speed, and reject a bad V0 or T."""
+    from wheelshimmy import loads
+
+    wheel = PAPER.replace(e1=0.25)
+    calls = []
+    normal_load = loads.normal_load
+    monkeypatch.setattr(loads, "normal_load", lambda p, s: calls.append(p.V0) or normal_load(p, s))
+    delta_N, omega = fq.source_load(wheel, "imbalance")
+    for V0 in (300.0, 1200.0):
+        for T in (1.0, 4.0, 7.0):
+            expected = normal_load(wheel.replace(V0=V0, T=T), "imbalance")
+            assert delta_N(V0, T) == expected.delta_N and omega(V0, T) == expected.omega
+    assert calls == [300.0, 1200.0]
+    for V0, T in ((300.0, math.nan), (-1.0, 4.0)):
+        with pytest.raises(fq.ParameterError):
+            delta_N(V0, T)
+
+
 def test_liouville_failure_raises():
     """Too few steps for the stiff mode at 100 in/s: the step propagators are
     numerically singular and the Liouville check must catch it."""
