@@ -41,7 +41,7 @@ second.  Two full-model routes then give the unbalanced wheel's growth rate:
 the Floquet exponents of the lateral variational equation along the orbit
 (`orbit.orbit_exponents`, a dashed curve) and simulations started on the
 orbit with psi perturbed (points), the rate fitted on psi(t).  They agree to
-~0.02 1/s at T >= 3 in (0.07-0.11 1/s at T = 1-2 in, where the growth is
+0.06 1/s at T >= 3 in (0.07-0.11 1/s at T = 1-2 in, where the growth is
 fastest), and the reference-case simulations agree with E_r to 0.007 1/s.
 Eq. 24's Floquet E_max lies up to 0.46 1/s below them at T = 2-5 in (0.05 1/s
 above at T = 7 in), and at T = 4.5 in it calls stable (-0.38 1/s) what the full
