@@ -16,6 +16,7 @@ from wheelshimmy import Parameters, ParameterError
 from wheelshimmy.cli import main
 from wheelshimmy.floquet import shimmy_exponents
 from wheelshimmy.linear import shimmy_mode
+from wheelshimmy.orbit import orbit_exponents
 from wheelshimmy.sweep import StaleStoreError, local_executor, run_sweep, sweep
 
 PAPER = Parameters.paper()
@@ -79,6 +80,21 @@ def test_floquet_sweep_equals_shimmy_exponents_per_point():
                                point["delta_N"], point["omega"], "A", n_steps=steps)
         scale = max(abs(ref.e_max), point["omega"] / (2 * np.pi))
         assert abs(ds["E_max"].values[index] - ref.e_max) <= 1e-12 * scale, point
+
+
+def test_orbit_sweep_equals_orbit_exponents_per_point():
+    """E_max and F_x of an e1 x T x V0 sweep of the full model against
+    `orbit.orbit_exponents` point by point (the same computation: equal)."""
+    axes = {"e1": [0.0, 0.25], "T": [3.0, 4.5], "V0": [1500.0, 2200.0]}
+    ds = sweep("orbit", axes, chunk_points=3)
+    assert ds["E_max"].dims == ("e1", "T", "V0")
+    assert np.all(ds["liouville_error"].values <= 1e-8)
+    for index in np.ndindex(ds["E_max"].shape):
+        point = {d: float(ds[d].values[i]) for d, i in zip(ds["E_max"].dims, index)}
+        ref = orbit_exponents(PAPER.replace(**point))
+        assert ds["E_max"].values[index] == ref.e_max, point
+        assert ds["F_x"].values[index] == ref.orbit.F_x, point
+    assert np.all(ds["F_x"].values[0] == 0.0)          # the perfect wheel rolls steadily
 
 
 # -- parallel against serial ----------------------------------------------------------
@@ -216,6 +232,10 @@ def test_a_damaged_chunk_file_is_deleted_and_recomputed(tmp_path):
     ("floquet", {"delta_N": [100.0], "omega": [50.0], "K1v": [0.0, 1e-3]}, {"case": "B"},
      "K1v is set to 0 by case B"),
     ("floquet", {"delta_N": [100.0], "omega": [50.0]}, {"e_tol": -1.0}, "e_tol"),
+    ("orbit", {"e2": [0.0, 0.1]}, {}, "at e2 = 0.1: e2 = 0.1: the rolling orbit"),
+    ("orbit", {"delta_p": [0.5]}, {}, "a road wave"),
+    ("orbit", {}, {"e_tol": 0.0}, "e_tol"),
+    ("orbit", {}, {"case": "B"}, "unknown option 'case'"),
 ])
 def test_bad_definitions_raise_a_parameter_error_before_computing(quantity, axes, options, message):
     with pytest.raises(ParameterError, match=message):
@@ -236,6 +256,8 @@ def test_bad_definitions_raise_a_parameter_error_before_computing(quantity, axes
     ["shimmy", "--workers", "2", "--scheduler", "tcp://127.0.0.1:1"],
     ["floquet", "--delta-N", "100"],
     ["floquet", "--delta-N", "100", "--omega", "50", "--e-tol", "-1"],
+    ["orbit", "--case", "B"],
+    ["orbit", "--set", "beta=0.01"],
     ["eigen"],
 ])
 def test_cli_bad_input_exits_2_with_one_line(tmp_path, capsys, args):

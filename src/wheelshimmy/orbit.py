@@ -125,7 +125,9 @@ class OrbitExponents:
     orbit: RollingOrbit
 
 
-def _check_symmetric(params: Parameters) -> None:
+def check_symmetric(params: Parameters) -> None:
+    """Raise ``ParameterError`` unless ``params`` allow a rolling orbit:
+    e2 = 0, beta = 0 (mirror symmetry), delta_p = 0 (no road wave), V0 > 0."""
     asymmetric = [f"{name} = {getattr(params, name)!r}" for name in ("e2", "beta")
                   if getattr(params, name) != 0.0]
     if asymmetric:
@@ -156,7 +158,7 @@ def rolling_orbit(params: Parameters, *, samples: int = SAMPLES) -> RollingOrbit
     otherwise).  Raises ``RuntimeError`` if the shooting does not converge or
     the orbit leaves the symmetric subspace.
     """
-    _check_symmetric(params)
+    check_symmetric(params)
     period = 2.0 * math.pi * params.R_e / params.V0
     ends = np.array([0.0, period])
     spin_scale = params.R_e / params.V0

@@ -15,6 +15,14 @@ A sweep evaluates one *quantity* at every point of a grid:
     and the Magnus steps per period; point axes ``delta_N``, ``omega``,
     ``T``, ``V0``.  E_max is NaN where the Liouville error exceeds
     ``liouville_tol`` (where `floquet.shimmy_exponents` would raise).
+``"orbit"``
+    E_max (1/s, Eq. 31) of the full model along the rolling orbit of a wheel
+    with the irregularities e1 / e3 of the parameters
+    (`orbit.orbit_exponents`), the rolling resistance F_x (lb) that holds
+    its spin and the Liouville error; point axes ``T``, ``V0``.  Each point
+    is a shooting problem and a monodromy in Python (~0.1-0.3 s), so the
+    parallelism comes from the executor's workers; E_max and F_x are NaN
+    where the orbit is not found or the Liouville check fails.
 
 Any other axis is a field of `Parameters` (``C_D``, ``N0``, ``K_s``, ...):
 each of its values is ``params.replace(field=value)``.  The dims of the
@@ -89,7 +97,7 @@ import numpy as np
 import xarray as xr
 from tqdm import tqdm
 
-from . import floquet, linear
+from . import floquet, linear, orbit
 from .figures import write_atomically
 from .generated import reduced_model
 from .params import FIELD_INFO, ParameterError, Parameters
@@ -186,6 +194,26 @@ def _floquet_block(definition: SweepDefinition, params: Parameters, start: int, 
             "n_steps": steps.astype(np.int32)}
 
 
+def _orbit_block(definition: SweepDefinition, params: Parameters, start: int, stop: int):
+    """E_max, F_x, Liouville error at points [start, stop) of the (T, V0)
+    plane: `orbit.orbit_exponents` point by point; NaN where the orbit is
+    not found (RuntimeError) or the Liouville check fails."""
+    V0, T = definition.coord("V0"), definition.coord("T")
+    e_tol = definition.option_dict["e_tol"]
+    values = {name: np.full(stop - start, np.nan) for name in ("E_max", "F_x", "liouville_error")}
+    for k, flat in enumerate(range(start, stop)):
+        j, i = divmod(flat, V0.size)
+        try:
+            result = orbit.orbit_exponents(params.replace(V0=float(V0[i]), T=float(T[j])),
+                                           e_tol=e_tol)
+        except (RuntimeError, floquet.LiouvilleError):
+            continue
+        values["E_max"][k] = result.e_max
+        values["F_x"][k] = result.orbit.F_x
+        values["liouville_error"][k] = result.floquet.liouville_error
+    return values
+
+
 QUANTITIES: dict[str, Quantity] = {
     "shimmy": Quantity(
         "shimmy", "shimmy mode of [B] (Eq. 24) at the mean load N0, the reference case",
@@ -205,6 +233,19 @@ QUANTITIES: dict[str, Quantity] = {
          "liouville_error": (np.float64, {"units": "1", "long_name": "relative Liouville error"}),
          "n_steps": (np.int32, {"units": "1", "long_name": "Magnus steps per period"})},
         {"case": "A", "e_tol": 1e-6, "liouville_tol": 1e-8}, 1 << 11, _floquet_block),
+    "orbit": Quantity(
+        "orbit", "Floquet exponent of the full model along the rolling orbit of a wheel with "
+                 "the irregularities e1, e3",
+        ("T", "V0"),
+        {"E_max": (np.float64, {"units": "1/s", "long_name": "largest Floquet exponent E_max (Eq. 31)",
+                                "description": "lateral variational equation of the full model "
+                                               "along its rolling orbit (orbit.orbit_exponents); "
+                                               "NaN where the orbit was not found"}),
+         "F_x": (np.float64, {"units": "lb", "long_name": "contact-point force holding the spin",
+                              "description": "constant rolling resistance that keeps the mean "
+                                             "spin at V0/R_e on the orbit"}),
+         "liouville_error": (np.float64, {"units": "1", "long_name": "relative Liouville error"})},
+        {"e_tol": 1e-6}, 16, _orbit_block),
 }
 """The quantities a sweep can compute, by name."""
 
@@ -364,7 +405,10 @@ def _check_definition(definition: SweepDefinition) -> None:
     defined on the whole grid (see `define`)."""
     if definition.quantity == "floquet":
         _check_floquet_options(definition)
-    check = _check_shimmy if definition.quantity == "shimmy" else _check_floquet
+    if definition.quantity == "orbit":
+        _check_tolerance(definition.option_dict, "e_tol")
+    check = {"shimmy": _check_shimmy, "floquet": _check_floquet,
+             "orbit": _check_orbit}[definition.quantity]
     n_combos = math.prod(definition.coord(d).size for d in definition.field_dims)
     for combo in range(n_combos):
         try:
@@ -397,9 +441,20 @@ def _check_floquet_options(definition: SweepDefinition) -> None:
     if zeroed:
         raise ParameterError(f"axis {zeroed[0]} is set to 0 by case {case}: sweeping it changes nothing")
     for name in ("e_tol", "liouville_tol"):
-        value = options[name]
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
-            raise ParameterError(f"{name} = {value!r} must be a number > 0")
+        _check_tolerance(options, name)
+
+
+def _check_tolerance(options: dict, name: str) -> None:
+    value = options[name]
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
+        raise ParameterError(f"{name} = {value!r} must be a number > 0")
+
+
+def _check_orbit(definition: SweepDefinition, params: Parameters) -> None:
+    low = float(definition.coord("V0")[0])
+    if not low > 0:
+        raise ParameterError(f"V0 = {low!r} in/s is out of range: the rolling orbit needs V0 > 0")
+    orbit.check_symmetric(params.replace(V0=low))
 
 
 def _check_floquet(definition: SweepDefinition, params: Parameters) -> None:

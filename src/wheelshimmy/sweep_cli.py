@@ -62,7 +62,9 @@ def _positive_float(text: str) -> float:
 def _sweep_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("quantity", choices=sorted(QUANTITIES),
                         help="shimmy: E_r, omega_s of [B] (Eq. 24); floquet: E_max (Eq. 31) with "
-                             "N(t) = N0 + delta_N cos(omega t)")
+                             "N(t) = N0 + delta_N cos(omega t); orbit: E_max of the full model along "
+                             "the rolling orbit of a wheel with e1 / e3 (set them with --params or "
+                             "--set)")
     for name, units in (("V0", "in/s"), ("T", "in")):
         parser.add_argument(f"--{name}", type=grid, metavar="A:B:N",
                             help=f"{name} values ({units}): A:B:N (linspace) or v1,v2,... "
@@ -75,7 +77,7 @@ def _sweep_arguments(parser: argparse.ArgumentParser) -> None:
                         metavar="FIELD=A:B:N", help="also sweep a Parameters field (repeatable)")
     parser.add_argument("--case", help="floquet: tire-constant case A-G (Fig. 14; default A)")
     parser.add_argument("--e-tol", dest="e_tol", type=_positive_float, metavar="PER_S",
-                        help="floquet: E_max accuracy of the step rule (1/s; default 1e-6)")
+                        help="floquet, orbit: E_max accuracy (1/s; default 1e-6)")
     parser.add_argument("--liouville-tol", dest="liouville_tol", type=_positive_float, metavar="TOL",
                         help="floquet: E_max is NaN where the Liouville error exceeds this "
                              "(default 1e-8)")
@@ -129,9 +131,12 @@ def _sweep(args: argparse.Namespace, params: Parameters) -> int:
             axes[name] = value
     options = {name: getattr(args, name) for name in ("case", "e_tol", "liouville_tol")
                if getattr(args, name) is not None}
-    if options and args.quantity != "floquet":
-        option = next(iter(options)).replace("_", "-")
-        raise UsageError(f"--{option} applies to the floquet quantity only")
+    applies = {"case": ("floquet",), "e_tol": ("floquet", "orbit"), "liouville_tol": ("floquet",)}
+    for name in options:
+        if args.quantity not in applies[name]:
+            raise UsageError(f"--{name.replace('_', '-')} applies to the "
+                             f"{' and '.join(applies[name])} quantit"
+                             f"{'ies' if len(applies[name]) > 1 else 'y'} only")
     out = args.out or f"sweep-{args.quantity}.nc"
     try:
         with _executor(args) as executor:
