@@ -263,9 +263,13 @@ def resonance_line(params: Parameters, trails=FIG16_TRAILS, simulated=FIG16_SIMU
         speeds = _resonance_curve(params, values, 2)
         return values[np.isfinite(speeds)], speeds[np.isfinite(speeds)]
 
+    orbits = {}                        # by (T, V0): the curve and the points share trails
+
     def full_model(T_points, V_points):
-        return [orbit_exponents(unbalanced(params).replace(V0=v, T=t))
-                for v, t in zip(V_points, T_points)]
+        for point in zip(T_points, V_points):
+            if point not in orbits:
+                orbits[point] = orbit_exponents(unbalanced(params).replace(T=point[0], V0=point[1]))
+        return [orbits[point] for point in zip(T_points, V_points)]
 
     T_full, V_full = on_curve(full_trails)
     curve = full_model(T_full, V_full)

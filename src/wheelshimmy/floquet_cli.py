@@ -9,7 +9,7 @@ import math
 import sys
 
 from .cli import UsageError, command
-from .floquet import CASE_DESCRIPTIONS, CASES, LiouvilleError, shimmy_exponents
+from .floquet import CASE_DESCRIPTIONS, CASES, FloquetResult, LiouvilleError, shimmy_exponents
 from .linear import shimmy_mode
 from .params import Parameters
 
@@ -74,19 +74,24 @@ def _floquet(args: argparse.Namespace, params: Parameters) -> int:
           f"delta_N = {result.delta_N:g} lb (delta_N/N0 = {result.delta_N / result.N0:.4g})")
     print(f"omega = {result.omega:.6g} rad/s (omega/omega_s = {result.omega / mode.omega_s:.6g}), "
           f"period P = {result.period:.6g} s")
-    print(f"E_max = {result.e_max:.6g} 1/s")
-    print("E_i (1/s): " + ", ".join(_format_rate(e) for e in result.exponents))
-    print(f"  (rates below {result.floquet.exponent_floor:.4g} 1/s are round-off of "
+    _print_rates(result.floquet, result.e_change, "delta_N = 0", mode)
+    return 0
+
+
+def _print_rates(floquet: FloquetResult, change: float, reference: str, mode) -> None:
+    """The rates, their checks, the reference case and the verdict."""
+    print(f"E_max = {floquet.e_max:.6g} 1/s")
+    print("E_i (1/s): " + ", ".join(_format_rate(e) for e in floquet.exponents))
+    print(f"  (rates below {floquet.exponent_floor:.4g} 1/s are round-off of "
           f"fast, well-damped modes, not their true values)")
-    print(f"Liouville error = {result.liouville_error:.3g} (relative; tolerance 1e-8)")
-    print(f"Magnus steps per period = {result.n_steps} "
-          f"(E_max changed by {result.e_change:.2g} 1/s on the last doubling)")
-    print(f"reference case (delta_N = 0): E_r = {mode.E_r:.6g} 1/s, "
+    print(f"Liouville error = {floquet.liouville_error:.3g} (relative; tolerance 1e-8)")
+    print(f"Magnus steps per period = {floquet.n_steps} "
+          f"(E_max changed by {change:.2g} 1/s on the last doubling)")
+    print(f"reference case ({reference}): E_r = {mode.E_r:.6g} 1/s, "
           f"omega_s = {mode.omega_s:.6g} rad/s")
-    verdict = ("stable (E_max < 0: the shimmy decays)" if result.stable
+    verdict = ("stable (E_max < 0: the shimmy decays)" if floquet.e_max < 0
                else "unstable (E_max >= 0: the shimmy grows)")
     print(f"verdict: {verdict}")
-    return 0
 
 
 def _full_model(args: argparse.Namespace, wheel: Parameters, mode) -> int:
@@ -113,16 +118,5 @@ def _full_model(args: argparse.Namespace, wheel: Parameters, mode) -> int:
           f"{2.0 * math.pi / orbit.period / mode.omega_s:.6g} omega_s)")
     print(f"normal load on the orbit: {N.min():.6g} to {N.max():.6g} lb "
           f"(N0 = {wheel.N0:g} lb); F_x holding the spin = {orbit.F_x:.6g} lb")
-    print(f"E_max = {result.e_max:.6g} 1/s")
-    print("E_i (1/s): " + ", ".join(_format_rate(e) for e in floquet.exponents))
-    print(f"  (rates below {floquet.exponent_floor:.4g} 1/s are round-off of "
-          f"fast, well-damped modes, not their true values)")
-    print(f"Liouville error = {floquet.liouville_error:.3g} (relative; tolerance 1e-8)")
-    print(f"Magnus steps per period = {floquet.n_steps} "
-          f"(E_max changed by {result.change:.2g} 1/s on the last doubling)")
-    print(f"reference case (Eq. 24, perfect wheel): E_r = {mode.E_r:.6g} 1/s, "
-          f"omega_s = {mode.omega_s:.6g} rad/s")
-    verdict = ("stable (E_max < 0: the shimmy decays)" if result.e_max < 0
-               else "unstable (E_max >= 0: the shimmy grows)")
-    print(f"verdict: {verdict}")
+    _print_rates(floquet, result.change, "Eq. 24, perfect wheel", mode)
     return 0
