@@ -1,0 +1,202 @@
+"""Pseudo-arclength continuation of periodic orbits in one parameter, with
+detection and location of their codimension-one bifurcations.
+
+The curve is ``G(x0, T, p_k) = 0`` of ``cycles.cycle_problem`` (shooting plus
+the Poincare phase condition referred to the previous point), followed by
+``arclength.trace`` (Keller's pseudo-arclength, adaptive step).  Between two
+consecutive points a sign change of a test function is located by Brent's
+method in the step length (``arclength.locate``) and the located point is
+inserted into the branch (Seydel, *Practical Bifurcation and Stability
+Analysis*, 3rd ed., Sec. 5.3 and 7.4-7.6; Kuznetsov, *Elements of Applied
+Bifurcation Theory*, Sec. 10.3.2):
+
+* ``fold`` (limit point of cycles, a second multiplier at +1): the ``p_k``
+  component of the unit tangent.  Near the fold ``p_k(s) = p_F - c s^2``,
+  so an error ``d`` in the tangent moves ``p_F`` by only ``O(d^2)``.
+* ``period-doubling`` (a multiplier at -1): ``prod (1 + mu_i)`` over the
+  non-trivial multipliers (real: complex pairs contribute ``|1 + mu|^2``).
+* ``torus`` (Neimark-Sacker, a complex pair on the unit circle):
+  ``prod_{i<j} (mu_i mu_j - 1)`` over the non-trivial multipliers; a zero
+  with a real pair ``mu_i mu_j = 1`` (a neutral saddle) is not a
+  bifurcation and is dropped.
+
+Each branch point records the parameter, period, amplitude (by the user's
+``measure`` of the sampled orbit), initial point, multipliers, the trivial
+multiplier's error, the number of unstable multipliers and a label; special
+points are listed in ``CycleBranch.special``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from itertools import combinations
+
+import numpy as np
+
+from . import arclength
+from .cycles import (Flow, PeriodicOrbit, cycle_from_hopf, cycle_problem, half_peak_to_peak,
+                     make_orbit)
+from .equilibria import HopfPoint
+from .system import System
+
+
+@dataclass
+class SpecialPoint:
+    """A located bifurcation of cycles: ``kind`` ("fold", "period-doubling",
+    "torus"), its ``index`` in the branch arrays, the free parameter's
+    value and the orbit there."""
+
+    kind: str
+    index: int
+    parameter: float
+    orbit: PeriodicOrbit
+
+
+@dataclass
+class CycleBranch:
+    """A branch of periodic orbits, one row per point (``m`` points, ``n`` states).
+
+    ``parameter (m,)`` the free parameter, ``period (m,)``, ``amplitude (m,)``
+    (the measure given to ``continue_cycles``), ``x0 (m, n)``, ``multipliers
+    (m, n)`` complex (decreasing modulus), ``trivial_error (m,)``,
+    ``unstable (m,)`` number of multipliers outside the unit circle,
+    ``label (m,)`` "" or the kind of the special point, ``special`` the
+    special points, ``stop_reason`` why the continuation ended.
+    """
+
+    name: str
+    parameter: np.ndarray
+    period: np.ndarray
+    amplitude: np.ndarray
+    x0: np.ndarray
+    multipliers: np.ndarray
+    trivial_error: np.ndarray
+    unstable: np.ndarray
+    label: np.ndarray
+    special: list[SpecialPoint] = field(default_factory=list)
+    stop_reason: str = ""
+
+    @property
+    def stable(self) -> np.ndarray:
+        return self.unstable == 0
+
+    def to_xarray(self):
+        """The branch as an ``xarray.Dataset`` over ``point`` (and ``state``,
+        ``multiplier``); complex multipliers are stored as real and imaginary
+        parts so the dataset writes to NetCDF."""
+        import xarray as xr
+
+        return xr.Dataset(
+            {self.name: ("point", self.parameter), "period": ("point", self.period),
+             "amplitude": ("point", self.amplitude), "x0": (("point", "state"), self.x0),
+             "multiplier_re": (("point", "multiplier"), self.multipliers.real),
+             "multiplier_im": (("point", "multiplier"), self.multipliers.imag),
+             "trivial_error": ("point", self.trivial_error),
+             "unstable": ("point", self.unstable), "stable": ("point", self.stable),
+             "label": ("point", self.label.astype(str))},
+            attrs={"parameter": self.name, "stop_reason": self.stop_reason})
+
+
+def _pd_test(orbit: PeriodicOrbit) -> float:
+    return float(np.prod(1.0 + orbit.nontrivial).real)
+
+
+def _ns_test(orbit: PeriodicOrbit) -> float:
+    mu = orbit.nontrivial
+    return float(np.prod([a * b - 1.0 for a, b in combinations(mu, 2)]).real)
+
+
+def _is_torus(orbit: PeriodicOrbit, tol=1e-6) -> bool:
+    mu = orbit.nontrivial
+    return bool(np.any((np.abs(np.abs(mu) - 1.0) < tol) & (np.abs(mu.imag) > tol)))
+
+
+def continue_cycles(system: System, flow: Flow, start: PeriodicOrbit, k: int, *, ds=0.02,
+                    ds_min=1e-7, ds_max=0.2, direction=1.0, p_range=(-np.inf, np.inf),
+                    max_amplitude=np.inf, min_amplitude=0.0, max_period=np.inf,
+                    max_points=100, measure=half_peak_to_peak, detect=True, tol=1e-10,
+                    name="p") -> CycleBranch:
+    """Continue the periodic orbit ``start`` in ``p[k]``.
+
+    ``direction`` (+1 / -1): initial sense of ``p_k``.  Stops (``stop_reason``)
+    after ``max_points`` points, when ``p_k`` leaves ``p_range``, when the
+    amplitude exceeds ``max_amplitude`` or falls below ``min_amplitude`` (the
+    branch returns to a Hopf point), when the period exceeds ``max_period``
+    (approach to a homoclinic orbit), or when the corrector fails at
+    ``ds_min``.  ``detect`` locates folds, period doublings and tori.
+    """
+    n = len(start.x0)
+    p = start.p.copy()
+
+    def problem_at(u_ref):
+        return cycle_problem(system, flow, p, k, u_ref)
+
+    def orbit_of(u):
+        pp = p.copy()
+        pp[k] = u[-1]
+        return make_orbit(system, flow, u[:n], u[n], pp, measure)
+
+    u0 = np.concatenate([start.x0, [start.T, start.p[k]]])
+    t0 = arclength.tangent(problem_at(u0)[1](u0))
+    if t0[-1] * direction < 0:
+        t0 = -t0
+    rows: list[tuple[PeriodicOrbit, str]] = [(start, "")]
+    special: list[SpecialPoint] = []
+    prev = arclength.Step(u0, t0, 0.0, 0)
+    prev_orbit = start
+    reason = f"max_points = {max_points}"
+    try:
+        for st in arclength.trace(problem_at, u0, t0, ds, ds_min, ds_max, tol=tol):
+            orb = orbit_of(st.u)
+            if detect:
+                for kind, test, confirm in (
+                        ("fold", lambda s, o: s.t[-1], None),
+                        ("period-doubling", lambda s, o: _pd_test(o), None),
+                        ("torus", lambda s, o: _ns_test(o), _is_torus)):
+                    if test(prev, prev_orbit) * test(st, orb) < 0:
+                        at = arclength.locate(problem_at, prev, st.ds,
+                                              lambda s, test=test: test(s, orbit_of(s.u)))
+                        o = orbit_of(at.u)
+                        if confirm is None or confirm(o):
+                            rows.append((o, kind))
+                            special.append(SpecialPoint(kind, len(rows) - 1, o.p[k], o))
+            rows.append((orb, ""))
+            prev, prev_orbit = st, orb
+            pk = st.u[-1]
+            if not p_range[0] <= pk <= p_range[1]:
+                reason = f"{name} left {p_range}"
+                break
+            if orb.amplitude > max_amplitude:
+                reason = f"amplitude > {max_amplitude:g}"
+                break
+            if orb.amplitude < min_amplitude:
+                reason = f"amplitude < {min_amplitude:g}"
+                break
+            if orb.T > max_period:
+                reason = f"period > {max_period:g}"
+                break
+            if len(rows) >= max_points:
+                break
+    except arclength.ContinuationError as exc:
+        reason = str(exc)
+    orbits = [r[0] for r in rows]
+    return CycleBranch(
+        name=name,
+        parameter=np.array([o.p[k] for o in orbits]),
+        period=np.array([o.T for o in orbits]),
+        amplitude=np.array([o.amplitude for o in orbits]),
+        x0=np.array([o.x0 for o in orbits]),
+        multipliers=np.array([o.multipliers for o in orbits]),
+        trivial_error=np.array([o.trivial_error for o in orbits]),
+        unstable=np.array([o.unstable for o in orbits]),
+        label=np.array([r[1] for r in rows], dtype=object),
+        special=special, stop_reason=reason)
+
+
+def cycles_from_hopf(system: System, flow: Flow, hopf: HopfPoint, rho=1e-2, **kw) -> CycleBranch:
+    """The branch of cycles born at ``hopf``: branch switching with the
+    normal-form amplitude ``rho`` (``cycles.cycle_from_hopf``), then
+    ``continue_cycles`` away from the Hopf point (keywords passed on)."""
+    start = cycle_from_hopf(system, flow, hopf, rho, measure=kw.get("measure", half_peak_to_peak))
+    kw.setdefault("direction", np.sign(start.p[hopf.k] - hopf.parameter) or 1.0)
+    return continue_cycles(system, flow, start, hopf.k, **kw)
