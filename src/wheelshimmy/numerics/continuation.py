@@ -115,15 +115,18 @@ def continue_cycles(system: System, flow: Flow, start: PeriodicOrbit, k: int, *,
                     ds_min=1e-7, ds_max=0.2, direction=1.0, p_range=(-np.inf, np.inf),
                     max_amplitude=np.inf, min_amplitude=0.0, max_period=np.inf,
                     max_points=100, measure=half_peak_to_peak, detect=True, tol=1e-10,
-                    name="p") -> CycleBranch:
+                    trivial_tol=1e-8, name="p") -> CycleBranch:
     """Continue the periodic orbit ``start`` in ``p[k]``.
 
     ``direction`` (+1 / -1): initial sense of ``p_k``.  Stops (``stop_reason``)
     after ``max_points`` points, when ``p_k`` leaves ``p_range``, when the
     amplitude exceeds ``max_amplitude`` or falls below ``min_amplitude`` (the
     branch returns to a Hopf point), when the period exceeds ``max_period``
-    (approach to a homoclinic orbit), or when the corrector fails at
-    ``ds_min``.  ``detect`` locates folds, period doublings and tori.
+    (approach to a homoclinic orbit), when the corrector fails at ``ds_min``,
+    or when the trivial multiplier of a new point is further than
+    ``trivial_tol`` from 1 (the monodromy is not accurate enough to judge
+    stability: tighten the integrator; that point is not kept).  ``detect``
+    locates folds, period doublings and tori.
     """
     n = len(start.x0)
     p = start.p.copy()
@@ -148,6 +151,10 @@ def continue_cycles(system: System, flow: Flow, start: PeriodicOrbit, k: int, *,
     try:
         for st in arclength.trace(problem_at, u0, t0, ds, ds_min, ds_max, tol=tol):
             orb = orbit_of(st.u)
+            if orb.trivial_error > trivial_tol:
+                reason = (f"trivial multiplier off by {orb.trivial_error:.2g} > {trivial_tol:g} "
+                          f"at {name} = {st.u[-1]:.10g}: monodromy too inaccurate")
+                break
             if detect:
                 for kind, test, confirm in (
                         ("fold", lambda s, o: s.t[-1], None),

@@ -1,0 +1,115 @@
+"""Pseudo-arclength continuation of cycles and their special points, on
+normal forms and constructed systems whose answers are known in closed form."""
+
+import numpy as np
+import pytest
+
+from numerics_textbook import (bautin_normal_form, hopf_normal_form, period_doubling_system,
+                               torus_system, van_der_pol)
+from wheelshimmy.numerics import continuation as co
+from wheelshimmy.numerics import cycles as cy
+from wheelshimmy.numerics import equilibria as eq
+
+
+def test_hopf_normal_form_branch():
+    """Every point of the branch from the Hopf point: radius sqrt(mu) to 1e-8,
+    period 2 pi / omega, stable, trivial multiplier 1 to 1e-8; the branch stops
+    at the requested amplitude."""
+    omega = 2.0
+    nf = hopf_normal_form(omega)
+    h = eq.hopf_point(nf, [0.0, 0.0], [0.1], 0)
+    branch = co.cycles_from_hopf(nf, cy.ScipyFlow(nf), h, rho=0.05, ds=0.05, ds_max=0.3,
+                                 max_amplitude=0.8, name="mu")
+    mu = branch.parameter
+    assert branch.stop_reason == "amplitude > 0.8" and len(mu) >= 5
+    assert np.all(mu > 0)
+    assert np.abs(np.linalg.norm(branch.x0, axis=1) - np.sqrt(mu)).max() < 1e-8
+    assert np.abs(branch.period * omega / (2 * np.pi) - 1).max() < 1e-9
+    assert np.abs(branch.amplitude / np.sqrt(mu) - 1).max() < 1e-6
+    assert np.all(branch.stable) and branch.trivial_error.max() < 1e-8
+    assert branch.special == []
+
+
+def test_bautin_fold_of_cycles():
+    """r' = r (mu + r^2 - r^4): the subcritical branch turns at the fold
+    mu = -1/4, r^2 = 1/2 (located to 1e-8); unstable before, stable after."""
+    bt = bautin_normal_form(1.0)
+    h = eq.hopf_point(bt, [0.0, 0.0], [-0.1], 0)
+    assert h.l1 > 0
+    branch = co.cycles_from_hopf(bt, cy.ScipyFlow(bt), h, rho=0.05, ds=0.05,
+                                 max_amplitude=1.0, name="mu")
+    assert branch.parameter[1] < 0       # subcritical: cycles where the equilibrium is stable
+    folds = [s for s in branch.special if s.kind == "fold"]
+    assert len(folds) == 1
+    fold = folds[0]
+    assert fold.parameter == pytest.approx(-0.25, abs=1e-8)
+    assert np.sum(fold.orbit.x0**2) == pytest.approx(0.5, abs=1e-8)
+    i = fold.index
+    assert branch.label[i] == "fold"
+    assert np.all(branch.unstable[:i] == 1) and np.all(branch.unstable[i + 1:] == 0)
+    # both sides lie on the closed-form branches r^2 = (1 -+ sqrt(1 + 4 mu)) / 2
+    r2 = np.sum(branch.x0**2, axis=1)
+    inner = (1 - np.sqrt(1 + 4 * branch.parameter)) / 2
+    outer = (1 + np.sqrt(np.maximum(1 + 4 * branch.parameter, 0))) / 2
+    assert np.abs(r2[:i] - inner[:i]).max() < 1e-8
+    assert np.abs(r2[i + 1:] - outer[i + 1:]).max() < 1e-8
+
+
+def test_period_doubling_located():
+    """A multiplier -exp(2 pi p) crosses -1 at p = 0 (constructed system)."""
+    pd = period_doubling_system()
+    flow = cy.ScipyFlow(pd, rtol=1e-11, atol=1e-11)
+    start = cy.periodic_orbit(pd, flow, [1.0, 0.0, 0.0, 0.0], 6.0, np.array([-0.1]))
+    branch = co.continue_cycles(pd, flow, start, 0, ds=0.04, ds_max=0.04,
+                                p_range=(-1.0, 0.08), name="p")
+    assert branch.stop_reason.startswith("p left")
+    kinds = [s.kind for s in branch.special]
+    assert kinds == ["period-doubling"]
+    s = branch.special[0]
+    assert s.parameter == pytest.approx(0.0, abs=1e-8)
+    assert np.min(np.abs(s.orbit.multipliers + 1)) < 1e-8
+    assert np.all(branch.stable[: s.index]) and not np.any(branch.stable[s.index + 1:])
+
+
+def test_torus_located():
+    """A complex pair exp(2 pi (p +- 0.3 i)) crosses the unit circle at p = 0."""
+    ts = torus_system(0.3)
+    flow = cy.ScipyFlow(ts, rtol=1e-11, atol=1e-11)
+    start = cy.periodic_orbit(ts, flow, [1.0, 0.0, 0.0, 0.0], 6.0, np.array([-0.1]))
+    branch = co.continue_cycles(ts, flow, start, 0, ds=0.04, ds_max=0.04,
+                                p_range=(-1.0, 0.08), name="p")
+    assert [s.kind for s in branch.special] == ["torus"]
+    s = branch.special[0]
+    assert s.parameter == pytest.approx(0.0, abs=1e-8)
+    pair = np.sort_complex(s.orbit.multipliers[np.abs(s.orbit.multipliers.imag) > 1e-3])
+    assert np.abs(pair - np.exp(2j * np.pi * np.array([-0.3, 0.3]))).max() < 1e-8
+    assert np.all(branch.stable[: s.index]) and not np.any(branch.stable[s.index + 1:])
+
+
+def test_branch_to_xarray_roundtrip(tmp_path):
+    """The branch writes to NetCDF and reads back with its labels and multipliers."""
+    xr = pytest.importorskip("xarray")
+    bt = bautin_normal_form(1.0)
+    h = eq.hopf_point(bt, [0.0, 0.0], [-0.1], 0)
+    branch = co.cycles_from_hopf(bt, cy.ScipyFlow(bt, rtol=1e-10, atol=1e-10), h, rho=0.05,
+                                 ds=0.1, ds_max=0.3, max_points=6, detect=False, name="mu")
+    assert branch.stop_reason == "max_points = 6" and len(branch.parameter) == 6
+    path = tmp_path / "branch.nc"
+    branch.to_xarray().to_netcdf(path)
+    back = xr.load_dataset(path)
+    assert np.allclose(back["mu"].values, branch.parameter)
+    assert np.allclose(back["multiplier_re"].values + 1j * back["multiplier_im"].values,
+                       branch.multipliers)
+    assert list(back["stable"].values) == list(branch.stable)
+
+
+def test_inaccurate_monodromy_stops_the_branch():
+    """A loose integrator (rtol 1e-5) cannot return van der Pol's trivial
+    multiplier to 1e-8: the branch stops and says why instead of reporting a
+    stability it cannot judge."""
+    vdp = van_der_pol()
+    start = cy.periodic_orbit(vdp, cy.ScipyFlow(vdp), [2.0, 0.0], 6.6, np.array([1.0]))
+    flow = cy.ScipyFlow(vdp, rtol=1e-5, atol=1e-5)
+    branch = co.continue_cycles(vdp, flow, start, 0, ds=0.05, max_points=5, tol=1e-5)
+    assert branch.stop_reason.startswith("trivial multiplier off by")
+    assert len(branch.parameter) == 1
