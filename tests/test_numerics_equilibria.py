@@ -91,3 +91,31 @@ def test_brusselator_hopf_curve_closed_form():
     assert np.all(curve.l1 < 0)
     ds = curve.to_xarray()
     assert set(ds.data_vars) >= {"b", "a", "omega", "l1", "x"}
+
+
+def test_hopf_scan_finds_a_second_pair_crossing():
+    """Two uncoupled Hopf normal forms, mu_1 = p - 1 (omega 1) and mu_2 = 2 - p
+    (omega 3): the scan finds both crossings although one pair is unstable
+    throughout the other's crossing."""
+    from wheelshimmy.numerics.system import System
+
+    def f(z, p):
+        out = []
+        for (x, y), mu, om in ((z[:2], p[0] - 1, 1.0), (z[2:], 2 - p[0], 3.0)):
+            g = mu - x * x - y * y
+            out += [g * x - om * y, om * x + g * y]
+        return np.array(out)
+
+    def jac(z, p):
+        J = np.zeros((4, 4))
+        for i, mu, om in ((0, p[0] - 1, 1.0), (2, 2 - p[0], 3.0)):
+            x, y = z[i:i + 2]
+            g = mu - x * x - y * y
+            J[i:i + 2, i:i + 2] = [[g - 2 * x * x, -om - 2 * x * y], [om - 2 * x * y, g - 2 * y * y]]
+        return J
+
+    found = eq.hopf_points(System(f, jac), np.zeros(4), [0.0], 0, np.linspace(0.1, 2.9, 8))
+    assert [h.parameter for h in found] == pytest.approx([1.0, 2.0], abs=1e-12)
+    assert [h.omega for h in found] == pytest.approx([1.0, 3.0], rel=1e-12)
+    assert [h.dmu for h in found] == pytest.approx([1.0, -1.0], rel=1e-8)
+    assert [h.l1 for h in found] == pytest.approx([-2.0, -2.0 / 3.0], rel=1e-6)

@@ -130,14 +130,17 @@ def continue_cycles(system: System, flow: Flow, start: PeriodicOrbit, k: int, *,
     """
     n = len(start.x0)
     p = start.p.copy()
+    memo: dict = {}
 
     def problem_at(u_ref):
-        return cycle_problem(system, flow, p, k, u_ref)
+        return cycle_problem(system, flow, p, k, u_ref, memo=memo)
 
     def orbit_of(u):
         pp = p.copy()
         pp[k] = u[-1]
-        return make_orbit(system, flow, u[:n], u[n], pp, measure)
+        last = memo.get(u.tobytes())
+        return make_orbit(system, flow, u[:n], u[n], pp, measure,
+                          Phi=None if last is None else last[2])
 
     u0 = np.concatenate([start.x0, [start.T, start.p[k]]])
     t0 = arclength.tangent(problem_at(u0)[1](u0))

@@ -4,10 +4,13 @@ switching at a Hopf point.
 The integrator is a callable ``flow(x0, p, T) -> (x(T), Phi(T))``: the state
 after time ``T`` from ``x0`` and the fundamental matrix of the variational
 equation ``Phi' = f_x(x(t), p) Phi``, ``Phi(0) = I``.  Any integrator with that
-signature plugs in (a compiled Radau IIA one for stiff models); it may also
+signature plugs in (a compiled Radau IIA one for stiff models).  It may also
 offer ``flow.samples(x0, p, T, m) -> (m, n)``, the states at ``t = T j / m``,
-``j = 0..m-1``, for amplitudes.  ``ScipyFlow`` is the default: SciPy's
-``solve_ivp`` on the state and the variational equation together.
+``j = 0..m-1`` (for amplitudes; without it amplitudes are ``nan``), and
+``flow.state(x0, p, T) -> x(T)`` without the variational equation (used for
+the parameter derivative; without it ``flow(...)[0]`` is used).
+``ScipyFlow`` is the default: SciPy's ``solve_ivp`` on the state and the
+variational equation together.
 
 Shooting (Seydel, *Practical Bifurcation and Stability Analysis*, 3rd ed.,
 Sec. 7.3-7.4): the unknowns are the initial point ``x0`` and the period
@@ -81,14 +84,20 @@ class ScipyFlow:
         z = sol.y[:, -1]
         return z[:n], z[n:].reshape(n, n)
 
+    def _state(self, x0, p, T, t_eval=None):
+        kw = ({"jac": lambda t, x: self.system.jac(x, p)}
+              if self.method in ("Radau", "BDF", "LSODA") else {})
+        sol = solve_ivp(lambda t, x: self.system.f(x, p), (0.0, T), np.asarray(x0, float),
+                        method=self.method, t_eval=t_eval, rtol=self.rtol, atol=self.atol, **kw)
+        if not sol.success:
+            raise NoConvergence(f"ScipyFlow: {sol.message}")
+        return sol.y
+
+    def state(self, x0, p, T):
+        return self._state(x0, p, T)[:, -1]
+
     def samples(self, x0, p, T, m):
-        f = self.system.f
-        t = T * np.arange(m) / m
-        sol = solve_ivp(lambda t, x: f(x, p), (0.0, T), np.asarray(x0, float),
-                        method=self.method, t_eval=t, rtol=self.rtol, atol=self.atol,
-                        **({"jac": lambda t, x: self.system.jac(x, p)}
-                           if self.method in ("Radau", "BDF", "LSODA") else {}))
-        return sol.y.T
+        return self._state(x0, p, T, t_eval=T * np.arange(m) / m).T
 
 
 def extremes(samples: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -164,15 +173,21 @@ def make_orbit(system, flow, x0, T, p, measure=half_peak_to_peak, m=400, Phi=Non
     return PeriodicOrbit(np.array(x0, float), float(T), np.array(p, float), mu, j, err, amp)
 
 
-def cycle_problem(system: System, flow: Flow, p, k: int, u_ref, h_rel=1e-6):
+def cycle_problem(system: System, flow: Flow, p, k: int, u_ref, h_rel=1e-6, memo=None):
     """``(G, DG)`` of the shooting equations in ``u = (x0, T, p_k)`` with the
-    phase condition referred to ``u_ref`` (module docstring)."""
+    phase condition referred to ``u_ref`` (module docstring).
+
+    ``memo`` (a dict, optional) receives the last flow evaluation as
+    ``{u.tobytes(): (p, x(T), Phi(T))}`` so the caller can reuse the monodromy
+    of the converged point.
+    """
     n = len(u_ref) - 2
     x_ref = u_ref[:n]
     p_ref = np.array(p, float)
     p_ref[k] = u_ref[-1]
     f_ref = np.asarray(system.f(x_ref, p_ref))
-    memo = {}
+    memo = {} if memo is None else memo
+    state = getattr(flow, "state", lambda x0, p, T: flow(x0, p, T)[0])
 
     def evaluate(u):
         key = u.tobytes()
@@ -193,7 +208,7 @@ def cycle_problem(system: System, flow: Flow, p, k: int, u_ref, h_rel=1e-6):
         pp1, pp2 = pp.copy(), pp.copy()
         pp1[k] += h
         pp2[k] -= h
-        dxdp = (flow(u[:n], pp1, u[n])[0] - flow(u[:n], pp2, u[n])[0]) / (2 * h)
+        dxdp = (state(u[:n], pp1, u[n]) - state(u[:n], pp2, u[n])) / (2 * h)
         top = np.hstack([Phi - np.eye(n), system.f(xT, pp)[:, None], dxdp[:, None]])
         return np.vstack([top, np.concatenate([f_ref, [0.0, 0.0]])])
 

@@ -16,8 +16,8 @@ For ``x' = f(x, p)`` (a ``System``):
   Newton rate, not the root: the located parameter is limited by round-off
   in ``f`` and ``jac`` (~1e-14 relative on the textbook systems).
 * ``hopf_points``: a scan of the equilibrium branch over parameter values,
-  bracketing sign changes of the real part of the critical complex pair
-  (bisection), each refined by ``hopf_point`` (Newton).
+  bracketing changes of the number of complex eigenvalues in the right
+  half-plane (bisection), each refined by ``hopf_point`` (Newton).
 * ``first_lyapunov``: Kuznetsov's invariant formula (Sec. 5.4, Eq. 5.39
   in the edition cited in issue 13; Eq. 3.20 is its planar form)::
 
@@ -210,11 +210,12 @@ def hopf_points(system: System, x0, p, k: int, values) -> list[HopfPoint]:
     """Hopf points of the equilibrium branch through ``x0`` over ``p[k] in values``.
 
     The equilibrium is followed along the (monotone) grid ``values`` by Newton
-    warm starts; a sign change of the largest real part among complex
-    eigenvalues between two grid values is bisected to 1e-3 of the interval
-    and then refined by ``hopf_point``.  A Hopf point whose pair does not
-    cross between grid values (two crossings inside one interval) is missed:
-    choose the grid accordingly.
+    warm starts.  Where the number of complex eigenvalues with positive real
+    part changes between two grid values, a complex pair crosses the
+    imaginary axis: the interval is bisected on that count down to 1e-3 of
+    its width, and the crossing refined by ``hopf_point`` (Newton on the
+    defining system).  Two crossings in opposite senses inside one interval
+    cancel and are missed: choose the grid accordingly.
     """
     p = np.array(p, dtype=float)
 
@@ -223,26 +224,26 @@ def hopf_points(system: System, x0, p, k: int, values) -> list[HopfPoint]:
         pp[k] = pk
         x = equilibrium(system, xg, pp)
         lam = np.linalg.eigvals(system.jac(x, pp))
-        cx = lam[np.abs(lam.imag) > 1e-12 * max(1.0, np.abs(lam).max())]
-        return x, (cx.real.max() if cx.size else np.nan)
+        cx = lam[lam.imag > 1e-12 * max(1.0, np.abs(lam).max())]
+        return x, int(np.sum(cx.real > 0))
 
     found = []
-    x, g = state(values[0], x0)
+    x, count = state(values[0], x0)
     for a, b in zip(values[:-1], values[1:]):
-        xb, gb = state(b, x)
-        if np.isfinite(g) and np.isfinite(gb) and g * gb < 0:
-            lo, hi, xl, glo = a, b, x, g
+        xb, count_b = state(b, x)
+        if count_b != count:
+            lo, hi, xl = a, b, x
             while abs(hi - lo) > 1e-3 * abs(b - a):
                 mid = 0.5 * (lo + hi)
-                xm, gm = state(mid, xl)
-                if gm * glo < 0:
-                    hi = mid
+                xm, cm = state(mid, xl)
+                if cm == count:
+                    lo, xl = mid, xm
                 else:
-                    lo, xl, glo = mid, xm, gm
+                    hi = mid
             pm = p.copy()
             pm[k] = 0.5 * (lo + hi)
             found.append(hopf_point(system, xl, pm, k))
-        x, g = xb, gb
+        x, count = xb, count_b
     return found
 
 
