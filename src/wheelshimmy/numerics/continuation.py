@@ -125,8 +125,11 @@ def continue_cycles(system: System, flow: Flow, start: PeriodicOrbit, k: int, *,
     (approach to a homoclinic orbit), when the corrector fails at ``ds_min``,
     or when the trivial multiplier of a new point is further than
     ``trivial_tol`` from 1 (the monodromy is not accurate enough to judge
-    stability: tighten the integrator; that point is not kept).  ``detect``
-    locates folds, period doublings and tori.
+    stability: tighten the integrator; that point is not kept).  The point
+    that crosses a parameter, amplitude or period limit is kept as the last
+    one, so special points just inside the limit are still located.
+    ``detect`` locates folds, period doublings and tori; special points
+    found in one step are inserted in the order of the arclength.
     """
     n = len(start.x0)
     p = start.p.copy()
@@ -159,6 +162,7 @@ def continue_cycles(system: System, flow: Flow, start: PeriodicOrbit, k: int, *,
                           f"at {name} = {st.u[-1]:.10g}: monodromy too inaccurate")
                 break
             if detect:
+                located = []
                 for kind, test, confirm in (
                         ("fold", lambda s, o: s.t[-1], None),
                         ("period-doubling", lambda s, o: _pd_test(o), None),
@@ -168,8 +172,10 @@ def continue_cycles(system: System, flow: Flow, start: PeriodicOrbit, k: int, *,
                                               lambda s, test=test: test(s, orbit_of(s.u)))
                         o = orbit_of(at.u)
                         if confirm is None or confirm(o):
-                            rows.append((o, kind))
-                            special.append(SpecialPoint(kind, len(rows) - 1, o.p[k], o))
+                            located.append((at.ds, kind, o))
+                for _, kind, o in sorted(located, key=lambda r: r[0]):
+                    rows.append((o, kind))
+                    special.append(SpecialPoint(kind, len(rows) - 1, float(o.p[k]), o))
             rows.append((orb, ""))
             prev, prev_orbit = st, orb
             pk = st.u[-1]
