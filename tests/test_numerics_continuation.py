@@ -4,8 +4,8 @@ normal forms and constructed systems whose answers are known in closed form."""
 import numpy as np
 import pytest
 
-from numerics_textbook import (bautin_normal_form, hopf_normal_form, period_doubling_system,
-                               torus_system, van_der_pol)
+from numerics_textbook import (bautin_normal_form, brusselator, hopf_normal_form,
+                               period_doubling_system, torus_system, van_der_pol)
 from wheelshimmy.numerics import continuation as co
 from wheelshimmy.numerics import cycles as cy
 from wheelshimmy.numerics import equilibria as eq
@@ -113,3 +113,50 @@ def test_inaccurate_monodromy_stops_the_branch():
     branch = co.continue_cycles(vdp, flow, start, 0, ds=0.05, max_points=5, tol=1e-5)
     assert branch.stop_reason.startswith("trivial multiplier off by")
     assert len(branch.parameter) == 1
+
+
+def test_van_der_pol_branch_through_mu_1():
+    """Continuing van der Pol's cycle from mu = 0.5 and locating mu = 1 on the
+    branch gives the literature period 6.663286859323130 to 1e-9; along the
+    branch the non-trivial multiplier obeys Liouville, exp(int mu (1 - x^2) dt)."""
+    vdp = van_der_pol()
+    flow = cy.ScipyFlow(vdp)
+    start = cy.periodic_orbit(vdp, flow, [2.0, 0.0], 6.4, np.array([0.5]))
+    branch = co.continue_cycles(vdp, flow, start, 0, ds=0.1, ds_max=0.3, p_range=(0.0, 1.3),
+                                values=(1.0,), name="mu")
+    at = [s for s in branch.special if s.kind == "value"]
+    assert len(at) == 1 and at[0].parameter == pytest.approx(1.0, abs=1e-12)
+    assert at[0].orbit.T == pytest.approx(6.663286859323130, rel=1e-9)
+    for i in (0, at[0].index, len(branch.parameter) - 1):
+        xs = flow.samples(branch.x0[i], np.array([branch.parameter[i]]), branch.period[i], 2000)
+        liouville = np.exp(branch.parameter[i] * np.mean(1 - xs[:, 0] ** 2) * branch.period[i])
+        mu = np.delete(branch.multipliers[i], np.argmin(np.abs(branch.multipliers[i] - 1)))
+        assert abs(mu[0]) == pytest.approx(liouville, rel=1e-6)
+    assert np.all(branch.stable) and branch.trivial_error.max() < 1e-8
+
+
+def test_brusselator_branch_against_simulation():
+    """From the Hopf point b = 2 (a = 1) to b = 2.6: the branch point located
+    at b = 2.5 has the period and amplitude of the attracting cycle found by
+    plain long-time simulation (zero crossings of x - a by event location)."""
+    from scipy.integrate import solve_ivp
+
+    bs = brusselator()
+    h = eq.hopf_point(bs, [1.0, 2.0], [1.0, 1.9], 1)
+    branch = co.cycles_from_hopf(bs, cy.ScipyFlow(bs), h, rho=0.05, ds=0.05, ds_max=0.3,
+                                 p_range=(1.9, 2.6), values=(2.5,), name="b")
+    assert branch.stop_reason.startswith("b left") and np.all(branch.stable)
+    at = [s for s in branch.special if s.kind == "value"][0].orbit
+
+    def up_crossing(t, x):
+        return x[0] - 1.0
+    up_crossing.direction = 1
+    sim = solve_ivp(lambda t, x: bs.f(x, np.array([1.0, 2.5])), (0.0, 400.0), [1.1, 2.5],
+                    method="DOP853", rtol=1e-12, atol=1e-12, events=up_crossing,
+                    dense_output=True)
+    crossings = sim.t_events[0]
+    assert np.diff(crossings)[-1] == pytest.approx(at.T, rel=1e-8)
+    t = np.linspace(crossings[-2], crossings[-1], 4001)
+    x = sim.sol(t)[0]
+    lo, hi = cy.extremes(cy.ScipyFlow(bs).samples(at.x0, at.p, at.T, 400))
+    assert (x.max() - x.min()) / 2 == pytest.approx((hi[0] - lo[0]) / 2, rel=1e-5)

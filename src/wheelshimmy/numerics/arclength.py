@@ -14,7 +14,8 @@ normalised, so it keeps the orientation of ``t_a``.
 
 The residual may depend on the previous point (the phase condition of a
 periodic orbit refers to it): the caller passes ``problem_at(u_ref)`` that
-returns ``(G, DG)`` for steps taken from ``u_ref``.
+returns ``(G, DG)`` for steps taken from ``u_ref``; tangents are always
+those of the problem referred to their own point.
 
 Step control: a step whose corrector fails, or whose tangent turns by more
 than ``max_turn`` radians, is retried at half the length, down to ``ds_min``;
@@ -81,10 +82,15 @@ def correct(G, DG, u_pred, t, tol=1e-10, maxiter=12):
 
 
 def step(problem_at: Problem, u: np.ndarray, t: np.ndarray, s: float, tol=1e-10):
-    """One predictor-corrector step of length ``s`` from ``(u, t)``."""
+    """One predictor-corrector step of length ``s`` from ``(u, t)``.
+
+    The new tangent is that of the problem referred to the new point (the
+    curve of a reference-dependent residual, such as a phase condition,
+    depends on the reference), so consecutive tangents are comparable.
+    """
     G, DG = problem_at(u)
-    u_new, J, it = correct(G, DG, u + s * t, t, tol=tol)
-    return Step(u_new, tangent(J, t), s, it)
+    u_new, _, it = correct(G, DG, u + s * t, t, tol=tol)
+    return Step(u_new, tangent(problem_at(u_new)[1](u_new), t), s, it)
 
 
 def trace(problem_at: Problem, u0, t0, ds, ds_min, ds_max, tol=1e-10,

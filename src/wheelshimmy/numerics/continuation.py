@@ -42,9 +42,9 @@ from .system import System
 
 @dataclass
 class SpecialPoint:
-    """A located bifurcation of cycles: ``kind`` ("fold", "period-doubling",
-    "torus"), its ``index`` in the branch arrays, the free parameter's
-    value and the orbit there."""
+    """A located point of a branch: ``kind`` ("fold", "period-doubling",
+    "torus", or "value" for a requested parameter value), its ``index`` in
+    the branch arrays, the free parameter's value and the orbit there."""
 
     kind: str
     index: int
@@ -115,7 +115,7 @@ def continue_cycles(system: System, flow: Flow, start: PeriodicOrbit, k: int, *,
                     ds_min=1e-7, ds_max=0.2, direction=1.0, p_range=(-np.inf, np.inf),
                     max_amplitude=np.inf, min_amplitude=0.0, max_period=np.inf,
                     max_points=100, measure=half_peak_to_peak, detect=True, tol=1e-10,
-                    trivial_tol=1e-8, name="p") -> CycleBranch:
+                    trivial_tol=1e-8, values=(), name="p") -> CycleBranch:
     """Continue the periodic orbit ``start`` in ``p[k]``.
 
     ``direction`` (+1 / -1): initial sense of ``p_k``.  Stops (``stop_reason``)
@@ -128,8 +128,10 @@ def continue_cycles(system: System, flow: Flow, start: PeriodicOrbit, k: int, *,
     stability: tighten the integrator; that point is not kept).  The point
     that crosses a parameter, amplitude or period limit is kept as the last
     one, so special points just inside the limit are still located.
-    ``detect`` locates folds, period doublings and tori; special points
-    found in one step are inserted in the order of the arclength.
+    ``detect`` locates folds, period doublings and tori; ``values`` are
+    parameter values at which the branch points are located too (label
+    "value", e.g. to compare with simulations there).  Special points found
+    in one step are inserted in the order of the arclength.
     """
     n = len(start.x0)
     p = start.p.copy()
@@ -138,12 +140,20 @@ def continue_cycles(system: System, flow: Flow, start: PeriodicOrbit, k: int, *,
     def problem_at(u_ref):
         return cycle_problem(system, flow, p, k, u_ref, memo=memo)
 
-    def orbit_of(u):
+    def orbit_of(u, amplitude=True):
+        """The orbit at ``u`` (monodromy from the memo of its last correction)."""
         pp = p.copy()
         pp[k] = u[-1]
         last = memo.get(u.tobytes())
-        return make_orbit(system, flow, u[:n], u[n], pp, measure,
+        return make_orbit(system, flow, u[:n], u[n], pp, measure if amplitude else None,
                           Phi=None if last is None else last[2])
+
+    # (kind, test(step, orbit) -> float changing sign at the point, confirm(orbit))
+    tests = [("value", lambda s, o, v=v: s.u[-1] - v, None) for v in values]
+    if detect:
+        tests += [("fold", lambda s, o: s.t[-1], None),
+                  ("period-doubling", lambda s, o: _pd_test(o), None),
+                  ("torus", lambda s, o: _ns_test(o), _is_torus)]
 
     u0 = np.concatenate([start.x0, [start.T, start.p[k]]])
     t0 = arclength.tangent(problem_at(u0)[1](u0))
@@ -161,21 +171,17 @@ def continue_cycles(system: System, flow: Flow, start: PeriodicOrbit, k: int, *,
                 reason = (f"trivial multiplier off by {orb.trivial_error:.2g} > {trivial_tol:g} "
                           f"at {name} = {st.u[-1]:.10g}: monodromy too inaccurate")
                 break
-            if detect:
-                located = []
-                for kind, test, confirm in (
-                        ("fold", lambda s, o: s.t[-1], None),
-                        ("period-doubling", lambda s, o: _pd_test(o), None),
-                        ("torus", lambda s, o: _ns_test(o), _is_torus)):
-                    if test(prev, prev_orbit) * test(st, orb) < 0:
-                        at = arclength.locate(problem_at, prev, st.ds,
-                                              lambda s, test=test: test(s, orbit_of(s.u)))
-                        o = orbit_of(at.u)
-                        if confirm is None or confirm(o):
-                            located.append((at.ds, kind, o))
-                for _, kind, o in sorted(located, key=lambda r: r[0]):
-                    rows.append((o, kind))
-                    special.append(SpecialPoint(kind, len(rows) - 1, float(o.p[k]), o))
+            located = []
+            for kind, test, confirm in tests:
+                if test(prev, prev_orbit) * test(st, orb) < 0:
+                    at = arclength.locate(problem_at, prev, st.ds,
+                                          lambda s, test=test: test(s, orbit_of(s.u, False)))
+                    o = orbit_of(at.u)
+                    if confirm is None or confirm(o):
+                        located.append((at.ds, kind, o))
+            for _, kind, o in sorted(located, key=lambda r: r[0]):
+                rows.append((o, kind))
+                special.append(SpecialPoint(kind, len(rows) - 1, float(o.p[k]), o))
             rows.append((orb, ""))
             prev, prev_orbit = st, orb
             pk = st.u[-1]

@@ -165,11 +165,14 @@ def floquet(Phi: np.ndarray) -> tuple[np.ndarray, int, float]:
 
 
 def make_orbit(system, flow, x0, T, p, measure=half_peak_to_peak, m=400, Phi=None):
-    """A ``PeriodicOrbit`` with multipliers and (if ``flow.samples`` exists) amplitude."""
+    """A ``PeriodicOrbit`` with multipliers and amplitude ``measure(samples)``
+    of ``m`` samples per period (``nan`` if ``measure`` is None or the flow
+    has no ``samples``)."""
     if Phi is None:
         Phi = flow(x0, p, T)[1]
     mu, j, err = floquet(Phi)
-    amp = measure(flow.samples(x0, p, T, m)) if hasattr(flow, "samples") else np.nan
+    amp = (measure(flow.samples(x0, p, T, m))
+           if measure is not None and hasattr(flow, "samples") else np.nan)
     return PeriodicOrbit(np.array(x0, float), float(T), np.array(p, float), mu, j, err, amp)
 
 
@@ -177,9 +180,11 @@ def cycle_problem(system: System, flow: Flow, p, k: int, u_ref, h_rel=1e-6, memo
     """``(G, DG)`` of the shooting equations in ``u = (x0, T, p_k)`` with the
     phase condition referred to ``u_ref`` (module docstring).
 
-    ``memo`` (a dict, optional) receives the last flow evaluation as
-    ``{u.tobytes(): (p, x(T), Phi(T))}`` so the caller can reuse the monodromy
-    of the converged point.
+    ``memo`` (a dict, optional) keeps the last flow evaluation as
+    ``{u.tobytes(): [p, x(T), Phi(T), top rows of DG or None]}`` so the
+    caller can reuse the monodromy of the converged point, and a problem
+    referred to a new point reuses the flows there (only the phase row of
+    ``DG`` depends on the reference).
     """
     n = len(u_ref) - 2
     x_ref = u_ref[:n]
@@ -195,45 +200,62 @@ def cycle_problem(system: System, flow: Flow, p, k: int, u_ref, h_rel=1e-6, memo
             pp = np.array(p, float)
             pp[k] = u[-1]
             memo.clear()
-            memo[key] = (pp,) + tuple(flow(u[:n], pp, u[n]))
+            memo[key] = [pp, *flow(u[:n], pp, u[n]), None]
         return memo[key]
 
     def G(u):
-        _, xT, _ = evaluate(u)
+        _, xT, _, _ = evaluate(u)
         return np.concatenate([xT - u[:n], [f_ref @ (u[:n] - x_ref)]])
 
     def DG(u):
-        pp, xT, Phi = evaluate(u)
-        h = h_rel * (1.0 + abs(u[-1]))
-        pp1, pp2 = pp.copy(), pp.copy()
-        pp1[k] += h
-        pp2[k] -= h
-        dxdp = (state(u[:n], pp1, u[n]) - state(u[:n], pp2, u[n])) / (2 * h)
-        top = np.hstack([Phi - np.eye(n), system.f(xT, pp)[:, None], dxdp[:, None]])
+        entry = evaluate(u)
+        pp, xT, Phi, top = entry
+        if top is None:
+            h = h_rel * (1.0 + abs(u[-1]))
+            pp1, pp2 = pp.copy(), pp.copy()
+            pp1[k] += h
+            pp2[k] -= h
+            dxdp = (state(u[:n], pp1, u[n]) - state(u[:n], pp2, u[n])) / (2 * h)
+            entry[3] = top = np.hstack([Phi - np.eye(n), system.f(xT, pp)[:, None],
+                                        dxdp[:, None]])
         return np.vstack([top, np.concatenate([f_ref, [0.0, 0.0]])])
 
     return G, DG
 
 
-def periodic_orbit(system: System, flow: Flow, x0, T0, p, tol=1e-11, maxiter=30,
+def periodic_orbit(system: System, flow: Flow, x0, T0, p, tol=1e-11, maxiter=40,
                    measure=half_peak_to_peak) -> PeriodicOrbit:
     """Newton-shooting for a periodic orbit at fixed ``p`` from the guess ``(x0, T0)``.
 
-    The phase condition refers to the initial guess ``x0``.
+    The phase condition refers to the initial guess ``x0``.  Each Newton step
+    is halved (up to 8 times) until the residual decreases: near a Hopf point
+    ``Phi(T) - I`` is nearly singular and full steps overshoot.  Converged when
+    the full Newton step is below ``tol * (1 + |x0| + T)``.
     """
     x_ref = np.asarray(x0, float)
     f_ref = np.asarray(system.f(x_ref, p))
     n = len(x_ref)
-    x, T = x_ref.copy(), float(T0)
-    for _ in range(maxiter):
+
+    def residual(x, T):
         xT, Phi = flow(x, p, T)
-        r = np.concatenate([xT - x, [f_ref @ (x - x_ref)]])
+        return np.concatenate([xT - x, [f_ref @ (x - x_ref)]]), xT, Phi
+
+    x, T = x_ref.copy(), float(T0)
+    r, xT, Phi = residual(x, T)
+    for _ in range(maxiter):
         J = np.block([[Phi - np.eye(n), system.f(xT, p)[:, None]],
                       [f_ref[None, :], np.zeros((1, 1))]])
         d = np.linalg.solve(J, -r)
-        x, T = x + d[:n], T + d[n]
         if np.linalg.norm(d) <= tol * (1.0 + np.linalg.norm(x) + abs(T)):
-            return make_orbit(system, flow, x, T, p, measure)
+            return make_orbit(system, flow, x + d[:n], T + d[n], p, measure)
+        lam = 1.0
+        for _ in range(8):
+            rn, xTn, Phin = residual(x + lam * d[:n], T + lam * d[n])
+            if np.linalg.norm(rn) < np.linalg.norm(r):
+                break
+            lam *= 0.5
+        x, T = x + lam * d[:n], T + lam * d[n]
+        r, xT, Phi = rn, xTn, Phin
     raise NoConvergence(f"periodic_orbit: shooting did not converge (|r| = "
                         f"{np.linalg.norm(r):.3g}, T = {T:.6g})")
 
