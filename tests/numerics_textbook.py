@@ -151,3 +151,23 @@ def torus_system(nu=0.3):
         return np.array([[p[0], -nu], [nu, p[0]]]), zero, zero
 
     return _limit_cycle_with_block(block)
+
+
+def bautin_unfolding(omega):
+    """r' = r (mu + beta r^2 - r^4), theta' = omega, p = [mu, beta]: the Hopf
+    curve is mu = 0 for every beta, with l1 = 2 beta / omega, so a
+    generalised Hopf (Bautin) point sits at beta = 0 (Kuznetsov Sec. 8.3);
+    the fold of cycles is at mu = -beta^2 / 4 for beta > 0."""
+    def f(x, p):
+        r2 = x[0] ** 2 + x[1] ** 2
+        g = p[0] + p[1] * r2 - r2 * r2
+        return np.array([g * x[0] - omega * x[1], omega * x[0] + g * x[1]])
+
+    def jac(x, p):
+        X, Y = x
+        r2 = X * X + Y * Y
+        g, dg = p[0] + p[1] * r2 - r2 * r2, p[1] - 2 * r2
+        return np.array([[g + 2 * X * X * dg, -omega + 2 * X * Y * dg],
+                         [omega + 2 * X * Y * dg, g + 2 * Y * Y * dg]])
+
+    return System(f, jac)

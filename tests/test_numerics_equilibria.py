@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from numerics_textbook import (bautin_normal_form, brusselator, hopf_normal_form,
+from numerics_textbook import (bautin_normal_form, bautin_unfolding, brusselator, hopf_normal_form,
                                van_der_pol_hopf)
 from wheelshimmy.numerics import equilibria as eq
 
@@ -16,7 +16,7 @@ def test_hopf_normal_form_point_and_l1():
     assert abs(h.parameter) < 1e-12
     assert h.omega == pytest.approx(omega, rel=1e-12)
     assert h.dmu == pytest.approx(1.0, rel=1e-8)
-    assert h.l1 == pytest.approx(-2.0 / omega, rel=1e-6)
+    assert h.l1 == pytest.approx(-2.0 / omega, rel=1e-9)
     assert h.supercritical
     # normalisations of the eigenvectors
     A = hopf_normal_form(omega).jac(h.x, h.p)
@@ -28,7 +28,7 @@ def test_hopf_normal_form_point_and_l1():
 def test_bautin_subcritical():
     h = eq.hopf_point(bautin_normal_form(1.5), [0.0, 0.0], [-0.1], 0)
     assert abs(h.parameter) < 1e-12
-    assert h.l1 == pytest.approx(2.0 / 1.5, rel=1e-6)
+    assert h.l1 == pytest.approx(2.0 / 1.5, rel=1e-9)
     assert not h.supercritical
 
 
@@ -38,8 +38,8 @@ def test_van_der_pol_l1_closed_form():
     h = eq.hopf_point(van_der_pol_hopf(), [0.0, 0.0], [0.2], 0)
     assert abs(h.parameter) < 1e-12 and h.omega == pytest.approx(1.0, rel=1e-12)
     assert h.dmu == pytest.approx(0.5, rel=1e-8)
-    assert h.l1 == pytest.approx(-0.25, rel=1e-6)
-    assert h.amplitude(0.01)[0] == pytest.approx(2 * np.sqrt(0.01), rel=1e-6)
+    assert h.l1 == pytest.approx(-0.25, rel=1e-9)
+    assert h.amplitude(0.01)[0] == pytest.approx(2 * np.sqrt(0.01), rel=1e-8)
     with pytest.raises(ValueError, match="other side"):
         h.amplitude(-0.01)
 
@@ -52,12 +52,12 @@ def test_finite_difference_forms_match_closed_forms():
     rng = np.random.default_rng(1)
     u, v, w = (rng.normal(size=2) + 1j * rng.normal(size=2) for _ in range(3))
     Bx = exact.B(x, p, u, v)
-    assert np.abs(fd.B(x, p, u, v) - Bx).max() <= 1e-8 * np.abs(Bx).max()
+    assert np.abs(fd.B(x, p, u, v) - Bx).max() <= 1e-9 * np.abs(Bx).max()
     Cx = exact.C(x, p, u, v, w)
-    assert np.abs(fd.C(x, p, u, v, w) - Cx).max() <= 1e-6 * np.abs(Cx).max()
+    assert np.abs(fd.C(x, p, u, v, w) - Cx).max() <= 1e-9 * np.abs(Cx).max()
     h = eq.hopf_point(fd, [1.0, 2.0], [1.0, 1.9], 1)
     l1_exact = eq.first_lyapunov(exact, h.x, h.p, h.omega, h.q, h.padj)
-    assert h.l1 == pytest.approx(l1_exact, rel=1e-6)
+    assert h.l1 == pytest.approx(l1_exact, rel=1e-9)
     assert l1_exact < 0
 
 
@@ -68,7 +68,7 @@ def test_hopf_scan_finds_the_brusselator_crossings():
     assert len(found) == 1
     assert found[0].parameter == pytest.approx(1 + a * a, rel=1e-12)
     assert found[0].omega == pytest.approx(a, rel=1e-12)
-    assert found[0].dmu == pytest.approx(0.5, rel=1e-6)   # trace = b - 1 - a^2
+    assert found[0].dmu == pytest.approx(0.5, rel=1e-8)   # trace = b - 1 - a^2
 
 
 def test_no_hopf_point_without_complex_pair():
@@ -118,4 +118,19 @@ def test_hopf_scan_finds_a_second_pair_crossing():
     assert [h.parameter for h in found] == pytest.approx([1.0, 2.0], abs=1e-12)
     assert [h.omega for h in found] == pytest.approx([1.0, 3.0], rel=1e-12)
     assert [h.dmu for h in found] == pytest.approx([1.0, -1.0], rel=1e-8)
-    assert [h.l1 for h in found] == pytest.approx([-2.0, -2.0 / 3.0], rel=1e-6)
+    assert [h.l1 for h in found] == pytest.approx([-2.0, -2.0 / 3.0], rel=1e-9)
+
+
+def test_bautin_point_on_a_hopf_curve():
+    """Along the Hopf curve mu = 0 of r' = r (mu + beta r^2 - r^4), l1 =
+    2 beta / omega changes sign at the generalised Hopf point beta = 0."""
+    omega = 1.5
+    system = bautin_unfolding(omega)
+    h = eq.hopf_point(system, [0.0, 0.0], [0.1, -0.8], 0)
+    curve = eq.hopf_curve(system, h, 1, ((-1.0, 1.0), (-1.0, 0.6)), ds=0.2, ds_max=0.3,
+                          names=("mu", "beta"))
+    assert np.abs(curve.p1).max() < 1e-12
+    assert np.abs(curve.l1 - 2 * curve.p2 / omega).max() < 1e-9
+    assert len(curve.bautin) == 1
+    gh = curve.bautin[0]
+    assert gh.p[1] == pytest.approx(0.0, abs=1e-8) and abs(gh.l1) < 1e-8

@@ -37,7 +37,8 @@ For ``x' = f(x, p)`` (a ``System``):
   ``2 |q_j| sqrt(-mu'(p_H) (p - p_H) / (omega l1))`` (half peak-to-peak,
   leading order in ``sqrt|p - p_H|``).
 * ``hopf_curve``: pseudo-arclength continuation of the defining system in
-  two parameters (``arclength.trace``).
+  two parameters (``arclength.trace``), with the generalised Hopf (Bautin)
+  points where l1 changes sign located on it (Kuznetsov Sec. 8.3).
 """
 
 from __future__ import annotations
@@ -250,7 +251,10 @@ def hopf_points(system: System, x0, p, k: int, values) -> list[HopfPoint]:
 @dataclass
 class HopfCurve:
     """Hopf points along a curve in the parameters ``(p[k], p[k2])``: equilibria
-    ``x (m, n)``, frequencies ``omega (m,)``, first Lyapunov coefficients ``l1 (m,)``."""
+    ``x (m, n)``, frequencies ``omega (m,)``, first Lyapunov coefficients
+    ``l1 (m,)``; ``bautin`` the located points where l1 changes sign
+    (generalised Hopf points, where the bifurcation turns from super- to
+    subcritical and a fold of cycles is born)."""
 
     k: int
     k2: int
@@ -261,6 +265,7 @@ class HopfCurve:
     x: np.ndarray
     stop_reason: str = ""
     names: tuple[str, str] = field(default=("p1", "p2"))
+    bautin: list[HopfPoint] = field(default_factory=list)
 
     def to_xarray(self):
         import xarray as xr
@@ -300,9 +305,15 @@ def hopf_curve(system: System, hopf: HopfPoint, k2: int, bounds, ds=0.05, ds_min
     t0 = arclength.tangent(problem_at(u0)[1](u0))
     if np.sign(t0[n + 1]) != np.sign(direction):
         t0 = -t0
+    def point(st):
+        x, pp, omega, q = unpack(st.u)
+        return _complete(system, x, pp, k, omega, q)
+
     rows = [(hopf.x, hopf.p[k], hopf.p[k2], hopf.omega, hopf.l1)]
+    bautin = []
     reason = f"max_points = {max_points}"
     (lo1, hi1), (lo2, hi2) = bounds
+    prev = arclength.Step(u0, t0, 0.0, 0)
     try:
         for st in arclength.trace(problem_at, u0, t0, ds, ds_min, ds_max):
             x, pp, omega, q = unpack(st.u)
@@ -312,12 +323,16 @@ def hopf_curve(system: System, hopf: HopfPoint, k2: int, bounds, ds=0.05, ds_min
             if omega <= 1e-8 * max(1.0, abs(hopf.omega)):
                 reason = "omega -> 0 (Bogdanov-Takens point)"
                 break
-            pt = _complete(system, x, pp, k, omega, q)
+            pt = point(st)
+            if pt.l1 * rows[-1][4] < 0:
+                bautin.append(point(arclength.locate(problem_at, prev, st.ds,
+                                                     lambda s: point(s).l1)))
             rows.append((x, pp[k], pp[k2], omega, pt.l1))
+            prev = st
             if len(rows) >= max_points:
                 break
     except arclength.ContinuationError as exc:
         reason = str(exc)
     x, p1, p2, om, l1 = (np.array(c) for c in zip(*rows))
     return HopfCurve(k=k, k2=k2, p1=p1, p2=p2, omega=om, l1=l1, x=x, stop_reason=reason,
-                     names=tuple(names))
+                     names=tuple(names), bautin=bautin)

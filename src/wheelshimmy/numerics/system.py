@@ -15,12 +15,12 @@ Finite-difference fallbacks, all built on the *analytic* Jacobian:
 * ``B(u, v) = [J(x + h u) - J(x - h u)] v / (2 h)``: central difference,
   truncation ``O(h^2)``, round-off ``O(eps / h)``; with ``h = eps^(1/3)``
   scaled by ``|x|`` and ``|u|`` the relative error is ~1e-10.
-* ``C(u, v, w)``: the mixed central difference of ``J(.) w`` in the
-  directions ``u`` and ``v`` (four Jacobians), truncation ``O(h^2)``,
-  round-off ``O(eps / h^2)``; with ``h = eps^(1/4)`` the relative error is
-  ~1e-7 (measured in tests/test_numerics_equilibria.py: l1 of the Bautin
-  normal form 2 - 1.8e-7 against the exact 2; the Brusselator's forms agree
-  with the closed-form ones to better than 1e-6 relative).
+* ``C(u, v, w) = [C(u+v, u+v, w) - C(u-v, u-v, w)] / 4`` (polarisation),
+  each ``C(a, a, w)`` the five-point second difference of ``J(x + e a) w``
+  in ``e``: truncation ``O(h^4)``, round-off ``O(eps / h^2)``; with ``h =
+  eps^(1/6)`` the relative error is ~1e-10 (measured in
+  tests/test_numerics_equilibria.py: the Brusselator's forms agree with the
+  closed-form ones to 1e-9 relative, l1 of the normal forms to 1e-9).
 * ``f_p`` (derivative in one parameter): central difference of ``f``,
   relative error ~1e-10.
 
@@ -82,13 +82,17 @@ class System:
             return self.C(x, p, u.real, v, w) + 1j * self.C(x, p, u.imag, v, w)
         if np.iscomplexobj(v):
             return self.C(x, p, u, v.real, w) + 1j * self.C(x, p, u, v.imag, w)
-        if not (np.any(u) and np.any(v)):
+        return (self._second(x, p, u + v, w) - self._second(x, p, u - v, w)) / 4
+
+    def _second(self, x, p, a, w) -> np.ndarray:
+        """``C(a, a, w)``: the five-point second difference of ``J(x + e a) w`` in ``e``."""
+        if not np.any(a):
             return np.zeros(len(x), dtype=np.result_type(w, float))
-        hu, hv = _step(x, u, 0.25), _step(x, v, 0.25)
+        h = _step(x, a, 1.0 / 6.0)
         J = self.jac
-        d = (J(x + hu * u + hv * v, p) - J(x + hu * u - hv * v, p)
-             - J(x - hu * u + hv * v, p) + J(x - hu * u - hv * v, p))
-        return d @ w / (4 * hu * hv)
+        d = (-J(x + 2 * h * a, p) + 16 * J(x + h * a, p) - 30 * J(x, p)
+             + 16 * J(x - h * a, p) - J(x - 2 * h * a, p))
+        return d @ w / (12 * h * h)
 
     def dfdp(self, x, p, k: int) -> np.ndarray:
         """``d f / d p_k`` at ``(x, p)``."""
