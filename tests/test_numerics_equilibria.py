@@ -134,3 +134,15 @@ def test_bautin_point_on_a_hopf_curve():
     assert len(curve.bautin) == 1
     gh = curve.bautin[0]
     assert gh.p[1] == pytest.approx(0.0, abs=1e-8) and abs(gh.l1) < 1e-8
+
+
+def test_neutral_direction_is_refused_with_a_reason():
+    """A cyclic coordinate (x3' = 0 whatever x3) makes the Jacobian singular:
+    refused with the reason, not a bare LinAlgError."""
+    from wheelshimmy.numerics.system import System
+
+    nf = hopf_normal_form(1.0)
+    system = System(lambda x, p: np.append(nf.f(x[:2], p), 0.0),
+                    lambda x, p: np.pad(nf.jac(x[:2], p), ((0, 1), (0, 1))))
+    with pytest.raises(eq.NoConvergence, match="neutral direction"):
+        eq.equilibrium(system, [0.1, 0.1, 0.0], np.array([-0.2]))

@@ -245,7 +245,12 @@ def periodic_orbit(system: System, flow: Flow, x0, T0, p, tol=1e-11, maxiter=40,
     for _ in range(maxiter):
         J = np.block([[Phi - np.eye(n), system.f(xT, p)[:, None]],
                       [f_ref[None, :], np.zeros((1, 1))]])
-        d = np.linalg.solve(J, -r)
+        try:
+            d = np.linalg.solve(J, -r)
+        except np.linalg.LinAlgError:
+            raise NoConvergence("periodic_orbit: singular shooting Jacobian: a second "
+                                "multiplier at 1 (a neutral direction or a fold of cycles)"
+                                ) from None
         if np.linalg.norm(d) <= tol * (1.0 + np.linalg.norm(x) + abs(T)):
             return make_orbit(system, flow, x + d[:n], T + d[n], p, measure)
         lam = 1.0

@@ -61,7 +61,12 @@ def equilibrium(system: System, x0, p, tol=1e-12, maxiter=30) -> np.ndarray:
     """The equilibrium ``f(x, p) = 0`` nearest (in the Newton sense) to ``x0``."""
     x = np.array(x0, dtype=float)
     for _ in range(maxiter):
-        dx = np.linalg.solve(system.jac(x, p), -np.asarray(system.f(x, p)))
+        try:
+            dx = np.linalg.solve(system.jac(x, p), -np.asarray(system.f(x, p)))
+        except np.linalg.LinAlgError:
+            raise NoConvergence(f"equilibrium: singular Jacobian at x = {x}: a neutral "
+                                "direction (a cyclic coordinate or a free rate) must be "
+                                "removed or made a parameter") from None
         x += dx
         if np.linalg.norm(dx) <= tol * (1.0 + np.linalg.norm(x)):
             return x
