@@ -171,3 +171,61 @@ def bautin_unfolding(omega):
                          [omega + 2 * X * Y * dg, g + 2 * Y * Y * dg]])
 
     return System(f, jac)
+
+
+class ForcedHopfFlow:
+    """The flow of the forced Hopf normal form z' = (mu + i omega0) z - |z|^2 z
+    + F exp(i omega t) (x = Re z, y = Im z), p = [omega], written as a user's
+    own integrator to show the plug-in interface of ``numerics.cycles``.
+
+    In the frame rotating with the forcing, w = z exp(-i omega t), the
+    responses of period 2 pi / omega are the equilibria of w' = (mu + i Delta
+    - |w|^2) w + F, Delta = omega0 - omega: |w|^2 = R with R ((mu - R)^2 +
+    Delta^2) = F^2; their multipliers are exp(lambda T), lambda the
+    eigenvalues of that equilibrium (trace 2 (mu - 2 R), determinant
+    (mu - R)(mu - 3 R) + Delta^2): a fold where the determinant vanishes, a
+    torus where the trace does (with a positive determinant).
+    """
+
+    def __init__(self, mu, omega0, F):
+        self.mu, self.omega0, self.F = mu, omega0, F
+
+    def _f(self, t, z, omega):
+        x, y = z[:2]
+        g = self.mu - x * x - y * y
+        return np.array([g * x - self.omega0 * y + self.F * np.cos(omega * t),
+                         self.omega0 * x + g * y + self.F * np.sin(omega * t)])
+
+    def _jac(self, z):
+        x, y = z[:2]
+        g = self.mu - x * x - y * y
+        return np.array([[g - 2 * x * x, -self.omega0 - 2 * x * y],
+                         [self.omega0 - 2 * x * y, g - 2 * y * y]])
+
+    def __call__(self, x0, p, T):
+        from scipy.integrate import solve_ivp
+
+        def rhs(t, z):
+            return np.concatenate([self._f(t, z, p[0]),
+                                   (self._jac(z) @ z[2:].reshape(2, 2)).ravel()])
+        sol = solve_ivp(rhs, (0.0, T), np.concatenate([x0, np.eye(2).ravel()]),
+                        method="DOP853", rtol=1e-12, atol=1e-12)
+        return sol.y[:2, -1], sol.y[2:, -1].reshape(2, 2)
+
+    def samples(self, x0, p, T, m):
+        from scipy.integrate import solve_ivp
+
+        sol = solve_ivp(lambda t, z: self._f(t, z, p[0]), (0.0, T), x0, method="DOP853",
+                        t_eval=T * np.arange(m) / m, rtol=1e-12, atol=1e-12)
+        return sol.y.T
+
+    def state(self, x0, p, T):
+        from scipy.integrate import solve_ivp
+
+        return solve_ivp(lambda t, z: self._f(t, z, p[0]), (0.0, T), x0, method="DOP853",
+                         rtol=1e-12, atol=1e-12).y[:, -1]
+
+    def response(self, omega, R):
+        """x0 = Re w, y0 = Im w of the response with |w|^2 = R at frequency omega."""
+        w = -self.F / (self.mu - R + 1j * (self.omega0 - omega))
+        return np.array([w.real, w.imag])

@@ -89,11 +89,12 @@ def test_torus_located():
 def test_branch_to_xarray_roundtrip(tmp_path):
     """The branch writes to NetCDF and reads back with its labels and multipliers."""
     xr = pytest.importorskip("xarray")
-    bt = bautin_normal_form(1.0)
-    h = eq.hopf_point(bt, [0.0, 0.0], [-0.1], 0)
-    branch = co.cycles_from_hopf(bt, cy.ScipyFlow(bt, rtol=1e-10, atol=1e-10), h, rho=0.05,
-                                 ds=0.1, ds_max=0.3, max_points=6, detect=False, name="mu")
-    assert branch.stop_reason == "max_points = 6" and len(branch.parameter) == 6
+    nf = hopf_normal_form(1.0)
+    h = eq.hopf_point(nf, [0.0, 0.0], [0.1], 0)
+    branch = co.cycles_from_hopf(nf, cy.ScipyFlow(nf, rtol=1e-10, atol=1e-10), h, rho=0.05,
+                                 ds=0.1, max_points=4, values=(0.01,), name="mu")
+    assert branch.stop_reason == "max_points = 4" and len(branch.parameter) == 4
+    assert list(branch.label).count("value") == 1
     path = tmp_path / "branch.nc"
     branch.to_xarray().to_netcdf(path)
     back = xr.load_dataset(path)
@@ -101,6 +102,7 @@ def test_branch_to_xarray_roundtrip(tmp_path):
     assert np.allclose(back["multiplier_re"].values + 1j * back["multiplier_im"].values,
                        branch.multipliers)
     assert list(back["stable"].values) == list(branch.stable)
+    assert list(back["label"].values) == list(branch.label)
 
 
 def test_inaccurate_monodromy_stops_the_branch():
@@ -160,3 +162,4 @@ def test_brusselator_branch_against_simulation():
     x = sim.sol(t)[0]
     lo, hi = cy.extremes(cy.ScipyFlow(bs).samples(at.x0, at.p, at.T, 400))
     assert (x.max() - x.min()) / 2 == pytest.approx((hi[0] - lo[0]) / 2, rel=1e-5)
+

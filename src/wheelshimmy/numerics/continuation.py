@@ -20,6 +20,10 @@ Bifurcation Theory*, Sec. 10.3.2):
   with a real pair ``mu_i mu_j = 1`` (a neutral saddle) is not a
   bifurcation and is dropped.
 
+Forced periodic responses (imposed period ``T(p)``, ``continue_forced``)
+use the same machinery on ``cycles.forced_problem``; there all multipliers
+count (no trivial one), and a fold is a jump of the response curve.
+
 Each branch point records the parameter, period, amplitude (by the user's
 ``measure`` of the sampled orbit), initial point, multipliers, the trivial
 multiplier's error, the number of unstable multipliers and a label; special
@@ -34,8 +38,8 @@ from itertools import combinations
 import numpy as np
 
 from . import arclength
-from .cycles import (Flow, PeriodicOrbit, cycle_from_hopf, cycle_problem, half_peak_to_peak,
-                     make_orbit)
+from .cycles import (Flow, PeriodicOrbit, cycle_from_hopf, cycle_problem, forced_problem,
+                     half_peak_to_peak, make_orbit)
 from .equilibria import HopfPoint
 from .system import System
 
@@ -115,8 +119,13 @@ def continue_cycles(system: System, flow: Flow, start: PeriodicOrbit, k: int, *,
                     ds_min=1e-7, ds_max=0.2, direction=1.0, p_range=(-np.inf, np.inf),
                     max_amplitude=np.inf, min_amplitude=0.0, max_period=np.inf,
                     max_points=100, measure=half_peak_to_peak, detect=True, tol=1e-10,
-                    trivial_tol=1e-8, values=(), name="p") -> CycleBranch:
+                    trivial_tol=1e-8, values=(), name="p", period=None) -> CycleBranch:
     """Continue the periodic orbit ``start`` in ``p[k]``.
+
+    With ``period`` (a callable ``p -> T``) the orbit is a forced response of
+    imposed period (``cycles.forced_problem``; ``system`` is not used and may
+    be None; no phase condition, no trivial multiplier); see
+    ``continue_forced``.
 
     ``direction`` (+1 / -1): initial sense of ``p_k``.  Stops (``stop_reason``)
     after ``max_points`` points, when ``p_k`` leaves ``p_range``, when the
@@ -136,8 +145,11 @@ def continue_cycles(system: System, flow: Flow, start: PeriodicOrbit, k: int, *,
     n = len(start.x0)
     p = start.p.copy()
     memo: dict = {}
+    forced = period is not None
 
     def problem_at(u_ref):
+        if forced:
+            return forced_problem(flow, p, k, period, memo=memo)
         return cycle_problem(system, flow, p, k, u_ref, memo=memo)
 
     def orbit_of(u, amplitude=True):
@@ -145,8 +157,9 @@ def continue_cycles(system: System, flow: Flow, start: PeriodicOrbit, k: int, *,
         pp = p.copy()
         pp[k] = u[-1]
         last = memo.get(u.tobytes())
-        return make_orbit(system, flow, u[:n], u[n], pp, measure if amplitude else None,
-                          Phi=None if last is None else last[2])
+        return make_orbit(flow, u[:n], period(pp) if forced else u[n], pp,
+                          measure if amplitude else None,
+                          Phi=None if last is None else last[2], autonomous=not forced)
 
     # (kind, test(step, orbit) -> float changing sign at the point, confirm(orbit))
     tests = [("value", lambda s, o, v=v: s.u[-1] - v, None) for v in values]
@@ -155,7 +168,7 @@ def continue_cycles(system: System, flow: Flow, start: PeriodicOrbit, k: int, *,
                   ("period-doubling", lambda s, o: _pd_test(o), None),
                   ("torus", lambda s, o: _ns_test(o), _is_torus)]
 
-    u0 = np.concatenate([start.x0, [start.T, start.p[k]]])
+    u0 = np.concatenate([start.x0, [start.p[k]] if forced else [start.T, start.p[k]]])
     t0 = arclength.tangent(problem_at(u0)[1](u0))
     if t0[-1] * direction < 0:
         t0 = -t0
@@ -222,3 +235,10 @@ def cycles_from_hopf(system: System, flow: Flow, hopf: HopfPoint, rho=1e-2, **kw
     start = cycle_from_hopf(system, flow, hopf, rho, measure=kw.get("measure", half_peak_to_peak))
     kw.setdefault("direction", np.sign(start.p[hopf.k] - hopf.parameter) or 1.0)
     return continue_cycles(system, flow, start, hopf.k, **kw)
+
+
+def continue_forced(flow: Flow, start: PeriodicOrbit, k: int, period, **kw) -> CycleBranch:
+    """Continue the forced periodic response ``start`` (``cycles.forced_orbit``)
+    in ``p[k]`` with the imposed period ``period(p)``; keywords as for
+    ``continue_cycles`` (folds are the jumps of the response curve)."""
+    return continue_cycles(None, flow, start, k, period=period, **kw)

@@ -30,6 +30,12 @@ Floquet multipliers are the eigenvalues of ``Phi(T)``; the trivial one
 (the flow direction) must be 1, and ``trivial_error = |mu_trivial - 1|`` is
 the accuracy check of the monodromy (1e-10 and below with ``ScipyFlow``'s
 default tolerances on the textbook problems).
+
+Forced responses (``forced_problem``): for a periodically forced system the
+period is imposed, ``T = period(p)`` (e.g. ``2 pi / omega_c``), the user's flow
+integrates the non-autonomous equations from ``t = 0``, there is no phase
+condition and no trivial multiplier; the unknowns are ``(x0, p_k)`` and the
+parameter column (through ``T(p)`` too) is a central difference of the flow.
 """
 
 from __future__ import annotations
@@ -128,22 +134,25 @@ class PeriodicOrbit:
     """A periodic orbit through ``x0`` of period ``T`` at parameters ``p``.
 
     ``multipliers`` (n,) complex, sorted by decreasing modulus, with the
-    trivial one (nearest to 1) at index ``trivial``; ``trivial_error =
-    |mu_trivial - 1|``; ``unstable`` is the number of non-trivial multipliers
-    with modulus > 1; ``amplitude`` from the measure used (``nan`` if the
-    flow gave no samples).
+    trivial one (nearest to 1) at index ``trivial`` (``None`` for a forced
+    response, which has none); ``trivial_error = |mu_trivial - 1|`` (0 if
+    none); ``unstable`` is the number of non-trivial multipliers with modulus
+    > 1; ``amplitude`` from the measure used (``nan`` if the flow gave no
+    samples).
     """
 
     x0: np.ndarray
     T: float
     p: np.ndarray
     multipliers: np.ndarray
-    trivial: int
+    trivial: int | None
     trivial_error: float
     amplitude: float = np.nan
 
     @property
     def nontrivial(self) -> np.ndarray:
+        if self.trivial is None:
+            return self.multipliers
         return np.delete(self.multipliers, self.trivial)
 
     @property
@@ -155,22 +164,25 @@ class PeriodicOrbit:
         return self.unstable == 0
 
 
-def floquet(Phi: np.ndarray) -> tuple[np.ndarray, int, float]:
+def floquet(Phi: np.ndarray, autonomous=True) -> tuple[np.ndarray, int | None, float]:
     """Multipliers of the monodromy ``Phi`` (sorted by decreasing modulus), the
-    index of the trivial one and its distance from 1."""
+    index of the trivial one and its distance from 1 (``None, 0.0`` unless
+    ``autonomous``)."""
     mu = np.linalg.eigvals(Phi)
     mu = mu[np.argsort(-np.abs(mu), kind="stable")]
+    if not autonomous:
+        return mu, None, 0.0
     j = int(np.argmin(np.abs(mu - 1.0)))
     return mu, j, float(abs(mu[j] - 1.0))
 
 
-def make_orbit(system, flow, x0, T, p, measure=half_peak_to_peak, m=400, Phi=None):
+def make_orbit(flow, x0, T, p, measure=half_peak_to_peak, m=400, Phi=None, autonomous=True):
     """A ``PeriodicOrbit`` with multipliers and amplitude ``measure(samples)``
     of ``m`` samples per period (``nan`` if ``measure`` is None or the flow
     has no ``samples``)."""
     if Phi is None:
         Phi = flow(x0, p, T)[1]
-    mu, j, err = floquet(Phi)
+    mu, j, err = floquet(Phi, autonomous)
     amp = (measure(flow.samples(x0, p, T, m))
            if measure is not None and hasattr(flow, "samples") else np.nan)
     return PeriodicOrbit(np.array(x0, float), float(T), np.array(p, float), mu, j, err, amp)
@@ -223,6 +235,45 @@ def cycle_problem(system: System, flow: Flow, p, k: int, u_ref, h_rel=1e-6, memo
     return G, DG
 
 
+def forced_problem(flow: Flow, p, k: int, period: Callable[[np.ndarray], float], h_rel=1e-6,
+                   memo=None):
+    """``(G, DG)`` of the forced-response equations ``x(T(p); x0, p) - x0 = 0``
+    in ``u = (x0, p_k)`` with the imposed period ``T = period(p)``; ``memo`` as
+    in ``cycle_problem`` (entries ``[p, x(T), Phi(T), DG or None]``)."""
+    memo = {} if memo is None else memo
+    state = getattr(flow, "state", lambda x0, p, T: flow(x0, p, T)[0])
+
+    def params(u):
+        pp = np.array(p, float)
+        pp[k] = u[-1]
+        return pp
+
+    def evaluate(u):
+        key = u.tobytes()
+        if key not in memo:
+            pp = params(u)
+            memo.clear()
+            memo[key] = [pp, *flow(u[:-1], pp, period(pp)), None]
+        return memo[key]
+
+    def G(u):
+        return evaluate(u)[1] - u[:-1]
+
+    def DG(u):
+        entry = evaluate(u)
+        if entry[3] is None:
+            n = len(u) - 1
+            h = h_rel * (1.0 + abs(u[-1]))
+            p1, p2 = params(u), params(u)
+            p1[k] += h
+            p2[k] -= h
+            dxdp = (state(u[:-1], p1, period(p1)) - state(u[:-1], p2, period(p2))) / (2 * h)
+            entry[3] = np.hstack([entry[2] - np.eye(n), dxdp[:, None]])
+        return entry[3]
+
+    return G, DG
+
+
 def periodic_orbit(system: System, flow: Flow, x0, T0, p, tol=1e-11, maxiter=40,
                    measure=half_peak_to_peak) -> PeriodicOrbit:
     """Newton-shooting for a periodic orbit at fixed ``p`` from the guess ``(x0, T0)``.
@@ -252,7 +303,7 @@ def periodic_orbit(system: System, flow: Flow, x0, T0, p, tol=1e-11, maxiter=40,
                                 "multiplier at 1 (a neutral direction or a fold of cycles)"
                                 ) from None
         if np.linalg.norm(d) <= tol * (1.0 + np.linalg.norm(x) + abs(T)):
-            return make_orbit(system, flow, x + d[:n], T + d[n], p, measure)
+            return make_orbit(flow, x + d[:n], T + d[n], p, measure)
         lam = 1.0
         for _ in range(8):
             rn, xTn, Phin = residual(x + lam * d[:n], T + lam * d[n])
@@ -263,6 +314,25 @@ def periodic_orbit(system: System, flow: Flow, x0, T0, p, tol=1e-11, maxiter=40,
         r, xT, Phi = rn, xTn, Phin
     raise NoConvergence(f"periodic_orbit: shooting did not converge (|r| = "
                         f"{np.linalg.norm(r):.3g}, T = {T:.6g})")
+
+
+def forced_orbit(flow: Flow, x0, p, T, tol=1e-11, maxiter=30,
+                 measure=half_peak_to_peak) -> PeriodicOrbit:
+    """Newton for the forced response of imposed period ``T`` at fixed ``p``:
+    ``x(T; x0) = x0`` with Jacobian ``Phi(T) - I`` (regular unless a
+    multiplier is 1, i.e. at a fold of the response curve)."""
+    x = np.array(x0, dtype=float)
+    for _ in range(maxiter):
+        xT, Phi = flow(x, p, T)
+        try:
+            d = np.linalg.solve(Phi - np.eye(len(x)), x - xT)
+        except np.linalg.LinAlgError:
+            raise NoConvergence("forced_orbit: a multiplier at 1 (fold of the response)") from None
+        x += d
+        if np.linalg.norm(d) <= tol * (1.0 + np.linalg.norm(x)):
+            return make_orbit(flow, x, T, p, measure, autonomous=False)
+    raise NoConvergence(f"forced_orbit: Newton did not converge (|x(T) - x0| = "
+                        f"{np.linalg.norm(xT - x + d):.3g})")
 
 
 def cycle_from_hopf(system: System, flow: Flow, hopf: HopfPoint, rho: float,
