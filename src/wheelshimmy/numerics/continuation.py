@@ -128,7 +128,7 @@ def continue_cycles(system: System, flow: Flow, start: PeriodicOrbit, k: int, *,
     ``continue_forced``.
 
     ``direction`` (+1 / -1): initial sense of ``p_k``.  Stops (``stop_reason``)
-    after ``max_points`` points, when ``p_k`` leaves ``p_range``, when the
+    after ``max_points`` points (located special points included), when ``p_k`` leaves ``p_range``, when the
     amplitude exceeds ``max_amplitude`` or falls below ``min_amplitude`` (the
     branch returns to a Hopf point), when the period exceeds ``max_period``
     (approach to a homoclinic orbit), when the corrector fails at ``ds_min``,
