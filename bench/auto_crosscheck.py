@@ -145,7 +145,8 @@ def main():
     r_ours = float(np.linalg.norm(fold.orbit.x0))
     print(f"Bautin Hopf point (exact 0): AUTO-07p {hb_auto['bte'][0]:.3g}, ours {h.parameter:.3g}")
     print("Bautin fold of cycles (exact mu = -0.25, r = 0.70710678119)")
-    print(f"  AUTO-07p : mu = {auto_lp[0]:.11g}  L2-norm = {auto_lp[1]:.11g}  T = {auto_lp[-1]:.11g}")
+    print(f"  AUTO-07p : mu = {auto_lp[0]:.11g}  L2-norm = {auto_lp[1]:.11g}  "
+          f"T = {auto_lp[-1]:.11g}")
     print(f"  ours     : mu = {fold.parameter:.14g}  r = {r_ours:.14g}  T = {fold.orbit.T:.14g}")
     print(f"  |difference| in mu: {abs(auto_lp[0] - fold.parameter):.2g}, in r: "
           f"{abs(auto_lp[1] - r_ours):.2g}")

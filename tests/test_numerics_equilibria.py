@@ -111,7 +111,8 @@ def test_hopf_scan_finds_a_second_pair_crossing():
         for i, mu, om in ((0, p[0] - 1, 1.0), (2, 2 - p[0], 3.0)):
             x, y = z[i:i + 2]
             g = mu - x * x - y * y
-            J[i:i + 2, i:i + 2] = [[g - 2 * x * x, -om - 2 * x * y], [om - 2 * x * y, g - 2 * y * y]]
+            J[i:i + 2, i:i + 2] = [[g - 2 * x * x, -om - 2 * x * y],
+                                   [om - 2 * x * y, g - 2 * y * y]]
         return J
 
     found = eq.hopf_points(System(f, jac), np.zeros(4), [0.0], 0, np.linspace(0.1, 2.9, 8))

@@ -128,15 +128,16 @@ def continue_cycles(system: System, flow: Flow, start: PeriodicOrbit, k: int, *,
     ``continue_forced``.
 
     ``direction`` (+1 / -1): initial sense of ``p_k``.  Stops (``stop_reason``)
-    after ``max_points`` points (located special points included), when ``p_k`` leaves ``p_range``, when the
-    amplitude exceeds ``max_amplitude`` or falls below ``min_amplitude`` (the
-    branch returns to a Hopf point), when the period exceeds ``max_period``
-    (approach to a homoclinic orbit), when the corrector fails at ``ds_min``,
-    or when the trivial multiplier of a new point is further than
-    ``trivial_tol`` from 1 (the monodromy is not accurate enough to judge
-    stability: tighten the integrator; that point is not kept).  The point
-    that crosses a parameter, amplitude or period limit is kept as the last
-    one, so special points just inside the limit are still located.
+    after ``max_points`` points (located special points included), when
+    ``p_k`` leaves ``p_range``, when the amplitude exceeds ``max_amplitude``
+    or falls below ``min_amplitude`` (the branch returns to a Hopf point),
+    when the period exceeds ``max_period`` (approach to a homoclinic orbit),
+    when the corrector fails at ``ds_min``, or when the trivial multiplier of
+    a new point is further than ``trivial_tol`` from 1 (the monodromy is not
+    accurate enough to judge stability: tighten the integrator; that point is
+    not kept).  The point that crosses a parameter, amplitude or period limit
+    is kept as the last one, so special points just inside the limit are
+    still located.
     ``detect`` locates folds, period doublings and tori; ``values`` are
     parameter values at which the branch points are located too (label
     "value", e.g. to compare with simulations there).  Special points found
