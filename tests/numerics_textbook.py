@@ -156,7 +156,7 @@ def torus_system(nu=0.3):
 def bautin_unfolding(omega):
     """r' = r (mu + beta r^2 - r^4), theta' = omega, p = [mu, beta]: the Hopf
     curve is mu = 0 for every beta, with l1 = 2 beta / omega, so a
-    generalised Hopf (Bautin) point sits at beta = 0 (Kuznetsov Sec. 8.3);
+    generalised Hopf (Bautin) point sits at beta = 0 (Kuznetsov Ch. 8);
     the fold of cycles is at mu = -beta^2 / 4 for beta > 0."""
     def f(x, p):
         r2 = x[0] ** 2 + x[1] ** 2

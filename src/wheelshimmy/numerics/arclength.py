@@ -1,8 +1,8 @@
 """Pseudo-arclength continuation of a curve ``G(u) = 0``, ``G: R^(N+1) -> R^N``.
 
 Keller's method as in Seydel, *Practical Bifurcation and Stability Analysis*
-(3rd ed., Sec. 4.4-4.5) and Doedel's AUTO notes ("Lecture notes on numerical
-analysis of nonlinear equations", Sec. 2): from a point ``u_a`` with unit
+(3rd ed., Ch. 4) and Doedel's AUTO notes ("Lecture notes on numerical
+analysis of nonlinear equations", on pseudo-arclength continuation): from a point ``u_a`` with unit
 tangent ``t_a`` (``DG(u_a) t_a = 0``), the predictor is ``u_a + s t_a`` and the
 corrector is Newton on the bordered system
 
@@ -129,7 +129,7 @@ def locate(problem_at: Problem, a: Step, s_b: float, test: Callable[[Step], floa
 
     ``test(step) -> float`` must change sign between ``a`` and the point
     reached by the step ``s_b``; Brent's method in the step length ``s``, each
-    evaluation a predictor-corrector step from ``a`` (Seydel Sec. 5.3).
+    evaluation a predictor-corrector step from ``a`` (Seydel Ch. 5).
     """
     cache: dict[float, Step] = {}
 

@@ -7,8 +7,8 @@ the Poincare phase condition referred to the previous point), followed by
 consecutive points a sign change of a test function is located by Brent's
 method in the step length (``arclength.locate``) and the located point is
 inserted into the branch (Seydel, *Practical Bifurcation and Stability
-Analysis*, 3rd ed., Sec. 5.3 and 7.4-7.6; Kuznetsov, *Elements of Applied
-Bifurcation Theory*, Sec. 10.3.2):
+Analysis*, 3rd ed., Ch. 5 and 7; Kuznetsov, *Elements of Applied
+Bifurcation Theory*, 3rd ed., Ch. 10 on test functions for cycles):
 
 * ``fold`` (limit point of cycles, a second multiplier at +1): the ``p_k``
   component of the unit tangent.  Near the fold ``p_k(s) = p_F - c s^2``,

@@ -13,7 +13,7 @@ the parameter derivative; without it ``flow(...)[0]`` is used).
 variational equation together.
 
 Shooting (Seydel, *Practical Bifurcation and Stability Analysis*, 3rd ed.,
-Sec. 7.3-7.4): the unknowns are the initial point ``x0`` and the period
+Ch. 7, shooting and the phase condition): the unknowns are the initial point ``x0`` and the period
 ``T``; the equations are ``x(T; x0) - x0 = 0`` and the Poincare phase
 condition ``f(x_ref, p) . (x0 - x_ref) = 0`` (``x0`` on the hyperplane through a
 reference point, normal to the flow there), whose Jacobian is::

@@ -4,7 +4,8 @@ For ``x' = f(x, p)`` (a ``System``):
 
 * ``equilibrium``: Newton on ``f(x, p) = 0`` with the analytic Jacobian.
 * ``hopf_point``: Newton on the standard defining system of a Hopf point
-  (Kuznetsov, *Elements of Applied Bifurcation Theory*, 3rd ed., Sec. 10.2.2)
+  (the standard augmented system of Kuznetsov, *Elements of Applied
+  Bifurcation Theory*, 3rd ed., Ch. 10)
   in the unknowns ``(x, p_k, omega, Re q, Im q)``::
 
       f(x, p) = 0,  A Re q + omega Im q = 0,  A Im q - omega Re q = 0,
@@ -18,8 +19,9 @@ For ``x' = f(x, p)`` (a ``System``):
 * ``hopf_points``: a scan of the equilibrium branch over parameter values,
   bracketing changes of the number of complex eigenvalues in the right
   half-plane (bisection), each refined by ``hopf_point`` (Newton).
-* ``first_lyapunov``: Kuznetsov's invariant formula (Sec. 5.4, Eq. 5.39
-  in the edition cited in issue 13; Eq. 3.20 is its planar form)::
+* ``first_lyapunov``: Kuznetsov's invariant formula for l1 (Ch. 3 for planar
+  systems, Ch. 5 for n dimensions by projection on the critical
+  eigenspace; cited in issue 13 as Eq. 3.20 / 5.39)::
 
       l1 = Re[ <p, C(q,q,qb)> - 2 <p, B(q, A^-1 B(q,qb))>
                + <p, B(qb, (2 i omega I - A)^-1 B(q,q))> ] / (2 omega)
@@ -38,7 +40,7 @@ For ``x' = f(x, p)`` (a ``System``):
   leading order in ``sqrt|p - p_H|``).
 * ``hopf_curve``: pseudo-arclength continuation of the defining system in
   two parameters (``arclength.trace``), with the generalised Hopf (Bautin)
-  points where l1 changes sign located on it (Kuznetsov Sec. 8.3).
+  points where l1 changes sign located on it (Kuznetsov Ch. 8).
 """
 
 from __future__ import annotations

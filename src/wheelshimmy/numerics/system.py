@@ -5,8 +5,8 @@ The user supplies ``f(x, p) -> (n,)`` and its Jacobian ``jac(x, p) -> (n, n)``
 (``p`` is the full parameter vector, a 1-D float array; continuation frees
 one or two of its entries by index).  The multilinear forms of the Taylor
 expansion ``f(x0 + u) = f(x0) + A u + B(u, u)/2 + C(u, u, u)/6 + ...``
-(Kuznetsov, *Elements of Applied Bifurcation Theory*, 3rd ed., Eq. 3.17 /
-Sec. 5.4) may be supplied as ``d2(x, p, u, v)`` and ``d3(x, p, u, v, w)``;
+(Kuznetsov, *Elements of Applied Bifurcation Theory*, 3rd ed., Ch. 3 and 5)
+may be supplied as ``d2(x, p, u, v)`` and ``d3(x, p, u, v, w)``;
 they must accept complex direction vectors (they are multilinear, so
 ``B(q, conj(q))`` etc. are meant literally, without conjugation).
 
