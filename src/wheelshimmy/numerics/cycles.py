@@ -110,8 +110,9 @@ def extremes(samples: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Per-component minimum and maximum of a periodic sampled orbit ``(m, n)``.
 
     Each extreme sample is refined by the parabola through it and its two
-    (periodic) neighbours: error ``O(h^4)`` in the sample spacing ``h``
-    (~1e-8 relative for a near-sinusoid with m = 400 samples per period).
+    (periodic) neighbours.  Measured with m = 400 samples per period: error
+    1e-9 of the amplitude for a sinusoid, 3e-7 with a 30 % second harmonic
+    (an asymmetric peak; the error falls as ``h^3`` in the sample spacing).
     """
     def refine(y, j):
         a, b, c = y[j - 1], y[j], y[(j + 1) % len(y)]
