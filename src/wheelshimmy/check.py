@@ -37,7 +37,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
-from .cli import UsageError, command
+from .cli import UsageError, command, note_unused, number
 from .linear import EigenstructureError, NoResonanceError, resonance_speed, shimmy_mode, stability_map
 from .params import Parameters
 
@@ -357,7 +357,7 @@ def _check(args: argparse.Namespace, params: Parameters) -> int:
                             ("--trail", args.trail, lambda v: True),
                             ("--margin", args.margin, lambda v: v >= 0)):
         if value is not None and not (math.isfinite(value) and ok(value)):
-            raise UsageError(f"{name} = {value!r} is out of range: must be a finite number"
+            raise UsageError(f"{name} = {number(value)} is out of range: must be a finite number"
                              + {"--road-wavelength": " > 0 (in)", "--margin": " >= 0 (1/s)"}.get(name, " (in)"))
     try:
         result = design_check(params, (low, high), points=points, trail=args.trail,
@@ -365,4 +365,5 @@ def _check(args: argparse.Namespace, params: Parameters) -> int:
     except ValueError as err:
         raise UsageError(str(err)) from None
     print(result.to_json() if args.json else format_check(result), end="")
+    note_unused(params, "check")
     return 0

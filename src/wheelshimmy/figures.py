@@ -7,6 +7,7 @@ Modules that draw figures register them with `figure`; the command line
 """
 from __future__ import annotations
 
+import errno
 import os
 from pathlib import Path
 from typing import Callable
@@ -31,8 +32,10 @@ def figure(key: str) -> Callable[[FigureFunction], FigureFunction]:
 
 
 def make_figures(keys: list[str], params: Parameters, out_dir: Path) -> list[Path]:
-    """Make the figures ``keys`` (registered keys) in ``out_dir``; the paths written."""
-    out_dir.mkdir(parents=True, exist_ok=True)
+    """Make the figures ``keys`` (registered keys) in ``out_dir``; the paths
+    written.  ``out_dir`` is created if missing, but not its parents."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(exist_ok=True)
     written: list[Path] = []
     for key in keys:
         written += FIGURES[key](params, out_dir)
@@ -42,12 +45,25 @@ def make_figures(keys: list[str], params: Parameters, out_dir: Path) -> list[Pat
 def write_atomically(path: Path, write: Callable[[Path], None]) -> Path:
     """Call ``write(temporary)`` and move the temporary file onto ``path``
     (``os.replace``: a reader sees the old file or the new one, never half of
-    one, even after Ctrl-C)."""
+    one, even after Ctrl-C).
+
+    An `OSError` names ``path``, never the temporary file: ``path`` being a
+    directory is refused before anything is written, and an error about
+    the temporary file (a missing directory, a full disk) is raised again
+    with ``path`` as its file name.
+    """
     path = Path(path)
+    if path.is_dir():
+        raise IsADirectoryError(errno.EISDIR, "is a directory, expected a file name", str(path))
     temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
         write(temporary)
         os.replace(temporary, path)
+    except OSError as err:
+        names = {os.fspath(name) for name in (err.filename, err.filename2) if name is not None}
+        if err.errno is None or not names & {str(temporary), os.fspath(temporary.absolute())}:
+            raise
+        raise type(err)(err.errno, err.strerror, str(path)) from None
     finally:
         temporary.unlink(missing_ok=True)
     return path

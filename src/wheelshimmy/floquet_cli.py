@@ -8,10 +8,14 @@ import argparse
 import math
 import sys
 
-from .cli import UsageError, command
+from .cli import UsageError, command, note_unused, number
 from .floquet import CASE_DESCRIPTIONS, CASES, FloquetResult, LiouvilleError, shimmy_exponents
 from .linear import shimmy_mode
-from .params import Parameters
+from .loads import normal_load
+from .params import FIELD_INFO, Parameters
+
+LOAD_SOURCES = {"imbalance": ("e1", "e2"), "out_of_round": ("e3",), "road": ("delta_p",)}
+"""The sources of `loads.normal_load` and the fields that set their amplitude."""
 
 
 def _floquet_arguments(parser: argparse.ArgumentParser) -> None:
@@ -49,25 +53,31 @@ def _floquet(args: argparse.Namespace, params: Parameters) -> int:
     V0 = params.V0 if args.V0 is None else args.V0
     T = params.T if args.T is None else args.T
     if not (args.e_tol > 0 and math.isfinite(args.e_tol)):
-        raise UsageError(f"--e-tol = {args.e_tol!r} is out of range: must be > 0 (1/s)")
+        raise UsageError(f"--e-tol = {number(args.e_tol)} is out of range: must be > 0 (1/s)")
     try:
         mode = shimmy_mode(params, V0, T)
     except ValueError as err:
         raise UsageError(str(err)) from None
     if args.full_model:
         return _full_model(args, params.replace(V0=V0, T=T), mode)
-    if args.omega is not None:
-        omega = args.omega
+    load = None if args.delta_N is not None else _load_of_irregularities(args, params, V0)
+    if load is not None:
+        delta_N, omega, described = load
+        note_unused(params, "floquet", used=("e1", "e2", "e3", "delta_p"),
+                    reason="uses Eq. 24 with the load of the irregularities")
     else:
-        omega = (2.0 if args.omega_ratio is None else args.omega_ratio) * mode.omega_s
-        if not omega > 0:
-            raise UsageError(f"--omega-ratio = {args.omega_ratio!r} is out of range: must be > 0")
+        delta_N, omega = args.delta_N or 0.0, _omega(args, mode)
+        note_unused(params, "floquet", reason="uses Eq. 24 with the load of --delta-N (default 0)")
     try:
-        result = shimmy_exponents(params, V0, T, args.delta_N or 0.0, omega, args.case or "A",
+        result = shimmy_exponents(params, V0, T, delta_N, omega, args.case or "A",
                                   e_tol=args.e_tol)
     except (LiouvilleError, RuntimeError) as err:
         print(f"wheelshimmy: error: {' '.join(str(err).split())}", file=sys.stderr)
         return 1
+    if load is not None:
+        print(f"load from the irregularities of --params: {described} -> delta_N = {delta_N:.6g} lb "
+              f"at omega = {omega:.6g} rad/s (loads.normal_load, Eqs. 28-30; give --delta-N to set "
+              f"the load yourself)")
     print(f"Eq. 24 with N(t) = N0 + delta_N cos(omega t), case {result.case} "
           f"({CASE_DESCRIPTIONS[result.case]})")
     print(f"V0 = {result.V0:g} in/s, T = {result.T:g} in, N0 = {result.N0:g} lb, "
@@ -76,6 +86,45 @@ def _floquet(args: argparse.Namespace, params: Parameters) -> int:
           f"period P = {result.period:.6g} s")
     _print_rates(result.floquet, result.e_change, "delta_N = 0", mode)
     return 0
+
+
+def _omega(args: argparse.Namespace, mode) -> float:
+    """omega of --omega, or --omega-ratio (default 2) times omega_s."""
+    if args.omega is not None:
+        return args.omega
+    omega = (2.0 if args.omega_ratio is None else args.omega_ratio) * mode.omega_s
+    if not omega > 0:
+        raise UsageError(f"--omega-ratio = {number(args.omega_ratio)} is out of range: must be > 0")
+    return omega
+
+
+def _load_of_irregularities(args: argparse.Namespace, params: Parameters, V0: float):
+    """``(delta_N, omega, words)`` of the normal-load oscillation that the
+    irregularities of ``params`` cause at V0 (`loads.normal_load`), or None
+    for a perfect wheel on a flat road.  The wheel's sources (e1, e2, e3)
+    share the frequency omega_c = V0/R_e and their phases are measured from
+    the same wheel angle, so they add as phasors; a road wave together with
+    them has no single frequency and is refused."""
+    present = [source for source, names in LOAD_SOURCES.items()
+               if any(getattr(params, name) != 0.0 for name in names)]
+    if not present:
+        return None
+    given = [f"--{flag}" for flag, value in (("omega", args.omega), ("omega-ratio", args.omega_ratio))
+             if value is not None]
+    words = ", ".join(f"{name} = {getattr(params, name):g} {FIELD_INFO[name].units}"
+                      for source in present for name in LOAD_SOURCES[source]
+                      if getattr(params, name) != 0.0)
+    if given:
+        raise UsageError(f"{given[0]}: the load's frequency follows from the irregularities of "
+                         f"--params ({words}); give --delta-N too to set the load yourself")
+    if "road" in present and len(present) > 1:
+        raise UsageError(f"--params: the road wave and the wheel's irregularities ({words}) load the "
+                         "tire at different frequencies, but N(t) of Eq. 31 has one: give --delta-N "
+                         "and --omega, or keep one source")
+    wheel = params.replace(V0=V0)
+    loads = [normal_load(wheel, source) for source in present]
+    phasor = sum(load.delta_N * complex(math.cos(load.phase), math.sin(load.phase)) for load in loads)
+    return abs(phasor), loads[0].omega, words
 
 
 def _print_rates(floquet: FloquetResult, change: float, reference: str, mode) -> None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from .cli import UsageError, command
+from .cli import UsageError, command, note_unused
 from .linear import shimmy_mode
 from .params import Parameters
 
@@ -34,4 +34,5 @@ def _stability(args: argparse.Namespace, params: Parameters) -> int:
         print(f"  {z.real:.6g}" if z.imag == 0 else f"  {z.real:.6g} {sign} {abs(z.imag):.6g}j")
     verdict = "stable (E_r < 0: the shimmy decays)" if mode.stable else "unstable (E_r >= 0: the shimmy grows)"
     print(f"verdict: {verdict}")
+    note_unused(params, "stability")
     return 0

@@ -8,7 +8,7 @@ import argparse
 import math
 from pathlib import Path
 
-from .cli import UsageError, command
+from .cli import UsageError, command, output_file
 from .figures import write_atomically
 from .longitudinal import (BRAKING_FRACTIONS, LANDING, REPORT_TITLE, TAKE_OFF, PlanePath,
                            acceleration_report, acceleration_run, braking_grid, braking_report)
@@ -42,8 +42,7 @@ def _arguments(parser: argparse.ArgumentParser) -> None:
                         help="initial shimmy amplitude of the runs (rad, default 1e-4; smaller for "
                              "long unstable paths, the model is linear there)")
     parser.add_argument("--fractions", type=_fractions, default=BRAKING_FRACTIONS, metavar="F,...",
-                        help="F_x/N0 values, braking < 0 < traction; write --fractions=-0.2,0.1 "
-                             "when the list starts with a minus (default: -0.2,-0.1,0.1,0.2)")
+                        help="F_x/N0 values, braking < 0 < traction (default: -0.2,-0.1,0.1,0.2)")
     parser.add_argument("--out", type=Path, metavar="FILE.md", help="also write the report to this file")
 
 
@@ -51,6 +50,7 @@ def _arguments(parser: argparse.ArgumentParser) -> None:
          "quasi-static E_r) and braking-traction forces (change of E_r over the V0-T plane)",
          _arguments)
 def _longitudinal(args: argparse.Namespace, params: Parameters) -> int:
+    out = None if args.out is None else output_file("--out", args.out)
     given = [getattr(args, name) is not None for name in _PATH_OPTIONS]
     if any(given) and not all(given):
         missing = [f"--{n.replace('_', '-')}" for n, g in zip(_PATH_OPTIONS, given) if not g]
@@ -70,6 +70,6 @@ def _longitudinal(args: argparse.Namespace, params: Parameters) -> int:
         raise UsageError(str(err)) from None
     text = "\n".join(sections)
     print(text, end="")
-    if args.out is not None:
-        write_atomically(args.out, lambda tmp: tmp.write_text(text))
+    if out is not None:
+        write_atomically(out, lambda tmp: tmp.write_text(text))
     return 0

@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from . import claims as claims_module
-from .cli import UsageError, command
+from .cli import UsageError, command, output_dir
 from .figures import FIGURES, write_atomically
 from .params import ParameterError, Parameters
 
@@ -565,23 +565,10 @@ def write_report(doc: Document, results: list, params: Parameters, out_dir: Path
 
 
 def check_out_dir(out_dir: Path) -> Path:
-    """``out_dir`` if it is, or can be created as, a writable directory;
-    else `UsageError` naming ``--out`` (nothing is created here)."""
-    out_dir = Path(out_dir)
-    if out_dir.exists():
-        if not out_dir.is_dir():
-            raise UsageError(f"--out {out_dir}: exists and is not a directory")
-        if not os.access(out_dir, os.W_OK | os.X_OK):
-            raise UsageError(f"--out {out_dir}: the directory is not writable")
-        return out_dir
-    ancestor = out_dir.absolute().parent
-    while not ancestor.exists():
-        ancestor = ancestor.parent
-    if not ancestor.is_dir():
-        raise UsageError(f"--out {out_dir}: {ancestor} is not a directory")
-    if not os.access(ancestor, os.W_OK | os.X_OK):
-        raise UsageError(f"--out {out_dir}: cannot create it, {ancestor} is not writable")
-    return out_dir
+    """``out_dir`` if it is a writable directory or can be created by making
+    its last component; else `UsageError` naming ``--out`` (nothing is
+    created here; `cli.output_dir`)."""
+    return output_dir("--out", out_dir)
 
 
 def reproduce(params: Parameters, out_dir: Path, *, only=None, params_source: str = "the paper's "
@@ -602,7 +589,7 @@ def reproduce(params: Parameters, out_dir: Path, *, only=None, params_source: st
     if unknown:
         raise UsageError(f"--only: unknown figure {unknown[0]!r} (known: {', '.join(available)})")
     registry = claims_module.load_claim_modules()
-    out_dir.mkdir(parents=True, exist_ok=True)
+    out_dir.mkdir(exist_ok=True)
     started = time.perf_counter()
     figure_runs, results = [], []
     with tqdm(total=len(keys) + len(registry), desc="reproduce", unit="step",

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .cli import UsageError, command
+from .cli import UsageError, command, number, output_file
 from .figures import write_atomically
 from .generated import full_model
 from .params import Parameters
@@ -38,18 +38,22 @@ def _arguments(parser: argparse.ArgumentParser) -> None:
 
 def _finite_positive(name: str, value: float) -> float:
     if not (math.isfinite(value) and value > 0):
-        raise UsageError(f"{name} = {value!r} is out of range: must be a finite number > 0")
+        raise UsageError(f"{name} = {number(value)} is out of range: must be a finite number > 0")
     return value
 
 
 @command("simulate", "simulate the full model (Eq. 21) from steady rolling with psi = psi0 "
          "and write the trajectory as CSV", _arguments)
 def _simulate(args: argparse.Namespace, params: Parameters) -> int:
+    out = output_file("--out", args.out)
+    plot = None if args.plot is None else output_file("--plot", args.plot)
+    if plot is not None:
+        _require_matplotlib()
     t_end = _finite_positive("--t-end", args.t_end)
     dt = _finite_positive("--dt", args.dt)
     max_psi = _finite_positive("--max-psi", args.max_psi)
     if not math.isfinite(args.psi0):
-        raise UsageError(f"--psi0 = {args.psi0!r} is not finite")
+        raise UsageError(f"--psi0 = {number(args.psi0)} is not finite")
     changes = {name: value for name, value in
                (("V0", args.V0), ("T", args.T), ("beta", args.beta)) if value is not None}
     params = params.replace(**changes)
@@ -68,7 +72,7 @@ def _simulate(args: argparse.Namespace, params: Parameters) -> int:
               "eta_dot in/s; N lb; F_t lb; M_t in lb; gamma rad; delta in; road in\n")
     data = np.column_stack([result.t, result.x, outputs])
     comments = "".join(f"# {line}\n" for line in header.splitlines())
-    write_atomically(args.out, lambda tmp: np.savetxt(
+    write_atomically(out, lambda tmp: np.savetxt(
         tmp, data, delimiter=",", fmt="%.12g", header=comments + ",".join(columns), comments=""))
     print(result.message)
     if result.success:
@@ -78,18 +82,23 @@ def _simulate(args: argparse.Namespace, params: Parameters) -> int:
                   f"frequency {fit.frequency:.6g} rad/s")
         except ValueError:
             pass
-    print(args.out)
-    if args.plot is not None:
-        _plot(result, outputs, args.plot)
-        print(args.plot)
+    print(out)
+    if plot is not None:
+        _plot(result, outputs, plot)
+        print(plot)
     return 0 if result.status >= 0 else 1
 
 
-def _plot(result, outputs, path: Path) -> None:
+def _require_matplotlib() -> None:
     try:
-        import matplotlib
+        import matplotlib  # noqa: F401
     except ImportError:
         raise UsageError("--plot needs matplotlib (pip install 'wheelshimmy[plots]')") from None
+
+
+def _plot(result, outputs, path: Path) -> None:
+    import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 

@@ -8,7 +8,7 @@ from contextlib import nullcontext
 
 import numpy as np
 
-from .cli import UsageError, command
+from .cli import UsageError, command, note_unused, output_file
 from .params import Parameters
 from .sweep import QUANTITIES, StaleStoreError, local_executor, run_sweep
 
@@ -117,6 +117,10 @@ def _executor(args: argparse.Namespace):
 @command("sweep", "sweep a grid of V0, T (delta_N, omega) and Parameters fields; resumable; "
          "NetCDF out", _sweep_arguments)
 def _sweep(args: argparse.Namespace, params: Parameters) -> int:
+    out = output_file("--out", args.out or f"sweep-{args.quantity}.nc")
+    store = out.with_name(out.name + ".chunks")
+    if store.exists() and not store.is_dir():
+        raise UsageError(f"--out {out}: its chunk store {store} exists and is not a directory")
     axes = {}
     for name, values in args.settings:
         if name in axes:
@@ -137,7 +141,6 @@ def _sweep(args: argparse.Namespace, params: Parameters) -> int:
             raise UsageError(f"--{name.replace('_', '-')} applies to the "
                              f"{' and '.join(applies[name])} quantit"
                              f"{'ies' if len(applies[name]) > 1 else 'y'} only")
-    out = args.out or f"sweep-{args.quantity}.nc"
     try:
         with _executor(args) as executor:
             run = run_sweep(args.quantity, axes, params, executor=executor, out=out,
@@ -145,6 +148,8 @@ def _sweep(args: argparse.Namespace, params: Parameters) -> int:
                             keep_chunks=args.keep_chunks, progress=None, **options)
     except (StaleStoreError, ValueError) as err:
         raise UsageError(str(err)) from None
+    if args.quantity in ("shimmy", "floquet"):
+        note_unused(params, f"sweep {args.quantity}", swept=tuple(name for name, _ in args.settings))
     dataset = run.dataset
     shape = " x ".join(f"{d}({n})" for d, n in dataset.sizes.items())
     if run.from_output:
