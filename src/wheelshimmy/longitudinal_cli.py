@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import argparse
 import math
-from pathlib import Path
 
 from .cli import UsageError, command, output_file
 from .figures import write_atomically
@@ -43,7 +42,7 @@ def _arguments(parser: argparse.ArgumentParser) -> None:
                              "long unstable paths, the model is linear there)")
     parser.add_argument("--fractions", type=_fractions, default=BRAKING_FRACTIONS, metavar="F,...",
                         help="F_x/N0 values, braking < 0 < traction (default: -0.2,-0.1,0.1,0.2)")
-    parser.add_argument("--out", type=Path, metavar="FILE.md", help="also write the report to this file")
+    parser.add_argument("--out", metavar="FILE.md", help="also write the report to this file")
 
 
 @command("longitudinal", "results of ref. [15]: constant acceleration (full-model runs against the "

@@ -30,9 +30,9 @@ def _arguments(parser: argparse.ArgumentParser) -> None:
                         help="stop when |psi| exceeds this (rad, default 0.5: shimmy divergence)")
     parser.add_argument("--dt", type=float, default=1e-3, metavar="S",
                         help="spacing of the output samples (s, default 0.001)")
-    parser.add_argument("--out", type=Path, default=Path("simulation.csv"), metavar="FILE.csv",
+    parser.add_argument("--out", default="simulation.csv", metavar="FILE.csv",
                         help="trajectory CSV to write (default: simulation.csv)")
-    parser.add_argument("--plot", type=Path, metavar="FILE.png",
+    parser.add_argument("--plot", metavar="FILE.png",
                         help="also plot psi(t), the cornering force and the normal load")
 
 

@@ -1,0 +1,8 @@
+"""Test configuration: a fixed, derandomized Hypothesis profile ("ci") so
+that every run draws the same examples (deterministic CI); no deadline,
+because the first example of a test may compile numba kernels."""
+from hypothesis import HealthCheck, settings
+
+settings.register_profile("ci", derandomize=True, deadline=None, print_blob=True,
+                          suppress_health_check=[HealthCheck.too_slow])
+settings.load_profile("ci")
