@@ -60,6 +60,8 @@ def _floquet(args: argparse.Namespace, params: Parameters) -> int:
         raise UsageError(str(err)) from None
     if args.full_model:
         return _full_model(args, params.replace(V0=V0, T=T), mode)
+    if args.delta_N is not None and not math.isfinite(args.delta_N):
+        raise UsageError(f"--delta-N = {number(args.delta_N)} is not finite (lb)")
     load = None if args.delta_N is not None else _load_of_irregularities(args, params, V0)
     if load is not None:
         delta_N, omega, described = load
@@ -91,6 +93,9 @@ def _floquet(args: argparse.Namespace, params: Parameters) -> int:
 def _omega(args: argparse.Namespace, mode) -> float:
     """omega of --omega, or --omega-ratio (default 2) times omega_s."""
     if args.omega is not None:
+        if not (math.isfinite(args.omega) and args.omega > 0):
+            raise UsageError(f"--omega = {number(args.omega)} is out of range: must be a finite "
+                             "frequency > 0 (rad/s)")
         return args.omega
     omega = (2.0 if args.omega_ratio is None else args.omega_ratio) * mode.omega_s
     if not omega > 0:
