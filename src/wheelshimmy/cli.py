@@ -290,13 +290,22 @@ def output_dir(option: str, path: str | os.PathLike) -> Path:
 # -- numba's first compilation --------------------------------------------------
 
 COMPILE_SECONDS: dict[str, int] = {
-    "stability": 5, "check": 10, "simulate": 15, "floquet": 20, "longitudinal": 25,
-    "sweep shimmy": 5, "sweep floquet": 20, "sweep orbit": 40, "figures": 60, "reproduce": 60,
+    "stability": 5, "check": 10, "simulate": 15, "floquet": 20, "floquet --full-model": 45,
+    "longitudinal": 25, "sweep shimmy": 10, "sweep floquet": 20, "sweep orbit": 45,
+    "figures": 60, "reproduce": 60,
 }
 """About how long a command compiles its numba kernels on a cold cache (s,
-the most it waits; measured on the project's 2-core machine).  Later runs
-load the cached kernels from disk; those taking a compiled function as an
-argument are compiled again in every process."""
+on the project's 2-core machine when it is lightly loaded: measured for
+stability, simulate and floquet, the others from the kernels they share
+with those; several times longer when the machine is busy).  Later runs
+load the cached kernels from disk; kernels that take a compiled function
+as an argument are compiled again in every process."""
+
+
+def _compile_key(args: argparse.Namespace) -> str:
+    """The `COMPILE_SECONDS` key of a parsed command line."""
+    key = " ".join(filter(None, (args.command, getattr(args, "quantity", None))))
+    return f"{key} --full-model" if getattr(args, "full_model", False) else key
 
 
 @contextmanager
@@ -342,7 +351,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     warnings = plausibility_warnings(args, params)
     try:
-        with compile_notice(" ".join(filter(None, (args.command, getattr(args, "quantity", None))))):
+        with compile_notice(_compile_key(args)):
             status = args.run(args, params)
     except (ParameterError, UsageError) as err:
         return _fail(str(err))
