@@ -180,6 +180,16 @@ def test_random_command_lines_end_with_a_documented_status(argv):
     assert_documented_outcome(argv, *run_in_fresh_folder(argv))
 
 
+SIMULATE_LINES = st.tuples(
+    st.sampled_from(["0.01", "0.01", "0.02", "-1", "0", "nan", "x"]).map(lambda t: ["simulate", "--t-end", t]),
+    _options(_option("--V0", st.sampled_from(["1000", "2000", "-100", "0", "nan"])),
+             _option("--T", st.sampled_from(["4", "-5", "inf"])),
+             _option("--out", st.sampled_from(["s.csv", "missing/s.csv", "folder", "folder/s.csv", "afile/s"])),
+             _option("--plot", st.sampled_from(["p.png", "missing/p.png", "folder", "folder/"])),
+             _option("--dt", st.sampled_from(["0.001", "0", "-1e-3"])),
+             _option("--params", PARAM_FILES)),
+).map(lambda parts: [*parts[0], *parts[1]])
+
 FLOQUET_LINES = st.tuples(
     st.just(["floquet"]),
     _options(_option("--V0", st.sampled_from(["1000", "2000", "-100", "0", "nan", "1e9", "abc"])),
@@ -193,7 +203,7 @@ FLOQUET_LINES = st.tuples(
 ).map(lambda parts: [*parts[0], *parts[1]])
 
 
-@settings(max_examples=25)
-@given(FLOQUET_LINES)
-def test_random_floquet_command_lines_end_with_a_documented_status(argv):
+@settings(max_examples=40)
+@given(st.one_of(FLOQUET_LINES, SIMULATE_LINES))
+def test_random_floquet_and_simulate_command_lines_end_with_a_documented_status(argv):
     assert_documented_outcome(argv, *run_in_fresh_folder(argv))
