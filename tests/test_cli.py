@@ -1,12 +1,24 @@
-"""The command line, run as a user would: a subprocess, exit status, stderr."""
+"""The command line: run as a user would (a subprocess: exit status,
+stderr) and in this process (`cli.main`): negative values, notes and
+warnings, output-path rules, the compile notice, the load floquet derives
+from a parameter file."""
+import argparse
+import math
+import os
+import re
 import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
-from wheelshimmy import Parameters
-from wheelshimmy.cli import COMMANDS
+from wheelshimmy import Parameters, cli
+from wheelshimmy.cli import COMMANDS, UsageError, build_parser, output_dir, output_file
+from wheelshimmy.figures import write_atomically
+from wheelshimmy.loads import normal_load
+
+build_parser()                                   # registers every command module's commands
 
 
 def run(*args, cwd=None):
@@ -26,13 +38,6 @@ def test_help():
     assert result.returncode == 0
     for name in ("reproduce", "figures", "params"):
         assert name in result.stdout
-
-
-@pytest.mark.parametrize("name", sorted(COMMANDS))
-def test_help_of_every_command(name):
-    result = run(name, "--help")
-    assert result.returncode == 0, result.stderr
-    assert "--params" in result.stdout
 
 
 def test_console_script():
@@ -59,9 +64,13 @@ def test_params_output_is_a_parameter_file(tmp_path):
 
 
 @pytest.mark.parametrize("name", sorted(COMMANDS))
-def test_missing_params_file(tmp_path, name):
-    message = assert_one_line_error(run(name, "--params", tmp_path / "absent.toml"))
-    assert "absent.toml" in message
+def test_missing_params_file(tmp_path, name, capsys, monkeypatch):
+    """In-process; --help of every command runs as a subprocess in test_bad_input."""
+    monkeypatch.chdir(tmp_path)
+    status, out, err = main(name, "--params", tmp_path / "absent.toml", capsys=capsys)
+    assert status == 2 and out == "" and len(err.splitlines()) == 1
+    assert "absent.toml" in err
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_broken_params_file(tmp_path):
@@ -86,17 +95,6 @@ def test_usage_errors_are_one_line():
 
 
 # -- in-process: cli.main -------------------------------------------------------
-
-import argparse  # noqa: E402
-import math  # noqa: E402
-import re  # noqa: E402
-
-import numpy as np  # noqa: E402
-
-from wheelshimmy import cli  # noqa: E402
-from wheelshimmy.cli import UsageError, build_parser, output_dir, output_file  # noqa: E402
-from wheelshimmy.figures import write_atomically  # noqa: E402
-from wheelshimmy.loads import normal_load  # noqa: E402
 
 PARAMETERS = Path(__file__).resolve().parents[1] / "parameters"
 COMPILING = "wheelshimmy: note: numba is compiling"
@@ -332,7 +330,7 @@ def test_compile_notice_is_one_line_when_numba_really_compiles(capsys):
 def test_compile_notice_on_a_cold_cache_only(tmp_path):
     """A cold numba cache (NUMBA_CACHE_DIR empty) prints the notice once;
     the next run loads the kernels from that cache and says nothing."""
-    env = dict(__import__("os").environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
     runs = [subprocess.run([sys.executable, "-m", "wheelshimmy", "stability"], capture_output=True,
                            text=True, env=env, timeout=300) for _ in range(2)]
     assert [r.returncode for r in runs] == [0, 0], runs[0].stderr

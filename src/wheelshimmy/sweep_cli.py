@@ -117,7 +117,7 @@ def _executor(args: argparse.Namespace):
 @command("sweep", "sweep a grid of V0, T (delta_N, omega) and Parameters fields; resumable; "
          "NetCDF out", _sweep_arguments)
 def _sweep(args: argparse.Namespace, params: Parameters) -> int:
-    out = output_file("--out", args.out or f"sweep-{args.quantity}.nc")
+    out = output_file("--out", f"sweep-{args.quantity}.nc" if args.out is None else args.out)
     store = out.with_name(out.name + ".chunks")
     if store.exists() and not store.is_dir():
         raise UsageError(f"--out {out}: its chunk store {store} exists and is not a directory")
