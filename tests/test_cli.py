@@ -337,3 +337,27 @@ def test_compile_notice_on_a_cold_cache_only(tmp_path):
     assert runs[0].stderr.splitlines()[0].startswith(COMPILING) and len(runs[0].stderr.splitlines()) == 1
     assert runs[1].stderr == ""
     assert runs[0].stdout == runs[1].stdout
+
+
+def test_grid_and_range_options_are_checked_for_plausibility_too():
+    paper = Parameters.paper()
+    (line,) = cli.plausibility_warnings(parse("sweep", "shimmy", "--set", "N0=3000,1e6"), paper)
+    assert line.startswith("wheelshimmy: warning: --set N0 = 1e+06 lb") and "100-100000 lb" in line
+    (line,) = cli.plausibility_warnings(parse("check", "--speeds", "0:1e5"), paper)
+    assert line.startswith("wheelshimmy: warning: --speeds = 100000 in/s")
+    (line,) = cli.plausibility_warnings(parse("sweep", "shimmy", "--T", "-30,4"), paper)
+    assert "--T = -30 in" in line
+    assert cli.plausibility_warnings(parse("sweep", "shimmy", "--V0", "50:3000:7", "--T", "0:8:5"),
+                                     paper) == []
+
+
+def test_sweep_shimmy_names_a_swept_field_it_does_not_use(tmp_path, capsys):
+    out = tmp_path / "e1.nc"
+    status, _, err = main("sweep", "shimmy", "--V0", "1000", "--T", "4", "--set", "e1=0,0.5",
+                          "--out", out, capsys=capsys)
+    assert status == 0, err
+    (line,) = err.splitlines()
+    assert line.startswith("wheelshimmy: note: sweep shimmy") and "--set e1" in line
+    import xarray as xr
+    E_r = xr.load_dataset(out, engine="scipy")["E_r"].values
+    assert E_r.size == 2 and E_r.flat[0] == E_r.flat[1]      # [B] does not read e1 indeed
