@@ -89,7 +89,7 @@ from .claims import Measurement, claim
 from .generated import full_model, reduced_model
 from .linear import shimmy_mode, stability_map
 from .params import Parameters
-from .simulate import SimulationResult, simulate, steady_rolling
+from .simulate import LeftDomainError, SimulationResult, simulate, steady_rolling
 
 __all__ = [
     "NEGLIGIBLE_RATE",
@@ -99,6 +99,7 @@ __all__ = [
     "LANDING",
     "PlanePath",
     "WindowedRates",
+    "WindowError",
     "AccelerationRun",
     "envelope_peaks",
     "windowed_growth_rates",
@@ -182,6 +183,15 @@ _PSI_FULL = full_model.STATE_NAMES.index("psi")
 
 # -- measuring growth over short windows ------------------------------------------
 
+class WindowError(ValueError):
+    """A window of `windowed_growth_rates` holds too few extrema; ``window``
+    (s) is the width that was too short."""
+
+    def __init__(self, message: str, window: float):
+        super().__init__(message)
+        self.window = window
+
+
 @dataclass(frozen=True)
 class WindowedRates:
     """Growth rate and frequency of an oscillation about zero, window by window.
@@ -242,8 +252,8 @@ def windowed_growth_rates(result: SimulationResult, window: float, step: float |
     parabola, ``rate'' window^2/40`` (<= 0.009 1/s on the paths here).  Unlike the one-mode fit of
     `simulate.growth_rate` (which assumes a constant rate and frequency)
     this follows a rate and frequency that drift during the window.  Each
-    window must hold at least 4 extrema (two periods); the oscillation must
-    be about zero (true for psi of the perfect wheel).
+    window must hold at least 4 extrema (two periods), else `WindowError`;
+    the oscillation must be about zero (true for psi of the perfect wheel).
     """
     window = float(window)
     if not (math.isfinite(window) and window > 0):
@@ -264,8 +274,9 @@ def windowed_growth_rates(result: SimulationResult, window: float, step: float |
         inside = np.abs(tp - c) <= window / 2
         n = int(inside.sum())
         if n < 4:
-            raise ValueError(f"the window at t = {c:.6g} s holds {n} extrema of |{state}|: need "
-                             f"at least 4 (two periods); make the window longer")
+            raise WindowError(f"the window at t = {c:.6g} s holds {n} extrema of |{state}|: "
+                              f"need at least 4 (two periods); a window longer than "
+                              f"{window:g} s holds more", window)
         x = tp[inside] - c
         omega = math.pi * (n - 1) / (x[-1] - x[0])
         c2, c1, c0 = np.polyfit(x, log_a[inside], 2)
@@ -474,7 +485,10 @@ def acceleration_run(params: Parameters, path: PlanePath, *, psi0: float = 1e-4,
     rate of psi (``window`` s) with the reference case's E_r at the
     instantaneous speed.  The other parameters are ``params``' (its V0, T, a
     are replaced by the path's).  The absolute tolerance of the integration
-    is ``1e-6 psi0`` (the lateral states are proportional to psi0)."""
+    is ``1e-6 psi0`` (the lateral states are proportional to psi0).
+    Raises `simulate.LeftDomainError` (with the partial run) when the motion
+    leaves the model's validity domain on the way, `WindowError` when
+    ``window`` holds fewer than two periods of the shimmy."""
     for name in ("T", "V_start", "V_end", "a"):
         value = getattr(path, name)
         if not math.isfinite(value):
@@ -488,6 +502,9 @@ def acceleration_run(params: Parameters, path: PlanePath, *, psi0: float = 1e-4,
     n_out = int(round(t_end / dt)) + 1
     result = simulate(run_params, t_end, shimmy_initial_state(run_params, psi0), n_out=n_out,
                       atol=1e-6 * abs(psi0))          # the lateral states scale with psi0
+    if result.left_domain:
+        raise LeftDomainError(f"the run along the {path.name} left the model's validity "
+                              f"domain: {result.domain_exit.describe()}", result)
     if not result.success:
         hint = " (start from a smaller psi0)" if result.diverged else ""
         raise ArithmeticError(f"the run along the {path.name} failed{hint}: {result.message}")
@@ -686,10 +703,15 @@ BOUNDARY_SPEEDS = (400.0, 900.0, 1500.0, 3000.0)
 """Speeds (in/s) at which `report` gives the shift of the stability boundary."""
 
 
+def _windows_of(runs: list[AccelerationRun]) -> str:
+    """The window width(s) of ``runs`` (s), as text."""
+    return "/".join(f"{w:g}" for w in sorted({run.windows.window for run in runs}))
+
+
 def acceleration_report(params: Parameters, runs: list[AccelerationRun]) -> str:
     """Markdown: the acceleration part of "Results of ref. [15] reproduced"."""
     lines = ["### Constant acceleration (full model, Eq. 21, sprung-mass speed V0 + a t)", "",
-             "Simulated growth rate of psi over 0.2 s windows against E_r of the reference "
+             f"Simulated growth rate of psi over {_windows_of(runs)} s windows against E_r of the reference "
              "case (Fig. 9, [B] of Eq. 24 at N0) at the instantaneous speed; tolerance per "
              "window = |d lambda/dt|/omega_s (adiabatic/WKB scale) + |E_r(N0 + delta_N) - "
              "E_r(N0)| (load shift by the d'Alembert force on fork and wheel) + "

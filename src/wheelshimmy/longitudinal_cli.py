@@ -1,18 +1,27 @@
 """The ``wheelshimmy longitudinal`` command: the results of the paper's
 ref. [15] -- constant acceleration (full-model runs along paths through the
 V0-T plane) and braking-traction forces (the change of E_r of [B]) -- as
-the markdown section "Results of ref. [15] reproduced"."""
+the markdown section "Results of ref. [15] reproduced".
+
+Exit status: 0 the report was printed (and written to ``--out``); 3 a run
+stopped where the motion leaves the model's validity domain (one line on
+stderr names the quantity, when and its value; no report); 2 bad input,
+including a ``--window`` too short for the shimmy's period."""
 from __future__ import annotations
 
 import argparse
 import math
+import sys
 from pathlib import Path
 
 from .cli import UsageError, command
 from .figures import write_atomically
 from .longitudinal import (BRAKING_FRACTIONS, LANDING, REPORT_TITLE, TAKE_OFF, PlanePath,
-                           acceleration_report, acceleration_run, braking_grid, braking_report)
+                           WindowError, acceleration_report, acceleration_run, braking_grid,
+                           braking_report)
 from .params import Parameters
+from .simulate import LeftDomainError
+from .simulate_cli import EXIT_LEFT_DOMAIN
 
 _PATH_OPTIONS = ("T", "V_start", "V_end", "a")
 
@@ -29,6 +38,9 @@ def _fractions(text: str) -> tuple[float, ...]:
 
 
 def _arguments(parser: argparse.ArgumentParser) -> None:
+    parser.epilog = (f"exit status: 0 report printed; {EXIT_LEFT_DOMAIN} a run left the model's "
+                     "validity domain (N or a tire constant of Eq. 22 reached zero; no report); "
+                     "2 bad input.")
     parser.add_argument("--only", choices=("acceleration", "braking"),
                         help="one part only (default: both)")
     parser.add_argument("--T", type=float, metavar="IN",
@@ -41,6 +53,10 @@ def _arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--psi0", type=float, default=1e-4, metavar="RAD",
                         help="initial shimmy amplitude of the runs (rad, default 1e-4; smaller for "
                              "long unstable paths, the model is linear there)")
+    parser.add_argument("--window", type=float, default=0.2, metavar="S",
+                        help="width of the windows over which the growth rate of psi is measured "
+                             "(s, > 0, default 0.2: about three shimmy periods; "
+                             "each window must hold at least two)")
     parser.add_argument("--fractions", type=_fractions, default=BRAKING_FRACTIONS, metavar="F,...",
                         help="F_x/N0 values, braking < 0 < traction; write --fractions=-0.2,0.1 "
                              "when the list starts with a minus (default: -0.2,-0.1,0.1,0.2)")
@@ -55,6 +71,8 @@ def _longitudinal(args: argparse.Namespace, params: Parameters) -> int:
     if any(given) and not all(given):
         missing = [f"--{n.replace('_', '-')}" for n, g in zip(_PATH_OPTIONS, given) if not g]
         raise UsageError(f"a custom path needs --T, --V-start, --V-end and --a: missing {', '.join(missing)}")
+    if not (math.isfinite(args.window) and args.window > 0):
+        raise UsageError(f"--window = {args.window!r} is out of range: must be a finite time > 0 s")
     sections = [REPORT_TITLE, ""]
     try:
         if args.only != "braking":
@@ -62,10 +80,16 @@ def _longitudinal(args: argparse.Namespace, params: Parameters) -> int:
                 paths = [PlanePath("custom path", args.T, args.V_start, args.V_end, args.a)]
             else:
                 paths = [TAKE_OFF, LANDING]
-            runs = [acceleration_run(params, path, psi0=args.psi0) for path in paths]
+            runs = [acceleration_run(params, path, psi0=args.psi0, window=args.window)
+                    for path in paths]
             sections += [acceleration_report(params, runs), ""]
         if args.only != "acceleration":
             sections += [braking_report(params, braking_grid(params, args.fractions)), ""]
+    except LeftDomainError as err:
+        print(f"wheelshimmy: stopped: {err}; no report", file=sys.stderr)
+        return EXIT_LEFT_DOMAIN
+    except WindowError as err:
+        raise UsageError(f"{err}: give a longer --window (now {args.window:g} s)") from None
     except (ValueError, ArithmeticError) as err:
         raise UsageError(str(err)) from None
     text = "\n".join(sections)

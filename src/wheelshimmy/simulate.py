@@ -51,12 +51,16 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from .generated import full_model
+from .generated import full_model, reduced_model
 from .params import Parameters
 
 __all__ = [
     "STATE_NAMES",
     "SimulationResult",
+    "DomainExit",
+    "LeftDomainError",
+    "DOMAIN_QUANTITIES",
+    "domain_values",
     "Oscillation",
     "steady_rolling",
     "simulate",
@@ -73,13 +77,19 @@ DEFAULT_ATOL = 1e-10
 DEFAULT_DT_OUT = 1e-3
 """Spacing (s) of the output samples when neither ``t_eval`` nor ``n_out`` is given."""
 
-# Status codes of the compiled integrator.
+# Status codes of the generic integrator (`_radau_integrate`).
 SUCCESS = 0
-DIVERGED_PSI = 1
-DIVERGED_NONFINITE = 2
+BOUND_EXCEEDED = 1
+NONFINITE = 2
+EVENT = 3
 STEP_TOO_SMALL = -1
 MAX_STEPS = -2
 RHS_NOT_FINITE = -3
+
+# ... and what they mean for the full model (`SimulationResult.status`).
+DIVERGED_PSI = BOUND_EXCEEDED
+DIVERGED_NONFINITE = NONFINITE
+LEFT_DOMAIN = EVENT
 
 # Why the last trial step failed (for STEP_TOO_SMALL).
 _NEWTON_DIVERGED = 1
@@ -87,7 +97,24 @@ _NEWTON_NONFINITE = 2
 _SINGULAR = 3
 
 # Counters returned by the integrator.
-_STEPS, _REJECTED, _RHS, _JAC, _LU, _REASON = range(6)
+_STEPS, _REJECTED, _RHS, _JAC, _LU, _REASON, _EVENTS = range(7)
+_N_COUNTS = 7
+
+# The validity domain (design.md): these must stay > 0 along the motion.
+DOMAIN_QUANTITIES = ("N", "C", "C1", "K1", "C_L", "mu1")
+"""The normal load N (Eq. 4) and the tire constants of Eq. 22 that must stay
+positive, in the order of the domain events."""
+DOMAIN_UNITS = {"N": "lb", "C": "rad/lb", "C1": "s/rad", "K1": "lb/in", "C_L": "lb s/in",
+                "mu1": "in lb/rad"}
+_N_DOMAIN = len(DOMAIN_QUANTITIES)
+_N_OUTPUTS = len(full_model.OUTPUT_NAMES)
+_OUT_N = full_model.OUTPUT_NAMES.index("N")
+_N_TIRE = len(reduced_model.TIRE_CONSTANT_NAMES)
+_DOMAIN_TIRE = np.array([reduced_model.TIRE_CONSTANT_NAMES.index(name)
+                         for name in DOMAIN_QUANTITIES[1:]])
+_P_V0 = full_model.PARAM_NAMES.index("V0")
+_P_A = full_model.PARAM_NAMES.index("a")
+_DOMAIN_DIRECTION = np.full(_N_DOMAIN, -1.0)
 
 # ---------------------------------------------------------------------------
 # Radau IIA (order 5) constants: Hairer & Wanner, Sec. IV.8, as in SciPy.
@@ -116,9 +143,22 @@ _MIN_FACTOR = 0.2
 _MAX_FACTOR = 10.0
 _EPS = np.finfo(float).eps
 
+EVENT_XTOL = 1e-13
+"""Absolute tolerance (s) of an event's time: the located time is within
+``EVENT_XTOL + EVENT_RTOL |t|`` of the zero of the event function along the
+step's collocation polynomial (Brent's method)."""
+EVENT_RTOL = 4.0 * _EPS
+"""Relative tolerance of an event's time (see `EVENT_XTOL`)."""
+_EVENT_MAXITER = 100
+
 
 # ---------------------------------------------------------------------------
-# Compiled kernels
+# The generic integrator: Radau IIA with event location.  It knows no model:
+# the right-hand side ``rhs(t, x, p, out)``, its Jacobian
+# ``jacobian(t, x, p, out)`` and the event functions ``events(t, x, p, q, out)``
+# are compiled functions passed in (numba specialises on them; a module-level
+# entry point that passes module-level kernels is cached on disk, see
+# `_radau5`).
 # ---------------------------------------------------------------------------
 
 @numba.njit(cache=True)
@@ -202,8 +242,8 @@ def _predict_factor(h_abs, h_abs_old, error_norm, error_norm_old):
     return min(1.0, multiplier) * error_norm ** -0.25
 
 
-@numba.njit(cache=True)
-def _newton(p, t, y, h, Z0, scale, tol, LUr, pivr, LUc, pivc, Z, W, F, dW, tmp,
+@numba.njit(cache=True, inline="always")
+def _newton(rhs, p, t, y, h, Z0, scale, tol, LUr, pivr, LUc, pivc, Z, W, F, dW, tmp,
             f_real, f_complex, counts):
     """Simplified Newton iteration of the Radau collocation system.
 
@@ -225,7 +265,7 @@ def _newton(p, t, y, h, Z0, scale, tol, LUr, pivr, LUc, pivc, Z, W, F, dW, tmp,
         for i in range(3):
             for j in range(n):
                 tmp[j] = y[j] + Z[i, j]
-            full_model.rhs(t + _C[i] * h, tmp, p, F[i])
+            rhs(t + _C[i] * h, tmp, p, F[i])
         counts[_RHS] += 3
         if not _all_finite(F):
             non_finite = True
@@ -261,8 +301,8 @@ def _newton(p, t, y, h, Z0, scale, tol, LUr, pivr, LUc, pivc, Z, W, F, dW, tmp,
     return converged, k + 1, rate, non_finite
 
 
-@numba.njit(cache=True)
-def _initial_step(p, t0, y0, f0, t_end, h_max, rtol, atol):
+@numba.njit(cache=True, inline="always")
+def _initial_step(rhs, p, t0, y0, f0, t_end, h_max, rtol, atol):
     """Initial step of Hairer, Norsett & Wanner (Sec. II.4), as SciPy, order 3."""
     n = y0.size
     scale = atol + np.abs(y0) * rtol
@@ -275,7 +315,7 @@ def _initial_step(p, t0, y0, f0, t_end, h_max, rtol, atol):
     h0 = min(h0, t_end - t0)
     y1 = y0 + h0 * f0
     f1 = np.empty(n)
-    full_model.rhs(t0 + h0, y1, p, f1)
+    rhs(t0 + h0, y1, p, f1)
     d2 = _rms_scaled(f1 - f0, scale) / h0
     if d1 <= 1e-15 and d2 <= 1e-15:
         h1 = max(1e-6, h0 * 1e-3)
@@ -285,38 +325,176 @@ def _initial_step(p, t0, y0, f0, t_end, h_max, rtol, atol):
 
 
 @numba.njit(cache=True)
-def _radau5(p, x0, t0, t_end, t_out, rtol, atol, max_psi, h_max, h_first, max_steps,
-            x_out, x_stop, counts):
-    """Integrate from (t0, x0) to t_end; fill ``x_out[k]`` at ``t_out[k]``.
+def _dense(t, t_old, h, y_old, Q, out):
+    """The collocation polynomial of the step from ``t_old`` (length ``h``)
+    at time ``t``: ``y_old + Q (s, s^2, s^3)``, ``s = (t - t_old)/h``."""
+    s = (t - t_old) / h
+    for j in range(y_old.size):
+        out[j] = y_old[j] + s * (Q[j, 0] + s * (Q[j, 1] + s * Q[j, 2]))
 
-    Returns (status, samples filled, time of the last state, last step size);
-    ``x_stop`` receives the last state (at that time)."""
+
+@numba.njit(cache=True)
+def _crossed(g0, g1, direction):
+    """True when an event value goes from ``g0`` to ``g1`` across zero in
+    ``direction`` (> 0 upward, < 0 downward, 0 either); a value that lands
+    exactly on zero counts as crossed then, not again when it leaves."""
+    up = g0 < 0.0 <= g1
+    down = g0 > 0.0 >= g1
+    return (up and direction >= 0) or (down and direction <= 0)
+
+
+@numba.njit(cache=True, inline="always")
+def _event_value(events, p, q, i, t, t_old, h, y_old, Q, state, g, counts):
+    _dense(t, t_old, h, y_old, Q, state)
+    events(t, state, p, q, g)
+    counts[_EVENTS] += 1
+    return g[i]
+
+
+@numba.njit(cache=True, inline="always")
+def _locate_event(events, p, q, i, ta, tb, ga, gb, t_old, h, y_old, Q, state, g, counts):
+    """Time of the zero of event ``i`` between ``ta`` (value ``ga``) and ``tb``
+    (``gb``, of the other sign or zero) along the collocation polynomial of
+    the step (`_dense`): Brent's method, as SciPy's ``brentq``, to
+    ``EVENT_XTOL + EVENT_RTOL |t|``."""
+    xpre, xcur, fpre, fcur = ta, tb, ga, gb
+    if fpre == 0.0:
+        return xpre
+    if fcur == 0.0:
+        return xcur
+    xblk, fblk, spre, scur = 0.0, 0.0, 0.0, 0.0
+    for _ in range(_EVENT_MAXITER):
+        if fpre != 0.0 and fcur != 0.0 and (fpre < 0.0) != (fcur < 0.0):
+            xblk, fblk = xpre, fpre
+            spre = scur = xcur - xpre
+        if abs(fblk) < abs(fcur):
+            xpre, xcur, xblk = xcur, xblk, xcur
+            fpre, fcur, fblk = fcur, fblk, fcur
+        delta = 0.5 * (EVENT_XTOL + EVENT_RTOL * abs(xcur))
+        sbis = 0.5 * (xblk - xcur)
+        if fcur == 0.0 or abs(sbis) < delta:
+            return xcur
+        if abs(spre) > delta and abs(fcur) < abs(fpre):
+            if xpre == xblk:
+                stry = -fcur * (xcur - xpre) / (fcur - fpre)
+            else:
+                dpre = (fpre - fcur) / (xpre - xcur)
+                dblk = (fblk - fcur) / (xblk - xcur)
+                stry = -fcur * (fblk * dblk - fpre * dpre) / (dblk * dpre * (fblk - fpre))
+            if 2.0 * abs(stry) < min(abs(spre), 3.0 * abs(sbis) - delta):
+                spre, scur = scur, stry
+            else:
+                spre, scur = sbis, sbis
+        else:
+            spre, scur = sbis, sbis
+        xpre, fpre = xcur, fcur
+        if abs(scur) > delta:
+            xcur += scur
+        else:
+            xcur += delta if sbis > 0.0 else -delta
+        fcur = _event_value(events, p, q, i, xcur, t_old, h, y_old, Q, state, g, counts)
+    return xcur
+
+
+@numba.njit(cache=True, inline="always")
+def _step_events(events, p, q, ev_direction, ev_terminal, ta, tb, g_a, g_b, t_old, h,
+                 y_old, Q, state, g, cand_t, cand_i, ev_t, ev_x, ev_which, n_found, counts):
+    """Locate the events whose values cross zero between ``g_a`` (at
+    ``ta``) and ``g_b`` (at ``tb``) on the collocation polynomial of the
+    step from ``t_old`` (length ``h``), record them in time order (``ev_t``, ``ev_x``, ``ev_which``,
+    as far as they hold) up to and including the first terminal one.
+    Returns (events found so far, index of the terminal event or -1, its time)."""
+    n_cand = 0
+    for i in range(ev_direction.size):
+        if _crossed(g_a[i], g_b[i], ev_direction[i]):
+            t_i = _locate_event(events, p, q, i, ta, tb, g_a[i], g_b[i], t_old, h,
+                                y_old, Q, state, g, counts)
+            k = n_cand                               # insertion: cand_t stays sorted
+            while k > 0 and cand_t[k - 1] > t_i:
+                cand_t[k] = cand_t[k - 1]
+                cand_i[k] = cand_i[k - 1]
+                k -= 1
+            cand_t[k] = t_i
+            cand_i[k] = i
+            n_cand += 1
+    for k in range(n_cand):
+        i = cand_i[k]
+        if n_found < ev_t.size:
+            ev_t[n_found] = cand_t[k]
+            ev_which[n_found] = i
+            _dense(cand_t[k], t_old, h, y_old, Q, ev_x[n_found])
+        n_found += 1
+        if ev_terminal[i]:
+            return n_found, i, cand_t[k]
+    return n_found, -1, 0.0
+
+
+@numba.njit(cache=True, inline="always")
+def _radau_integrate(rhs, jacobian, events, p, q, x0, t0, t_end, t_out, rtol, atol,
+                     bound_index, bound, h_max, h_first, max_steps, ev_direction, ev_terminal,
+                     x_out, x_stop, ev_t, ev_x, ev_which, counts):
+    """Integrate ``x' = rhs(t, x, p)`` from (t0, x0) to t_end with Radau IIA
+    (order 5, as SciPy's ``Radau``); fill ``x_out[k]`` at ``t_out[k]``.
+
+    Events (as SciPy's ``solve_ivp`` events): ``events(t, x, p, q, out)``
+    writes the values of ``ev_direction.size`` event functions; after every
+    accepted step each value is compared with its value at the start of the
+    step, and a crossing of zero in ``ev_direction[i]`` (> 0 upward, < 0
+    downward, 0 either) is located on the step's collocation polynomial
+    (`_locate_event`, to ``EVENT_XTOL + EVENT_RTOL |t|``).  Events are
+    recorded in time order in ``ev_t``, ``ev_x`` (state), ``ev_which``
+    (index) as far as these hold; the first one with ``ev_terminal[i]``
+    ends the run there (status `EVENT`, the index in ``counts[_REASON]``).
+    A crossing inside a step that is then never accepted -- a boundary where
+    ``rhs`` is singular, so the step size collapses in front of it -- is
+    found when the step collapses: the events are extrapolated on the last
+    accepted step's polynomial over the failed trial step and, if one
+    crosses there, located on it.  Two crossings of one event within a step
+    are not seen (as in SciPy).  Events cost nothing when none is given and
+    never change the steps taken.
+
+    The run also stops when ``|x[bound_index]| > bound`` after a step
+    (`BOUND_EXCEEDED`) or the state becomes non-finite.
+
+    Returns (status, samples filled, time of the last state, last step size,
+    events found); ``x_stop`` receives the last state (at that time)."""
     n = x0.size
     m = t_out.size
+    n_ev = ev_direction.size
     for i in range(counts.size):
         counts[i] = 0
     newton_tol = max(10.0 * _EPS / rtol, min(0.03, math.sqrt(rtol)))
 
     y = x0.copy()
     f = np.empty(n)
-    full_model.rhs(t0, y, p, f)
+    rhs(t0, y, p, f)
     counts[_RHS] += 1
     x_stop[:] = y
     k_out = 0
+    n_found = 0
     while k_out < m and t_out[k_out] <= t0:
         x_out[k_out, :] = y
         k_out += 1
     if not (_all_finite(y) and _all_finite(f)):
-        return RHS_NOT_FINITE, k_out, t0, 0.0
+        return RHS_NOT_FINITE, k_out, t0, 0.0, n_found
+    g_old = np.empty(n_ev)
+    g_new = np.empty(n_ev)
+    g = np.empty(n_ev)
+    cand_t = np.empty(n_ev)
+    cand_i = np.empty(n_ev, dtype=np.int64)
+    state = np.empty(n)
+    if n_ev > 0:
+        events(t0, y, p, q, g_old)
+        counts[_EVENTS] += 1
 
     J = np.empty((n, n))
-    full_model.jacobian(t0, y, p, J)
+    jacobian(t0, y, p, J)
     counts[_JAC] += 1
     current_jac = True
     if h_first > 0.0:
         h_abs = h_first
     else:
-        h_abs = _initial_step(p, t0, y, f, t_end, h_max, rtol, atol)
+        h_abs = _initial_step(rhs, p, t0, y, f, t_end, h_max, rtol, atol)
         counts[_RHS] += 1
     h_abs_old = -1.0
     error_norm_old = -1.0
@@ -351,7 +529,7 @@ def _radau5(p, x0, t0, t_end, t_out, rtol, atol, max_psi, h_max, h_first, max_st
     while t < t_end:
         if counts[_STEPS] >= max_steps:
             x_stop[:] = y
-            return MAX_STEPS, k_out, t, h_abs
+            return MAX_STEPS, k_out, t, h_abs, n_found
         min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
         if h_abs > h_max:
             h_abs = h_max
@@ -370,8 +548,23 @@ def _radau5(p, x0, t0, t_end, t_out, rtol, atol, max_psi, h_max, h_first, max_st
         h = h_abs
         while not accepted:
             if h_abs < min_step:
+                if n_ev > 0 and have_dense:
+                    # the step collapsed: does an event cross just ahead, within
+                    # the last trial step, on the last accepted step's polynomial?
+                    t_probe = t + h
+                    _dense(t_probe, t_old, h_dense, y_old, Q, state)
+                    events(t_probe, state, p, q, g_new)
+                    counts[_EVENTS] += 1
+                    n_found, which, t_event = _step_events(
+                        events, p, q, ev_direction, ev_terminal, t, t_probe, g_old, g_new,
+                        t_old, h_dense, y_old, Q, state, g, cand_t, cand_i, ev_t, ev_x, ev_which,
+                        n_found, counts)
+                    if which >= 0:
+                        _dense(t_event, t_old, h_dense, y_old, Q, x_stop)
+                        counts[_REASON] = which
+                        return EVENT, k_out, t_event, h_abs, n_found
                 x_stop[:] = y
-                return STEP_TOO_SMALL, k_out, t, h_abs
+                return STEP_TOO_SMALL, k_out, t, h_abs, n_found
             t_new = t + h_abs
             if t_new > t_end:
                 t_new = t_end
@@ -404,13 +597,13 @@ def _radau5(p, x0, t0, t_end, t_out, rtol, atol, max_psi, h_max, h_first, max_st
                         break
                     h_lu = h
                 converged, n_iter, rate, non_finite = _newton(
-                    p, t, y, h, Z0, scale, newton_tol, LUr, pivr, LUc, pivc, Z, W, F, dW,
+                    rhs, p, t, y, h, Z0, scale, newton_tol, LUr, pivr, LUc, pivc, Z, W, F, dW,
                     tmp, f_real, f_complex, counts)
                 if not converged:
                     counts[_REASON] = _NEWTON_NONFINITE if non_finite else _NEWTON_DIVERGED
                     if current_jac:
                         break
-                    full_model.jacobian(t, y, p, J)
+                    jacobian(t, y, p, J)
                     counts[_JAC] += 1
                     current_jac = True
                     h_lu = -1.0
@@ -430,7 +623,7 @@ def _radau5(p, x0, t0, t_end, t_out, rtol, atol, max_psi, h_max, h_first, max_st
             if rejected and error_norm > 1.0:
                 for j in range(n):
                     tmp[j] = y[j] + err[j]
-                full_model.rhs(t, tmp, p, err)
+                rhs(t, tmp, p, err)
                 counts[_RHS] += 1
                 for j in range(n):
                     err[j] += ZE[j]
@@ -452,10 +645,10 @@ def _radau5(p, x0, t0, t_end, t_out, rtol, atol, max_psi, h_max, h_first, max_st
         factor = min(_MAX_FACTOR, safety * factor)
         if not recompute_jac and factor < 1.2:
             factor = 1.0
-        full_model.rhs(t_new, y_new, p, f_new)
+        rhs(t_new, y_new, p, f_new)
         counts[_RHS] += 1
         if recompute_jac:
-            full_model.jacobian(t_new, y_new, p, J)
+            jacobian(t_new, y_new, p, J)
             counts[_JAC] += 1
             current_jac = True
             h_lu = -1.0
@@ -468,7 +661,7 @@ def _radau5(p, x0, t0, t_end, t_out, rtol, atol, max_psi, h_max, h_first, max_st
 
         if not (_all_finite(y_new) and _all_finite(f_new)):
             x_stop[:] = y
-            return DIVERGED_NONFINITE, k_out, t, h_abs
+            return NONFINITE, k_out, t, h_abs, n_found
 
         # dense output: y(t + s h) = y + Q (s, s^2, s^3)^T  (collocation polynomial)
         for j in range(n):
@@ -481,26 +674,90 @@ def _radau5(p, x0, t0, t_end, t_out, rtol, atol, max_psi, h_max, h_first, max_st
         y[:] = y_new
         f[:] = f_new
         t = t_new
-        while k_out < m and t_out[k_out] <= t:
-            s = (t_out[k_out] - t_old) / h_dense
-            for j in range(n):
-                x_out[k_out, j] = y_old[j] + s * (Q[j, 0] + s * (Q[j, 1] + s * Q[j, 2]))
+        which = -1
+        t_event = t
+        if n_ev > 0:
+            events(t, y, p, q, g_new)
+            counts[_EVENTS] += 1
+            n_found, which, t_event = _step_events(
+                events, p, q, ev_direction, ev_terminal, t_old, t, g_old, g_new, t_old,
+                h_dense, y_old, Q, state, g, cand_t, cand_i, ev_t, ev_x, ev_which, n_found, counts)
+            g_old[:] = g_new
+        t_filled = t if which < 0 else t_event
+        while k_out < m and t_out[k_out] <= t_filled:
+            _dense(t_out[k_out], t_old, h_dense, y_old, Q, x_out[k_out])
             k_out += 1
-        if abs(y[_PSI]) > max_psi:
+        if which >= 0:
+            _dense(t_event, t_old, h_dense, y_old, Q, x_stop)
+            counts[_REASON] = which
+            return EVENT, k_out, t_event, h_abs, n_found
+        if abs(y[bound_index]) > bound:
             x_stop[:] = y
-            return DIVERGED_PSI, k_out, t, h_abs
+            return BOUND_EXCEEDED, k_out, t, h_abs, n_found
 
     x_stop[:] = y
-    return SUCCESS, k_out, t, h_abs
+    return SUCCESS, k_out, t, h_abs, n_found
+
+
+# ---------------------------------------------------------------------------
+# The model's entry points: the full model's kernels and the validity domain
+# as terminal events (module-level, so that numba caches them on disk).
+# ---------------------------------------------------------------------------
+
+@numba.njit(cache=True)
+def _domain_events(t, x, p, q, out):
+    """The quantities that must stay > 0 for the model to hold
+    (`DOMAIN_QUANTITIES`): the normal load N (lb, Eq. 4, from the generated
+    ``outputs``) and the tire constants C, C1, K1, C_L, mu1 of Eq. 22 at that
+    load and the speed ``V0 + a t`` (the generated ``tire_constants``, which
+    takes ``q``, the reduced model's parameter vector)."""
+    loads = np.empty(_N_OUTPUTS)
+    full_model.outputs(t, x, p, loads)
+    N = loads[_OUT_N]
+    tire = np.empty(_N_TIRE)
+    reduced_model.tire_constants(p[_P_V0] + p[_P_A] * t, N, q, tire)
+    out[0] = N
+    for k in range(_N_DOMAIN - 1):
+        out[k + 1] = tire[_DOMAIN_TIRE[k]]
+
+
+@numba.njit(cache=True)
+def _radau5(p, q, x0, t0, t_end, t_out, rtol, atol, max_psi, h_max, h_first, max_steps,
+            ev_direction, x_out, x_stop, counts):
+    """`_radau_integrate` on the full model (Eq. 21) with the validity
+    domain's terminal events (``ev_direction``: all -1, or empty for none).
+    Returns (status, samples filled, time of the last state, last step size);
+    a start outside the domain returns `EVENT` at ``t0`` at once."""
+    n_ev = ev_direction.size
+    ev_terminal = np.ones(n_ev, dtype=np.bool_)
+    ev_t = np.empty(n_ev)
+    ev_x = np.empty((n_ev, x0.size))
+    ev_which = np.empty(n_ev, dtype=np.int64)
+    if n_ev > 0:
+        g = np.empty(n_ev)
+        _domain_events(t0, x0, p, q, g)
+        for i in range(n_ev):
+            if not g[i] > 0.0:
+                for c in range(counts.size):
+                    counts[c] = 0
+                counts[_REASON] = i
+                x_stop[:] = x0
+                return EVENT, 0, t0, 0.0
+    status, k, t, h, _ = _radau_integrate(
+        full_model.rhs, full_model.jacobian, _domain_events, p, q, x0, t0, t_end, t_out, rtol,
+        atol, _PSI, max_psi, h_max, h_first, max_steps, ev_direction, ev_terminal, x_out,
+        x_stop, ev_t, ev_x, ev_which, counts)
+    return status, k, t, h
 
 
 @numba.njit(cache=True, parallel=True)
-def _radau5_batch(P, X0, t_end, T_out, rtol, atol, max_psi, h_max, max_steps,
+def _radau5_batch(P, Q, X0, t_end, T_out, rtol, atol, max_psi, h_max, max_steps, ev_direction,
                   X_out, X_stop, status, filled, t_stop, counts):
     """`_radau5` for every row of P (parameter vectors), in parallel."""
     for i in numba.prange(P.shape[0]):
-        s, k, ts, _ = _radau5(P[i], X0[i], 0.0, t_end[i], T_out[i], rtol, atol, max_psi,
-                              h_max, 0.0, max_steps, X_out[i], X_stop[i], counts[i])
+        s, k, ts, _ = _radau5(P[i], Q[i], X0[i], 0.0, t_end[i], T_out[i], rtol, atol, max_psi,
+                              h_max, 0.0, max_steps, ev_direction, X_out[i], X_stop[i],
+                              counts[i])
         status[i] = s
         filled[i] = k
         t_stop[i] = ts
@@ -527,9 +784,11 @@ class SimulationResult:
     stopping time.  ``status``: 0 reached ``t_end``; 1 diverged
     (``|psi| > max_psi``); 2 the state became non-finite; negative: the
     integration failed (-1 step size too small, -2 too many steps, -3 the
-    right-hand side is not finite at ``x0``).  ``message`` says which, when
-    and why.  ``stats``: accepted and rejected steps, right-hand-side and
-    Jacobian evaluations, LU factorisations.
+    right-hand side is not finite at ``x0``); 3 (`LEFT_DOMAIN`) the motion
+    left the model's validity domain: ``domain_exit`` says which quantity,
+    when, and its value.  ``message`` says which, when and why.  ``stats``:
+    accepted and rejected steps, right-hand-side, Jacobian and event-function
+    evaluations, LU factorisations.
     """
 
     t: np.ndarray
@@ -539,6 +798,7 @@ class SimulationResult:
     message: str
     t_end: float
     stats: dict
+    domain_exit: DomainExit | None = None
 
     @property
     def success(self) -> bool:
@@ -549,6 +809,12 @@ class SimulationResult:
     def diverged(self) -> bool:
         """True when the run stopped because the shimmy diverged."""
         return self.status in (DIVERGED_PSI, DIVERGED_NONFINITE)
+
+    @property
+    def left_domain(self) -> bool:
+        """True when the run stopped where the motion leaves the model's
+        validity domain (`domain_exit`)."""
+        return self.status == LEFT_DOMAIN
 
     def state(self, name: str) -> np.ndarray:
         """The samples of state ``name`` (one of `STATE_NAMES`)."""
@@ -570,6 +836,55 @@ class SimulationResult:
         _outputs_along(self.t, np.ascontiguousarray(self.x),
                        self.params.vector(full_model.PARAM_NAMES), out)
         return out
+
+
+class LeftDomainError(ArithmeticError):
+    """An analysis that needs a whole simulated run got one that stopped
+    where the motion leaves the model's validity domain; ``result`` is that
+    run (its ``domain_exit`` says which quantity, when, and its value)."""
+
+    def __init__(self, message: str, result: SimulationResult):
+        super().__init__(message)
+        self.result = result
+
+
+@dataclass(frozen=True)
+class DomainExit:
+    """Where a simulated motion leaves the model's validity domain.
+
+    ``quantity``: which of `DOMAIN_QUANTITIES` reached zero -- the normal
+    load ``"N"`` (lift-off: the tire leaves the ground, which the model's
+    contact does not allow) or a tire constant of Eq. 22; ``t`` (s) the
+    located crossing (within `EVENT_XTOL` + `EVENT_RTOL` |t| of the zero
+    along the integrator's collocation polynomial); ``value`` the quantity
+    there (in `DOMAIN_UNITS`, zero up to that tolerance); ``N`` (lb) and
+    ``V`` (in/s) the normal load and the speed ``V0 + a t`` there;
+    ``N_limit`` (lb) the load at which the quantity is zero at speed ``V``
+    (0 for N; Eq. 22 is linear in N), and ``above`` whether the model
+    needs ``N > N_limit`` (else ``N < N_limit``); None when the quantity
+    does not depend on N.
+    """
+
+    quantity: str
+    t: float
+    value: float
+    N: float
+    V: float
+    N_limit: float | None
+    above: bool
+
+    def describe(self) -> str:
+        """One sentence: which quantity, when, its value, and the valid range."""
+        unit = DOMAIN_UNITS[self.quantity]
+        if self.quantity == "N":
+            return (f"the normal load N fell to {self.value:.3g} lb at t = {self.t:.9g} s "
+                    "(lift-off: the tire leaves the ground, which the model's contact does "
+                    "not allow)")
+        where = (f"; Eq. 22 keeps {self.quantity} > 0 only for N {'>' if self.above else '<'} "
+                 f"{self.N_limit:.6g} lb at this speed" if self.N_limit is not None else "")
+        return (f"the tire constant {self.quantity} of Eq. 22 fell to {self.value:.3g} {unit} "
+                f"at t = {self.t:.9g} s, where N = {self.N:.6g} lb and V = {self.V:.6g} in/s"
+                f"{where}")
 
 
 @dataclass(frozen=True)
@@ -620,7 +935,14 @@ def simulate(params: Parameters, t_end: float, x0=None, *, rtol: float = DEFAULT
     millisecond.  ``rtol``/``atol`` (scalar or (8,)) are the usual
     mixed error tolerances.  The run stops with ``status`` 1 when
     ``|psi| > max_psi`` (rad) and 2 when the state becomes non-finite,
-    keeping the trajectory up to that time.  ``method``: ``"radau5"``
+    keeping the trajectory up to that time.  It stops with ``status`` 3
+    (`LEFT_DOMAIN`) at the first instant the motion leaves the model's
+    validity domain -- the normal load N or one of the tire constants C, C1,
+    K1, C_L, mu1 of Eq. 22 (at the instantaneous load and speed) reaches
+    zero -- located within the step (`EVENT_XTOL`); the trajectory is kept
+    up to and including that instant and ``domain_exit`` says which
+    quantity, when, and its value.  A start outside the domain stops at
+    ``t = 0``.  ``method``: ``"radau5"``
     (compiled Radau IIA, see the module docstring) or ``"scipy-Radau"``,
     ``"scipy-BDF"``, ``"scipy-LSODA"`` (SciPy's ``solve_ivp`` on the same
     generated kernels).  ``progress=True`` shows a progress bar (the run is
@@ -635,20 +957,21 @@ def simulate(params: Parameters, t_end: float, x0=None, *, rtol: float = DEFAULT
     if method not in METHODS:
         raise ValueError(f"method = {method!r} is not one of {', '.join(METHODS)}")
     p = params.vector(full_model.PARAM_NAMES)
+    q = params.vector(reduced_model.PARAM_NAMES)
     if method != "radau5":
-        return _simulate_scipy(params, p, x0, t_end, t_eval, rtol, atol, max_psi, max_step,
+        return _simulate_scipy(params, p, q, x0, t_end, t_eval, rtol, atol, max_psi, max_step,
                                method.removeprefix("scipy-"))
     pieces = _progress_pieces(t_end, t_eval) if progress else [(t_end, t_eval.size)]
     x_out = np.empty((t_eval.size, _N_STATES))
-    counts = np.zeros(6, dtype=np.int64)
-    totals = np.zeros(6, dtype=np.int64)
+    counts = np.zeros(_N_COUNTS, dtype=np.int64)
+    totals = np.zeros(_N_COUNTS, dtype=np.int64)
     x_stop = np.empty(_N_STATES)
     t_start, y, h, filled, status = 0.0, x0, 0.0, 0, SUCCESS
     bar = _progress_bar(t_end) if progress else None
     for t_piece, k_piece in pieces:
-        status, k, t_last, h = _radau5(p, y, t_start, t_piece, t_eval[filled:k_piece], rtol,
-                                       atol, max_psi, max_step, h, max_steps,
-                                       x_out[filled:k_piece], x_stop, counts)
+        status, k, t_last, h = _radau5(p, q, y, t_start, t_piece, t_eval[filled:k_piece],
+                                       rtol, atol, max_psi, max_step, h, max_steps,
+                                       _DOMAIN_DIRECTION, x_out[filled:k_piece], x_stop, counts)
         filled += k
         totals += counts
         if bar is not None:
@@ -671,7 +994,8 @@ def simulate_batch(params_list, t_end, x0=None, *, t_eval, rtol: float = DEFAULT
 
     ``t_end``: scalar or one per run; ``x0``: None (steady rolling with
     ``psi = 0.01``), (8,) or (n, 8); ``t_eval``: (m,) shared or (n, m), one
-    row of output times per run, each within [0, t_end of that run].
+    row of output times per run, each within [0, t_end of that run].  Each
+    run stops where it leaves the validity domain, as in `simulate`.
     """
     params_list = list(params_list)
     n = len(params_list)
@@ -698,14 +1022,15 @@ def simulate_batch(params_list, t_end, x0=None, *, t_eval, rtol: float = DEFAULT
     max_psi = _checked_positive("max_psi", max_psi)
     max_step = _checked_positive("max_step", max_step, allow_inf=True)
     P = np.array([par.vector(full_model.PARAM_NAMES) for par in params_list])
+    Q = np.array([par.vector(reduced_model.PARAM_NAMES) for par in params_list])
     X_out = np.empty((n, T_out.shape[1], _N_STATES))
     X_stop = np.empty((n, _N_STATES))
     status = np.empty(n, dtype=np.int64)
     filled = np.empty(n, dtype=np.int64)
     t_stop = np.empty(n)
-    counts = np.zeros((n, 6), dtype=np.int64)
-    _radau5_batch(P, X0, t_end, T_out, rtol, atol, max_psi, max_step, max_steps,
-                  X_out, X_stop, status, filled, t_stop, counts)
+    counts = np.zeros((n, _N_COUNTS), dtype=np.int64)
+    _radau5_batch(P, Q, X0, t_end, T_out, rtol, atol, max_psi, max_step, max_steps,
+                  _DOMAIN_DIRECTION, X_out, X_stop, status, filled, t_stop, counts)
     return [_result(params_list[i], T_out[i], X_out[i], filled[i], status[i], t_stop[i],
                     X_stop[i], t_end[i], max_psi, max_steps, counts[i]) for i in range(n)]
 
@@ -856,14 +1181,48 @@ def _result(params, t_eval, x_out, filled, status, t_stop, x_stop, t_end, max_ps
         t = np.append(t, t_stop)
         x = np.vstack([x, x_stop])
     stats = {"steps": int(counts[_STEPS]), "rejected": int(counts[_REJECTED]),
-             "rhs": int(counts[_RHS]), "jacobian": int(counts[_JAC]), "lu": int(counts[_LU])}
+             "rhs": int(counts[_RHS]), "jacobian": int(counts[_JAC]), "lu": int(counts[_LU]),
+             "events": int(counts[_EVENTS])}
+    exit_ = (domain_exit(params, float(t_stop), x_stop, DOMAIN_QUANTITIES[int(counts[_REASON])])
+             if status == LEFT_DOMAIN else None)
     message = _message(int(status), float(t_stop), x_stop, t_end, max_psi, max_steps,
-                       int(counts[_REASON]), stats["steps"])
+                       int(counts[_REASON]), stats["steps"], exit_)
     return SimulationResult(t=t, x=x, params=params, status=int(status), message=message,
-                            t_end=float(t_end), stats=stats)
+                            t_end=float(t_end), stats=stats, domain_exit=exit_)
 
 
-def _message(status, t_stop, x_stop, t_end, max_psi, max_steps, reason, steps) -> str:
+def domain_values(params: Parameters, t: float, x) -> dict[str, float]:
+    """The quantities of `DOMAIN_QUANTITIES` at time ``t`` (s) and state
+    ``x``: N (lb) from the generated ``outputs`` and the tire constants of
+    Eq. 22 at that load and the speed ``V0 + a t`` (generated
+    ``tire_constants``); the model holds while all are > 0."""
+    g = np.empty(_N_DOMAIN)
+    _domain_events(float(t), np.ascontiguousarray(x, dtype=float),
+                   params.vector(full_model.PARAM_NAMES),
+                   params.vector(reduced_model.PARAM_NAMES), g)
+    return dict(zip(DOMAIN_QUANTITIES, (float(v) for v in g)))
+
+
+def domain_exit(params: Parameters, t: float, x, quantity: str) -> DomainExit:
+    """The `DomainExit` of ``quantity`` at (t, x): its value, the load and
+    speed there and, for a tire constant, the load where it is zero."""
+    values = domain_values(params, t, x)
+    N, V = values["N"], params.V0 + params.a * t
+    if quantity == "N":
+        return DomainExit("N", t, values["N"], N, V, 0.0, True)
+    # Eq. 22 is linear in N: the zero from the values at two loads
+    k0 = getattr(params.tire_constants(N, V), quantity)
+    k1 = getattr(params.tire_constants(N + 1.0, V), quantity)
+    slope = k1 - k0
+    limit = None if slope == 0 else N - k0 / slope
+    return DomainExit(quantity, t, values[quantity], N, V, limit, slope > 0)
+
+
+def _message(status, t_stop, x_stop, t_end, max_psi, max_steps, reason, steps,
+             exit_=None) -> str:
+    if status == LEFT_DOMAIN:
+        return (f"stopped where the motion leaves the model's validity domain: "
+                f"{exit_.describe()}; trajectory kept up to that time")
     if status == SUCCESS:
         return f"reached t_end = {t_end:.6g} s" + (f" in {steps} steps" if steps else "")
     if status == DIVERGED_PSI:
@@ -888,8 +1247,10 @@ def _message(status, t_stop, x_stop, t_end, max_psi, max_steps, reason, steps) -
     return f"failed at t = {t_stop:.6g} s (status {status})"
 
 
-def _simulate_scipy(params, p, x0, t_end, t_eval, rtol, atol, max_psi, max_step, method):
-    """SciPy's solve_ivp on the generated rhs and Jacobian (cross-check)."""
+def _simulate_scipy(params, p, q, x0, t_end, t_eval, rtol, atol, max_psi, max_step, method):
+    """SciPy's solve_ivp on the generated rhs and Jacobian (cross-check),
+    with the same stops: ``|psi| > max_psi`` and the domain events (as
+    solve_ivp events: crossings within accepted steps only)."""
     from scipy.integrate import solve_ivp
 
     def fun(t, x):
@@ -906,14 +1267,31 @@ def _simulate_scipy(params, p, x0, t_end, t_eval, rtol, atol, max_psi, max_step,
         return max_psi - abs(x[_PSI])
     escape.terminal = True
 
+    def domain_event(i):
+        def value(t, x):
+            g = np.empty(_N_DOMAIN)
+            _domain_events(t, np.ascontiguousarray(x), p, q, g)
+            return g[i]
+        value.terminal, value.direction = True, -1.0
+        return value
+
+    counts = np.zeros(_N_COUNTS, dtype=np.int64)
+    start = domain_values(params, 0.0, x0)
+    outside = [i for i, name in enumerate(DOMAIN_QUANTITIES) if not start[name] > 0]
+    if outside:
+        counts[_REASON] = outside[0]
+        return _result(params, t_eval, np.empty((0, _N_STATES)), 0, LEFT_DOMAIN, 0.0, x0,
+                       t_end, max_psi, 0, counts)
     sol = solve_ivp(fun, (0.0, t_end), x0, method=method, t_eval=t_eval, rtol=rtol, atol=atol,
-                    jac=jac, events=escape, max_step=max_step)
+                    jac=jac, events=[escape] + [domain_event(i) for i in range(_N_DOMAIN)],
+                    max_step=max_step)
     t, x = sol.t, sol.y.T
-    counts = np.zeros(6, dtype=np.int64)
     counts[_RHS], counts[_JAC], counts[_LU] = sol.nfev, sol.njev, sol.nlu
     if sol.status == 1:
-        t_stop, x_stop = sol.t_events[0][0], sol.y_events[0][0]
-        status = DIVERGED_PSI
+        fired = min((times[0], k) for k, times in enumerate(sol.t_events) if times.size)[1]
+        t_stop, x_stop = sol.t_events[fired][0], sol.y_events[fired][0]
+        status = DIVERGED_PSI if fired == 0 else LEFT_DOMAIN
+        counts[_REASON] = fired - 1
     elif sol.status == 0:
         t_stop, x_stop, status = t_end, (x[-1] if t.size else x0), SUCCESS
     else:

@@ -1,9 +1,20 @@
 """The ``wheelshimmy simulate`` command: one run of the full model (Eq. 21),
-written as a CSV of the trajectory (and optionally a plot)."""
+written as a CSV of the trajectory (and optionally a plot).
+
+Exit status (`EXIT_STATUS_HELP`): 0 the run reached ``--t-end``, or stopped
+because the shimmy diverged (``|psi| > --max-psi``: a result, the trajectory
+is written); 3 the motion left the model's validity domain (the normal load
+N or a tire constant of Eq. 22 reached zero): one line says which quantity,
+when and its value, and the trajectory up to that instant is written (CSV,
+and the plot if asked); 1 the integration itself failed (the message says
+why; what was computed is written); 2 bad input (nothing written).
+A speed above `PLAUSIBLE_V0` gets a one-line warning on stderr.
+"""
 from __future__ import annotations
 
 import argparse
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -14,8 +25,24 @@ from .generated import full_model
 from .params import Parameters
 from .simulate import STATE_NAMES, growth_rate, simulate, steady_rolling
 
+EXIT_LEFT_DOMAIN = 3
+"""Exit status of a run that stopped where the motion leaves the validity domain."""
+EXIT_FAILED = 1
+"""Exit status of a run whose integration failed."""
+PLAUSIBLE_V0 = 5000.0
+"""in/s (about 250 kn): above any aircraft's ground speed at touchdown or
+take-off; a faster V0 gets a warning (the model accepts it)."""
+EXIT_STATUS_HELP = (
+    "exit status: 0 reached --t-end, or the shimmy diverged (|psi| > --max-psi); "
+    f"{EXIT_LEFT_DOMAIN} stopped where the motion leaves the model's validity domain (the "
+    "normal load N or a tire constant C, C1, K1, C_L, mu1 of Eq. 22 reached zero: one line "
+    "names it; the trajectory up to that instant is written); "
+    f"{EXIT_FAILED} the integration failed (the trajectory computed so far is written); "
+    "2 bad input (nothing written).")
+
 
 def _arguments(parser: argparse.ArgumentParser) -> None:
+    parser.epilog = EXIT_STATUS_HELP
     parser.add_argument("--t-end", type=float, required=True, metavar="S",
                         help="simulated time (s, > 0)")
     parser.add_argument("--V0", type=float, metavar="IN_PER_S",
@@ -53,6 +80,10 @@ def _simulate(args: argparse.Namespace, params: Parameters) -> int:
     changes = {name: value for name, value in
                (("V0", args.V0), ("T", args.T), ("beta", args.beta)) if value is not None}
     params = params.replace(**changes)
+    if params.V0 > PLAUSIBLE_V0:
+        print(f"wheelshimmy: warning: V0 = {params.V0:g} in/s is far above any aircraft's "
+              f"ground speed (up to about {PLAUSIBLE_V0:g} in/s, 250 kn); Eq. 22 is "
+              "extrapolated there", file=sys.stderr)
     n_out = max(2, int(round(t_end / dt)) + 1)
     try:
         result = simulate(params, t_end, steady_rolling(params, args.psi0), max_psi=max_psi,
@@ -82,7 +113,9 @@ def _simulate(args: argparse.Namespace, params: Parameters) -> int:
     if args.plot is not None:
         _plot(result, outputs, args.plot)
         print(args.plot)
-    return 0 if result.status >= 0 else 1
+    if result.left_domain:
+        return EXIT_LEFT_DOMAIN
+    return 0 if result.status >= 0 else EXIT_FAILED
 
 
 def _plot(result, outputs, path: Path) -> None:
