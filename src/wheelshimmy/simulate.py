@@ -448,8 +448,8 @@ def _radau_integrate(rhs, jacobian, events, p, q, x0, t0, t_end, t_out, rtol, at
     A crossing inside a step that is then never accepted -- a boundary where
     ``rhs`` is singular, so the step size collapses in front of it -- is
     found when the step collapses: the events are extrapolated on the last
-    accepted step's polynomial over the failed trial step and, if one
-    crosses there, located on it.  Two crossings of one event within a step
+    accepted step's polynomial over the failed trial step (or the event
+    tolerance, if longer) and, if one crosses there, located on it.  Two crossings of one event within a step
     are not seen (as in SciPy).  Events cost nothing when none is given and
     never change the steps taken.
 
@@ -549,9 +549,10 @@ def _radau_integrate(rhs, jacobian, events, p, q, x0, t0, t_end, t_out, rtol, at
         while not accepted:
             if h_abs < min_step:
                 if n_ev > 0 and have_dense:
-                    # the step collapsed: does an event cross just ahead, within
-                    # the last trial step, on the last accepted step's polynomial?
-                    t_probe = t + h
+                    # the step collapsed: does an event cross just ahead -- within
+                    # the last trial step or the event tolerance -- on the last
+                    # accepted step's polynomial?
+                    t_probe = t + max(h, EVENT_XTOL + EVENT_RTOL * abs(t))
                     _dense(t_probe, t_old, h_dense, y_old, Q, state)
                     events(t_probe, state, p, q, g_new)
                     counts[_EVENTS] += 1

@@ -1,0 +1,386 @@
+"""The simulation's validity domain (issue 11, section 2): runs stop at the
+first instant the normal load N or a tire constant C, C1, K1, C_L, mu1 of
+Eq. 22 reaches zero, located within the step.
+
+Checked against independent computations: the event location of the
+generic integrator on textbook problems with known crossing times
+(y'' = -y; a tire-lag-like equation whose right-hand side is singular at
+the boundary, crossing at t = 1), the closed-form zeros of Eq. 22 (linear
+in N), SciPy's Radau on the same generated kernels (bisection on its dense
+output), and a run of the same integrator without events (the steps before
+the event are the same, bitwise)."""
+import math
+import subprocess
+import sys
+
+import numba
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+
+from wheelshimmy import Parameters
+from wheelshimmy import simulate as sim
+from wheelshimmy.generated import full_model, reduced_model
+from wheelshimmy.longitudinal import PlanePath, acceleration_run
+from wheelshimmy.simulate import (EVENT_RTOL, EVENT_XTOL, LeftDomainError, domain_values,
+                                  simulate, simulate_batch, steady_rolling)
+
+PAPER = Parameters.paper()
+ROAD = dict(delta_p=5.0, lam=200.0, V0=2000.0)           # the issue's road case
+LOAD_FREE_TIRE = dict(C_v=0.0, C1v=0.0, C1vv=0.0, mu1v=0.0, K1v=0.0, CLv=0.0)
+"""Tire constants independent of the load: only N = 0 bounds the domain."""
+
+
+# -- the generic integrator on textbook problems ------------------------------------------
+# One right-hand side for both problems (p[0] selects), so that the integrator
+# is compiled once for the test.
+#   p[0] = 0: y'' = -y, y(0) = 1, y'(0) = 0: y = cos t;
+#             events: y (either way, recorded), y' - 1/2 (upward, terminal: t = 7 pi/6).
+#   p[0] = 1: y' = (sin t - y)/sqrt(z), z' = -1, z(0) = 1: z = 1 - t, a lag whose
+#             time constant sqrt(z) vanishes at t = 1 (as C1 of Eq. 22), where the
+#             right-hand side is singular and beyond which it is not defined (NaN); event
+#             z (downward, terminal), found when the step size collapses in front of it.
+
+@numba.njit(cache=True, error_model="numpy")
+def _textbook_rhs(t, x, p, out):
+    if p[0] == 0.0:
+        out[0] = x[1]
+        out[1] = -x[0]
+    else:
+        out[0] = (math.sin(t) - x[0]) / math.sqrt(x[1])
+        out[1] = -1.0
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _textbook_jacobian(t, x, p, out):
+    if p[0] == 0.0:
+        out[0, 0], out[0, 1], out[1, 0], out[1, 1] = 0.0, 1.0, -1.0, 0.0
+    else:
+        out[0, 0] = -1.0 / math.sqrt(x[1])
+        out[0, 1] = -0.5 * (math.sin(t) - x[0]) / x[1] ** 1.5
+        out[1, 0], out[1, 1] = 0.0, 0.0
+
+
+@numba.njit(cache=True)
+def _textbook_events(t, x, p, q, out):
+    if p[0] == 0.0:
+        out[0] = x[0]
+        out[1] = x[1] - 0.5
+    else:
+        out[0] = x[1]
+        out[1] = 1.0                     # never crosses
+
+
+@numba.njit          # not cached: numba would not see a change of simulate.py
+def _textbook_integrate(p, x0, t_end, t_out, rtol, atol, ev_direction, ev_terminal, x_out,
+                        x_stop, ev_t, ev_x, ev_which, counts):
+    return sim._radau_integrate(_textbook_rhs, _textbook_jacobian, _textbook_events, p, p, x0,
+                                0.0, t_end, t_out, rtol, atol, 0, 1e300, math.inf, 0.0,
+                                10_000_000, ev_direction, ev_terminal, x_out, x_stop, ev_t,
+                                ev_x, ev_which, counts)
+
+
+def textbook(problem, x0, t_end, direction, terminal, rtol=1e-12, events=True):
+    x0 = np.array(x0, dtype=float)
+    t_out = np.linspace(0.0, t_end, 101)
+    x_out, x_stop = np.empty((t_out.size, x0.size)), np.empty(x0.size)
+    n_ev = len(direction) if events else 0
+    ev_t, ev_x, ev_which = np.empty(8), np.empty((8, x0.size)), np.empty(8, dtype=np.int64)
+    counts = np.zeros(sim._N_COUNTS, dtype=np.int64)
+    status, filled, t_stop, _, found = _textbook_integrate(
+        np.array([float(problem)]), x0, t_end, t_out, rtol, np.full(x0.size, 1e-2 * rtol),
+        np.array(direction[:n_ev], dtype=float), np.array(terminal[:n_ev], dtype=np.bool_),
+        x_out, x_stop, ev_t, ev_x, ev_which, counts)
+    return dict(status=status, t=t_out[:filled], x=x_out[:filled], t_stop=t_stop, x_stop=x_stop,
+                ev_t=ev_t[:found], ev_x=ev_x[:found], ev_which=ev_which[:found], counts=counts)
+
+
+def test_events_of_the_harmonic_oscillator_at_their_exact_times():
+    run = textbook(0, [1.0, 0.0], 10.0, [0, 1], [False, True])
+    assert run["status"] == sim.EVENT
+    # y = cos t is zero at pi/2 (recorded, not terminal); y' = -sin t rises through
+    # 1/2 at 7 pi/6 (terminal) -- before the next zero of y at 3 pi/2
+    assert list(run["ev_which"]) == [0, 1]
+    exact = np.array([math.pi / 2, 7 * math.pi / 6])
+    assert np.allclose(run["ev_t"], exact, rtol=0, atol=1e-11)
+    assert run["t_stop"] == run["ev_t"][-1]
+    assert np.allclose(run["ev_x"], [[0.0, -1.0], [-math.sqrt(3) / 2, 0.5]], atol=1e-11)
+    assert np.array_equal(run["x_stop"], run["ev_x"][-1])
+    # the samples stop at the terminal event
+    assert run["t"][-1] <= run["t_stop"] < run["t"][-1] + 0.1 + 1e-12
+    assert np.allclose(run["x"][:, 0], np.cos(run["t"]), atol=1e-10)
+    # located to the event tolerance: the event function at the returned state
+    # (|g'| = 1 here) is zero to EVENT_XTOL + EVENT_RTOL t
+    assert abs(run["ev_x"][0, 0]) <= EVENT_XTOL + EVENT_RTOL * math.pi / 2 + 1e-15
+    assert abs(run["ev_x"][1, 1] - 0.5) <= 2 * (EVENT_XTOL + EVENT_RTOL * 4)
+
+
+def lag_at_the_boundary():
+    sol = solve_ivp(lambda t, x: [(math.sin(t) - x[0]) / math.sqrt(max(x[1], 0.0)), -1.0],
+                    (0.0, 1.0), [0.0, 1.0], method="Radau", rtol=1e-12, atol=1e-14)
+    assert sol.t[-1] > 1.0 - 1e-9
+    return sol.y[0, -1]
+
+
+def test_a_boundary_where_the_rhs_is_singular_is_found_when_the_step_collapses():
+    for rtol in (1e-8, 1e-12):
+        run = textbook(1, [0.0, 1.0], 2.0, [-1, -1], [True, True], rtol=rtol)
+        assert run["status"] == sim.EVENT, run
+        assert list(run["ev_which"]) == [0]
+        assert abs(run["t_stop"] - 1.0) < 1e-13
+        assert abs(run["x_stop"][1]) < 1e-13
+        # y there as SciPy's Radau finds it (up to where its step size collapses)
+        assert abs(run["x_stop"][0] - lag_at_the_boundary()) < 1e-6
+        # found beyond the last accepted step, within the failed trial step
+        assert run["counts"][sim._EVENTS] > run["counts"][sim._STEPS] + 1
+    # without events the integrator fails there (the step size collapses)
+    bare = textbook(1, [0.0, 1.0], 2.0, [-1, -1], [True, True], rtol=1e-8, events=False)
+    assert bare["status"] == sim.STEP_TOO_SMALL
+    assert abs(bare["t_stop"] - 1.0) < 1e-12
+
+
+def test_events_do_not_change_the_steps():
+    with_events = textbook(0, [1.0, 0.0], 3.0, [0, 1], [False, False])
+    without = textbook(0, [1.0, 0.0], 3.0, [0, 1], [False, False], events=False)
+    assert with_events["status"] == without["status"] == sim.SUCCESS
+    assert with_events["ev_t"].size == 1                       # pi/2 only before t = 3
+    assert np.array_equal(with_events["x"], without["x"])
+    assert np.array_equal(with_events["counts"][:5], without["counts"][:5])
+
+
+# -- the full model ----------------------------------------------------------------------
+
+def run_without_events(params, t_end, x0, t_eval):
+    """The same compiled integrator with no event functions."""
+    x_out, x_stop = np.empty((t_eval.size, 8)), np.empty(8)
+    counts = np.zeros(sim._N_COUNTS, dtype=np.int64)
+    rtol, atol = sim._checked_tolerances(sim.DEFAULT_RTOL, sim.DEFAULT_ATOL)
+    status, filled, t_stop, _ = sim._radau5(
+        params.vector(full_model.PARAM_NAMES), params.vector(reduced_model.PARAM_NAMES), x0,
+        0.0, t_end, t_eval, rtol, atol, 0.5, math.inf, 0.0, 10_000_000, np.empty(0), x_out,
+        x_stop, counts)
+    return status, t_eval[:filled], x_out[:filled], counts
+
+
+def scipy_crossing(params, quantity, t_stop, x0):
+    """The zero of ``quantity`` on a fine SciPy Radau run of the generated rhs:
+    bisection (brentq) on its dense output; the run integrates a little past
+    the crossing (or until it fails at a singular boundary)."""
+    p = params.vector(full_model.PARAM_NAMES)
+
+    def fun(t, x):
+        out = np.empty(8)
+        full_model.rhs(t, np.ascontiguousarray(x), p, out)
+        return out
+
+    def jac(t, x):
+        out = np.empty((8, 8))
+        full_model.jacobian(t, np.ascontiguousarray(x), p, out)
+        return out
+
+    sol = solve_ivp(fun, (0.0, t_stop * 1.01), x0, method="Radau", jac=jac, rtol=1e-11,
+                    atol=1e-13, dense_output=True)
+    value = lambda t: domain_values(params, t, sol.sol(t))[quantity]
+    return brentq(value, 0.9 * t_stop, min(sol.t[-1], 1.01 * t_stop), xtol=1e-15), sol
+
+
+def test_lift_off_is_located_and_the_trajectory_before_it_is_unchanged():
+    params = PAPER.replace(**LOAD_FREE_TIRE, **ROAD)
+    result = simulate(params, 0.2)
+    assert result.left_domain and not result.success and not result.diverged
+    exit_ = result.domain_exit
+    assert exit_.quantity == "N"
+    assert "lift-off" in result.message and "Newton" not in result.message
+    assert result.t[-1] == exit_.t and 0.01 < exit_.t < 0.1
+    N = result.outputs("N")
+    assert np.all(N[:-1] > 0) and abs(N[-1]) < 1e-6 and N[-1] == pytest.approx(exit_.value)
+    # located to the tolerance: |N| at the event <= |dN/dt| * tolerance
+    dN_dt = abs(N[-2] - N[-3]) / (result.t[-2] - result.t[-3])
+    assert abs(exit_.value) <= 2 * dN_dt * (EVENT_XTOL + EVENT_RTOL * exit_.t)
+    # the crossing on an independent integration (SciPy Radau, rtol 1e-11)
+    x0 = steady_rolling(params, 0.01)
+    t_scipy, _ = scipy_crossing(params, "N", exit_.t, x0)
+    assert abs(t_scipy - exit_.t) < 1e-8
+    # without events the same integrator takes the same steps up to the event
+    # (and then flies on with full tire forces)
+    t_eval = np.linspace(0.0, 0.2, 201)
+    status, t, x, _ = run_without_events(params, 0.2, x0, t_eval)
+    before = result.t[:-1]
+    assert np.array_equal(t[:before.size], before)
+    assert np.array_equal(x[:before.size], result.x[:-1])
+    assert t[-1] > exit_.t
+
+
+def test_the_road_case_of_the_issue_stops_where_mu1_vanishes():
+    # Eq. 22: mu1 = mu1f + mu1v (N - N_ref) = 0 at N = N_ref - mu1f / mu1v
+    params = PAPER.replace(**ROAD)
+    result = simulate(params, 0.2)
+    exit_ = result.domain_exit
+    assert result.status == sim.LEFT_DOMAIN and exit_.quantity == "mu1"
+    N_zero = PAPER.N_ref - PAPER.mu1f / PAPER.mu1v
+    assert exit_.N_limit == pytest.approx(N_zero, rel=1e-12) and exit_.above
+    assert exit_.N == pytest.approx(N_zero, abs=1e-6)
+    assert np.all(result.outputs("N")[:-1] > N_zero)
+    assert "mu1" in result.message and f"{N_zero:.6g} lb" in result.message
+    t_scipy, _ = scipy_crossing(params, "mu1", exit_.t, steady_rolling(params, 0.01))
+    assert abs(t_scipy - exit_.t) < 1e-8
+
+
+@pytest.mark.parametrize("changes", [dict(e1=5.0, V0=1000.0), dict(delta_p=1.5, lam=300.0)])
+def test_a_vanishing_C1_is_an_event_not_a_newton_failure(changes):
+    # mu1 load-independent, so C1 = C1f + C1v dN + (C1fv + C1vv dN) V is the
+    # first to vanish, where the rhs divides by it (the issue's cases)
+    params = PAPER.replace(mu1v=0.0, **changes)
+    result = simulate(params, 0.5)
+    exit_ = result.domain_exit
+    assert result.left_domain and exit_.quantity == "C1", result.message
+    V = params.V0
+    N_zero = PAPER.N_ref - (PAPER.C1f + PAPER.C1fv * V) / (PAPER.C1v + PAPER.C1vv * V)
+    assert exit_.N == pytest.approx(N_zero, abs=1e-6)
+    assert abs(exit_.value) < 1e-15                       # s/rad; C1 ~ 1e-3 s/rad at N0
+    assert "Newton" not in result.message
+    # SciPy's Radau on the same kernels collapses at the same instant
+    _, sol = scipy_crossing_or_failure(params, exit_.t)
+    assert sol.status == -1 and abs(sol.t[-1] - exit_.t) < 1e-8
+
+
+def scipy_crossing_or_failure(params, t_stop):
+    p = params.vector(full_model.PARAM_NAMES)
+
+    def fun(t, x):
+        out = np.empty(8)
+        full_model.rhs(t, np.ascontiguousarray(x), p, out)
+        return out
+
+    def jac(t, x):
+        out = np.empty((8, 8))
+        full_model.jacobian(t, np.ascontiguousarray(x), p, out)
+        return out
+
+    sol = solve_ivp(fun, (0.0, 1.01 * t_stop), steady_rolling(params, 0.01), method="Radau",
+                    jac=jac, rtol=1e-11, atol=1e-13)
+    return sol.t[-1], sol
+
+
+def test_a_start_outside_the_domain_stops_at_once():
+    x0 = steady_rolling(PAPER, 0.01)
+    x0[full_model.STATE_NAMES.index("eta")] += 3.0       # wheel lifted 3 in: N < 0
+    result = simulate(PAPER, 0.1, x0)
+    assert result.left_domain and result.t.tolist() == [0.0]
+    exit_ = result.domain_exit
+    # N = K_T delta with the deflection delta = delta0 - 3 in cos(nu) (Eq. 5, psi small)
+    delta0 = PAPER.N0 / PAPER.K_T
+    assert exit_.quantity == "N"
+    assert exit_.value == pytest.approx(PAPER.K_T * (delta0 - 3.0 * math.cos(PAPER.nu)), rel=1e-3)
+
+
+def test_the_batch_stops_each_run_where_simulate_does():
+    runs = [PAPER, PAPER.replace(**ROAD), PAPER.replace(**LOAD_FREE_TIRE, **ROAD)]
+    t_eval = np.linspace(0.0, 0.2, 201)
+    batch = simulate_batch(runs, 0.2, t_eval=t_eval)
+    for params, b in zip(runs, batch):
+        single = simulate(params, 0.2, t_eval=t_eval)
+        assert b.status == single.status
+        assert np.array_equal(b.t, single.t) and np.array_equal(b.x, single.x)
+    assert batch[0].success
+    assert [b.domain_exit.quantity for b in batch[1:]] == ["mu1", "N"]
+
+
+def test_scipy_methods_stop_at_the_same_event():
+    params = PAPER.replace(**ROAD)
+    radau5 = simulate(params, 0.1)
+    scipy = simulate(params, 0.1, method="scipy-Radau")
+    assert scipy.left_domain and scipy.domain_exit.quantity == "mu1"
+    assert abs(scipy.domain_exit.t - radau5.domain_exit.t) < 1e-6
+
+
+def test_an_absurd_speed_stops_at_the_domain_boundary():
+    result = simulate(PAPER.replace(V0=1e9), 0.1)
+    assert result.left_domain, result.message
+    assert result.domain_exit.t < 0.01
+
+
+def test_reference_runs_take_the_same_steps_as_without_events():
+    params = PAPER.replace(V0=1000.0, T=4.0)
+    x0 = steady_rolling(params, 1e-4)
+    t_eval = np.linspace(0.0, 0.5, 501)
+    result = simulate(params, 0.5, x0, t_eval=t_eval)
+    status, t, x, counts = run_without_events(params, 0.5, x0, t_eval)
+    assert result.success and status == sim.SUCCESS
+    assert np.array_equal(result.x, x)
+    assert result.stats["steps"] == counts[sim._STEPS]
+    assert result.stats["rhs"] == counts[sim._RHS]
+    assert result.stats["events"] == result.stats["steps"] + 1     # one check per step
+    # the reference case lies inside the domain all along
+    values = np.array([list(domain_values(params, ti, xi).values())
+                       for ti, xi in zip(result.t[::50], result.x[::50])])
+    assert np.all(values > 0)
+
+
+# -- longitudinal --------------------------------------------------------------------------
+
+def test_longitudinal_reports_a_domain_stop():
+    path = PlanePath("custom path", 4.0, 1000.0, 1200.0, 500.0)
+    with pytest.raises(LeftDomainError, match="mu1") as info:
+        acceleration_run(PAPER.replace(e1=5.0), path)
+    assert info.value.result.domain_exit.quantity == "mu1"
+
+
+# -- the command line ------------------------------------------------------------------------
+
+def run(*args, cwd):
+    return subprocess.run([sys.executable, "-m", "wheelshimmy", *map(str, args)], cwd=cwd,
+                          capture_output=True, text=True, timeout=600)
+
+
+def write_params(tmp_path, **changes):
+    path = tmp_path / "gear.toml"
+    PAPER.replace(**changes).to_toml(path)
+    return path
+
+
+def test_cli_simulate_stops_at_the_boundary_with_status_3_and_keeps_the_partial_run(tmp_path):
+    gear = write_params(tmp_path, **ROAD)
+    proc = run("simulate", "--params", gear, "--t-end", 0.2, "--out", "r.csv", "--plot", "r.png",
+               cwd=tmp_path)
+    assert proc.returncode == 3, proc.stderr
+    assert "Traceback" not in proc.stderr
+    lines = proc.stdout.splitlines()
+    assert lines[0].startswith("stopped where the motion leaves the model's validity domain")
+    assert "mu1" in lines[0] and "Newton" not in proc.stdout
+    data = np.loadtxt(tmp_path / "r.csv", delimiter=",", comments="#", skiprows=4)
+    t_stop = simulate(PAPER.replace(**ROAD), 0.2, progress=False).domain_exit.t
+    assert data[-1, 0] == pytest.approx(t_stop, abs=1e-7)
+    assert (tmp_path / "r.png").stat().st_size > 0
+
+
+def test_cli_simulate_absurd_speed_warns_and_stops(tmp_path):
+    proc = run("simulate", "--V0", "1e9", "--t-end", 0.1, "--out", "r.csv", cwd=tmp_path)
+    assert proc.returncode == 3, proc.stderr
+    assert "Traceback" not in proc.stderr
+    warning, = proc.stderr.splitlines()
+    assert "V0 = 1e+09 in/s" in warning and "5000 in/s" in warning
+    assert "validity domain" in proc.stdout.splitlines()[0]
+
+
+def test_cli_simulate_help_documents_the_exit_status(tmp_path):
+    proc = run("simulate", "--help", cwd=tmp_path)
+    assert proc.returncode == 0
+    text = " ".join(proc.stdout.split())
+    assert "exit status: 0" in text and "3 stopped where the motion leaves" in text
+
+
+def test_cli_longitudinal_domain_stop_and_window_advice(tmp_path):
+    gear = write_params(tmp_path, e1=5.0)
+    custom = ("--only", "acceleration", "--T", 4, "--V-start", 1000, "--V-end", 1200, "--a", 500)
+    proc = run("longitudinal", "--params", gear, *custom, "--out", "r.md", cwd=tmp_path)
+    assert proc.returncode == 3, proc.stderr
+    line, = proc.stderr.splitlines()
+    assert "validity domain" in line and "mu1" in line
+    assert proc.stdout == "" and not (tmp_path / "r.md").exists()
+    # a window too short for two shimmy periods: the advice names the option
+    proc = run("longitudinal", *custom, "--window", 0.02, cwd=tmp_path)
+    assert proc.returncode == 2
+    line, = proc.stderr.splitlines()
+    assert "--window" in line and "0.02 s" in line
