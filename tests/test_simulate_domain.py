@@ -198,10 +198,13 @@ def test_lift_off_is_located_and_the_trajectory_before_it_is_unchanged():
     # located to the tolerance: |N| at the event <= |dN/dt| * tolerance
     dN_dt = abs(N[-2] - N[-3]) / (result.t[-2] - result.t[-3])
     assert abs(exit_.value) <= 2 * dN_dt * (EVENT_XTOL + EVENT_RTOL * exit_.t)
-    # the crossing on an independent integration (SciPy Radau, rtol 1e-11)
+    # the crossing on an independent integration (SciPy Radau, rtol 1e-11):
+    # to the event tolerance at the same rtol, to the integration error at 1e-8
     x0 = steady_rolling(params, 0.01)
     t_scipy, _ = scipy_crossing(params, "N", exit_.t, x0)
-    assert abs(t_scipy - exit_.t) < 1e-8
+    assert abs(t_scipy - exit_.t) < 1e-10
+    tight = simulate(params, 0.2, rtol=1e-11, atol=1e-13).domain_exit
+    assert abs(t_scipy - tight.t) < 1e-12
     # without events the same integrator takes the same steps up to the event
     # (and then flies on with full tire forces)
     t_eval = np.linspace(0.0, 0.2, 201)
@@ -224,7 +227,8 @@ def test_the_road_case_of_the_issue_stops_where_mu1_vanishes():
     assert np.all(result.outputs("N")[:-1] > N_zero)
     assert "mu1" in result.message and f"{N_zero:.6g} lb" in result.message
     t_scipy, _ = scipy_crossing(params, "mu1", exit_.t, steady_rolling(params, 0.01))
-    assert abs(t_scipy - exit_.t) < 1e-8
+    tight = simulate(params, 0.2, rtol=1e-11, atol=1e-13).domain_exit
+    assert abs(t_scipy - exit_.t) < 1e-10 and abs(t_scipy - tight.t) < 1e-12
 
 
 @pytest.mark.parametrize("changes", [dict(e1=5.0, V0=1000.0), dict(delta_p=1.5, lam=300.0)])
@@ -240,9 +244,11 @@ def test_a_vanishing_C1_is_an_event_not_a_newton_failure(changes):
     assert exit_.N == pytest.approx(N_zero, abs=1e-6)
     assert abs(exit_.value) < 1e-15                       # s/rad; C1 ~ 1e-3 s/rad at N0
     assert "Newton" not in result.message
-    # SciPy's Radau on the same kernels collapses at the same instant
+    # SciPy's Radau on the same kernels (rtol 1e-11) collapses at the same instant
     _, sol = scipy_crossing_or_failure(params, exit_.t)
-    assert sol.status == -1 and abs(sol.t[-1] - exit_.t) < 1e-8
+    tight = simulate(params, 0.5, rtol=1e-11, atol=1e-13).domain_exit
+    assert sol.status == -1 and abs(sol.t[-1] - exit_.t) < 1e-10
+    assert abs(sol.t[-1] - tight.t) < 1e-12
 
 
 def scipy_crossing_or_failure(params, t_stop):

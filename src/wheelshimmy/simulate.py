@@ -42,6 +42,32 @@ simulated time.
 A run stops early when the state becomes non-finite or ``|psi| > max_psi``
 (shimmy divergence); the trajectory up to that time is kept and the
 result's message says when and why.
+
+The validity domain, as events
+------------------------------
+The model holds while the normal load N > 0 and the tire constants C, C1,
+K1, C_L, mu1 of Eq. 22 stay > 0 at the instantaneous load and speed
+(design.md).  These six quantities (`DOMAIN_QUANTITIES`, `_domain_events`:
+the generated ``outputs`` and ``tire_constants``) are terminal events of the
+integrator: after each accepted step their values are compared with those
+at the start of the step, and a zero crossing is located on the step's
+collocation polynomial by Brent's method to `EVENT_XTOL` + `EVENT_RTOL` |t|.
+Where the right-hand side is singular at the boundary (it divides by C1)
+no step across it is ever accepted; the step size then collapses in front
+of it, and the crossing is located on the last accepted step's polynomial
+extrapolated over the failed trial step.  The run stops there
+(`LEFT_DOMAIN`), keeps the trajectory up to and including that instant, and
+`DomainExit` says which quantity, when, its value and the load at which
+Eq. 22 makes it zero.  Checking costs one evaluation of the six quantities
+per step and never changes the steps taken.
+
+The integrator (`_radau_integrate`, with `_locate_event` and the other
+helpers above the model's entry points) takes the right-hand side, the
+Jacobian and the event functions as arguments and knows nothing of the
+model; `_radau5` and `_radau5_batch` pass the full model's kernels.  (The
+helpers that receive those functions are inlined: a compiled function
+passed on as an argument through a call that is not inlined keeps a
+run-time address in the code, and numba then refuses to cache it.)
 """
 from __future__ import annotations
 
