@@ -135,9 +135,10 @@ DOMAIN_UNITS = {"N": "lb", "C": "rad/lb", "C1": "s/rad", "K1": "lb/in", "C_L": "
 _N_DOMAIN = len(DOMAIN_QUANTITIES)
 _N_OUTPUTS = len(full_model.OUTPUT_NAMES)
 _OUT_N = full_model.OUTPUT_NAMES.index("N")
-_N_TIRE = len(reduced_model.TIRE_CONSTANT_NAMES)
-_DOMAIN_TIRE = np.array([reduced_model.TIRE_CONSTANT_NAMES.index(name)
-                         for name in DOMAIN_QUANTITIES[1:]])
+_TC_C, _TC_C1, _TC_MU1, _TC_K1, _TC_CL = (reduced_model.TIRE_CONSTANT_NAMES.index(name)
+                                          for name in ("C", "C1", "mu1", "K1", "C_L"))
+assert DOMAIN_QUANTITIES == ("N", "C", "C1", "K1", "C_L", "mu1")      # the order _domain_events writes
+assert _N_OUTPUTS == len(reduced_model.TIRE_CONSTANT_NAMES) == _N_DOMAIN   # out is their scratch
 _P_V0 = full_model.PARAM_NAMES.index("V0")
 _P_A = full_model.PARAM_NAMES.index("a")
 _DOMAIN_DIRECTION = np.full(_N_DOMAIN, -1.0)
@@ -706,10 +707,16 @@ def _radau_integrate(rhs, jacobian, events, p, q, x0, t0, t_end, t_out, rtol, at
         if n_ev > 0:
             events(t, y, p, q, g_new)
             counts[_EVENTS] += 1
-            n_found, which, t_event = _step_events(
-                events, p, q, ev_direction, ev_terminal, t_old, t, g_old, g_new, t_old,
-                h_dense, y_old, Q, state, g, cand_t, cand_i, ev_t, ev_x, ev_which, n_found, counts)
-            g_old[:] = g_new
+            crossed = False
+            for i in range(n_ev):
+                crossed = crossed or _crossed(g_old[i], g_new[i], ev_direction[i])
+            if crossed:
+                n_found, which, t_event = _step_events(
+                    events, p, q, ev_direction, ev_terminal, t_old, t, g_old, g_new, t_old,
+                    h_dense, y_old, Q, state, g, cand_t, cand_i, ev_t, ev_x, ev_which, n_found,
+                    counts)
+            for i in range(n_ev):
+                g_old[i] = g_new[i]
         t_filled = t if which < 0 else t_event
         while k_out < m and t_out[k_out] <= t_filled:
             _dense(t_out[k_out], t_old, h_dense, y_old, Q, x_out[k_out])
@@ -737,15 +744,13 @@ def _domain_events(t, x, p, q, out):
     (`DOMAIN_QUANTITIES`): the normal load N (lb, Eq. 4, from the generated
     ``outputs``) and the tire constants C, C1, K1, C_L, mu1 of Eq. 22 at that
     load and the speed ``V0 + a t`` (the generated ``tire_constants``, which
-    takes ``q``, the reduced model's parameter vector)."""
-    loads = np.empty(_N_OUTPUTS)
-    full_model.outputs(t, x, p, loads)
-    N = loads[_OUT_N]
-    tire = np.empty(_N_TIRE)
-    reduced_model.tire_constants(p[_P_V0] + p[_P_A] * t, N, q, tire)
-    out[0] = N
-    for k in range(_N_DOMAIN - 1):
-        out[k + 1] = tire[_DOMAIN_TIRE[k]]
+    takes ``q``, the reduced model's parameter vector).  ``out`` (6,) serves
+    as the scratch space of both (no allocation: this runs once per step)."""
+    full_model.outputs(t, x, p, out)
+    N = out[_OUT_N]
+    reduced_model.tire_constants(p[_P_V0] + p[_P_A] * t, N, q, out)
+    C, C1, mu1, K1, C_L = out[_TC_C], out[_TC_C1], out[_TC_MU1], out[_TC_K1], out[_TC_CL]
+    out[0], out[1], out[2], out[3], out[4], out[5] = N, C, C1, K1, C_L, mu1
 
 
 @numba.njit(cache=True)
