@@ -215,9 +215,11 @@ def test_lift_off_is_located_and_the_trajectory_before_it_is_unchanged():
     assert t[-1] > exit_.t
 
 
-def test_the_road_case_of_the_issue_stops_where_mu1_vanishes():
-    # Eq. 22: mu1 = mu1f + mu1v (N - N_ref) = 0 at N = N_ref - mu1f / mu1v
-    params = PAPER.replace(**ROAD)
+@pytest.mark.parametrize("changes", [ROAD, dict(e1=5.0, V0=1000.0), dict(delta_p=1.5, lam=300.0)])
+def test_the_cases_of_the_issue_stop_where_mu1_vanishes(changes):
+    # Eq. 22: mu1 = mu1f + mu1v (N - N_ref) = 0 at N = N_ref - mu1f / mu1v = 2366 lb,
+    # reached before C1 = 0 (2153 lb at 1000 in/s), where the runs used to fail
+    params = PAPER.replace(**changes)
     result = simulate(params, 0.2)
     exit_ = result.domain_exit
     assert result.status == sim.LEFT_DOMAIN and exit_.quantity == "mu1"
