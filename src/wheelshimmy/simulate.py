@@ -103,6 +103,15 @@ DEFAULT_ATOL = 1e-10
 DEFAULT_DT_OUT = 1e-3
 """Spacing (s) of the output samples when neither ``t_eval`` nor ``n_out`` is given."""
 
+# ---------------------------------------------------------------------------
+# The generic integrator: Radau IIA with event location.  It knows no model:
+# the right-hand side ``rhs(t, x, p, out)``, its Jacobian
+# ``jacobian(t, x, p, out)`` and the event functions ``events(t, x, p, q, out)``
+# are compiled functions passed in (numba specialises on them; a module-level
+# entry point that passes module-level kernels is cached on disk, see
+# `_radau5`).
+# ---------------------------------------------------------------------------
+
 # Status codes of the generic integrator (`_radau_integrate`).
 SUCCESS = 0
 BOUND_EXCEEDED = 1
@@ -111,11 +120,6 @@ EVENT = 3
 STEP_TOO_SMALL = -1
 MAX_STEPS = -2
 RHS_NOT_FINITE = -3
-
-# ... and what they mean for the full model (`SimulationResult.status`).
-DIVERGED_PSI = BOUND_EXCEEDED
-DIVERGED_NONFINITE = NONFINITE
-LEFT_DOMAIN = EVENT
 
 # Why the last trial step failed (for STEP_TOO_SMALL).
 _NEWTON_DIVERGED = 1
@@ -126,26 +130,7 @@ _SINGULAR = 3
 _STEPS, _REJECTED, _RHS, _JAC, _LU, _REASON, _EVENTS = range(7)
 _N_COUNTS = 7
 
-# The validity domain (design.md): these must stay > 0 along the motion.
-DOMAIN_QUANTITIES = ("N", "C", "C1", "K1", "C_L", "mu1")
-"""The normal load N (Eq. 4) and the tire constants of Eq. 22 that must stay
-positive, in the order of the domain events."""
-DOMAIN_UNITS = {"N": "lb", "C": "rad/lb", "C1": "s/rad", "K1": "lb/in", "C_L": "lb s/in",
-                "mu1": "in lb/rad"}
-_N_DOMAIN = len(DOMAIN_QUANTITIES)
-_N_OUTPUTS = len(full_model.OUTPUT_NAMES)
-_OUT_N = full_model.OUTPUT_NAMES.index("N")
-_TC_C, _TC_C1, _TC_MU1, _TC_K1, _TC_CL = (reduced_model.TIRE_CONSTANT_NAMES.index(name)
-                                          for name in ("C", "C1", "mu1", "K1", "C_L"))
-assert DOMAIN_QUANTITIES == ("N", "C", "C1", "K1", "C_L", "mu1")      # the order _domain_events writes
-assert _N_OUTPUTS == len(reduced_model.TIRE_CONSTANT_NAMES) == _N_DOMAIN   # out is their scratch
-_P_V0 = full_model.PARAM_NAMES.index("V0")
-_P_A = full_model.PARAM_NAMES.index("a")
-_DOMAIN_DIRECTION = np.full(_N_DOMAIN, -1.0)
-
-# ---------------------------------------------------------------------------
 # Radau IIA (order 5) constants: Hairer & Wanner, Sec. IV.8, as in SciPy.
-# ---------------------------------------------------------------------------
 _S6 = 6.0 ** 0.5
 _C = np.array([(4 - _S6) / 10, (4 + _S6) / 10, 1.0])
 _E = np.array([-13 - 7 * _S6, -13 + 7 * _S6, -1.0]) / 3
@@ -178,15 +163,6 @@ EVENT_RTOL = 4.0 * _EPS
 """Relative tolerance of an event's time (see `EVENT_XTOL`)."""
 _EVENT_MAXITER = 100
 
-
-# ---------------------------------------------------------------------------
-# The generic integrator: Radau IIA with event location.  It knows no model:
-# the right-hand side ``rhs(t, x, p, out)``, its Jacobian
-# ``jacobian(t, x, p, out)`` and the event functions ``events(t, x, p, q, out)``
-# are compiled functions passed in (numba specialises on them; a module-level
-# entry point that passes module-level kernels is cached on disk, see
-# `_radau5`).
-# ---------------------------------------------------------------------------
 
 @numba.njit(cache=True)
 def _lu_factor(a, piv):
@@ -737,6 +713,28 @@ def _radau_integrate(rhs, jacobian, events, p, q, x0, t0, t_end, t_out, rtol, at
 # The model's entry points: the full model's kernels and the validity domain
 # as terminal events (module-level, so that numba caches them on disk).
 # ---------------------------------------------------------------------------
+
+# Status codes of `SimulationResult`: those of `_radau_integrate`, read for the model.
+DIVERGED_PSI = BOUND_EXCEEDED
+DIVERGED_NONFINITE = NONFINITE
+LEFT_DOMAIN = EVENT
+
+# The validity domain (design.md): these must stay > 0 along the motion.
+DOMAIN_QUANTITIES = ("N", "C", "C1", "K1", "C_L", "mu1")
+"""The normal load N (Eq. 4) and the tire constants of Eq. 22 that must stay
+positive, in the order of the domain events."""
+DOMAIN_UNITS = {"N": "lb", "C": "rad/lb", "C1": "s/rad", "K1": "lb/in", "C_L": "lb s/in",
+                "mu1": "in lb/rad"}
+_N_DOMAIN = len(DOMAIN_QUANTITIES)
+_N_OUTPUTS = len(full_model.OUTPUT_NAMES)
+_OUT_N = full_model.OUTPUT_NAMES.index("N")
+_TC_C, _TC_C1, _TC_MU1, _TC_K1, _TC_CL = (reduced_model.TIRE_CONSTANT_NAMES.index(name)
+                                          for name in ("C", "C1", "mu1", "K1", "C_L"))
+assert _N_OUTPUTS == len(reduced_model.TIRE_CONSTANT_NAMES) == _N_DOMAIN   # out is their scratch
+_P_V0 = full_model.PARAM_NAMES.index("V0")
+_P_A = full_model.PARAM_NAMES.index("a")
+_DOMAIN_DIRECTION = np.full(_N_DOMAIN, -1.0)
+
 
 @numba.njit(cache=True)
 def _domain_events(t, x, p, q, out):
