@@ -246,6 +246,12 @@ def test_a_vanishing_C1_is_an_event_not_a_newton_failure(changes):
     assert exit_.N == pytest.approx(N_zero, abs=1e-6)
     assert abs(exit_.value) < 1e-15                       # s/rad; C1 ~ 1e-3 s/rad at N0
     assert "Newton" not in result.message
+    # without events the same steps end in a failed Newton iteration there
+    t_eval = np.linspace(0.0, 0.5, 501)
+    status, t, x, counts = run_without_events(params, 0.5, steady_rolling(params, 0.01), t_eval)
+    assert status == sim.STEP_TOO_SMALL
+    assert counts[sim._REASON] in (sim._NEWTON_DIVERGED, sim._NEWTON_NONFINITE)
+    assert np.array_equal(t, result.t[:-1]) and np.array_equal(x, result.x[:-1])
     # SciPy's Radau on the same kernels (rtol 1e-11) collapses at the same instant
     _, sol = scipy_crossing_or_failure(params, exit_.t)
     tight = simulate(params, 0.5, rtol=1e-11, atol=1e-13).domain_exit
