@@ -343,9 +343,16 @@ def test_longitudinal_reports_a_domain_stop():
 
 # -- the command line ------------------------------------------------------------------------
 
+COMPILING = "wheelshimmy: note: numba is compiling"
+
+
 def run(*args, cwd):
-    return subprocess.run([sys.executable, "-m", "wheelshimmy", *map(str, args)], cwd=cwd,
+    """The command in a subprocess, without the compile notice of a cold cache."""
+    proc = subprocess.run([sys.executable, "-m", "wheelshimmy", *map(str, args)], cwd=cwd,
                           capture_output=True, text=True, timeout=600)
+    proc.stderr = "".join(line for line in proc.stderr.splitlines(keepends=True)
+                          if not line.startswith(COMPILING))
+    return proc
 
 
 def write_params(tmp_path, **changes):
@@ -390,8 +397,9 @@ def test_cli_longitudinal_domain_stop_and_window_advice(tmp_path):
     custom = ("--only", "acceleration", "--T", 4, "--V-start", 1000, "--V-end", 1200, "--a", 500)
     proc = run("longitudinal", "--params", gear, *custom, "--out", "r.md", cwd=tmp_path)
     assert proc.returncode == 3, proc.stderr
-    line, = proc.stderr.splitlines()
+    line, warning = proc.stderr.splitlines()   # the stop, then the plausibility warning on e1
     assert "validity domain" in line and "mu1" in line
+    assert "warning" in warning and "e1" in warning
     assert proc.stdout == "" and not (tmp_path / "r.md").exists()
     # a window too short for two shimmy periods: the advice names the option
     proc = run("longitudinal", *custom, "--window", 0.02, cwd=tmp_path)
