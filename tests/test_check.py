@@ -48,7 +48,7 @@ def test_recommended_damper_makes_every_speed_stable_with_the_margin(report):
     E_r = np.array([shimmy_mode(damped, V0, PAPER.T).E_r for V0 in DENSE])
     assert np.all(E_r < 0)
     assert E_r.max() <= -damper["margin"] + 1e-9
-    assert damper["max_E_r"] == pytest.approx(E_r.max(), abs=1e-4)
+    assert damper["max_E_max"] == pytest.approx(E_r.max(), abs=1e-4)
 
 
 def test_recommended_damper_is_the_smallest(report):
@@ -61,11 +61,12 @@ def test_recommended_damper_is_the_smallest(report):
 def test_margin_against_a_dense_scan(report):
     margin = report["margin"]
     E_r = np.array([shimmy_mode(PAPER, V0, PAPER.T).E_r for V0 in DENSE])
-    assert margin["max_E_r"] >= E_r.max() - 1e-12
-    assert margin["max_E_r"] == pytest.approx(E_r.max(), abs=1e-4)
+    assert margin["max_E_max"] >= E_r.max() - 1e-12
+    assert margin["max_E_max"] == pytest.approx(E_r.max(), abs=1e-4)
     assert abs(margin["V0"] - DENSE[np.argmax(E_r)]) <= 1.0
     assert margin["stable"] is False
-    (start, end), = margin["unstable"]
+    (start, end, modes), = margin["unstable"]
+    assert modes == "shimmy oscillation"
     assert np.all(E_r[(DENSE > start + 0.5) & (DENSE < end - 0.5)] > 0)
     assert np.all(E_r[(DENSE < start - 0.5) | (DENSE > end + 0.5)] < 0)
     for edge in (start, end):
@@ -94,7 +95,7 @@ def test_speed_grid_leaves_out_zero():
     grid = speed_grid(0.0, 3000.0, 601)
     assert grid[0] == 5.0 and grid[-1] == 3000.0 and grid.size == 600
     assert speed_grid(100.0, 200.0, 3).tolist() == [100.0, 150.0, 200.0]
-    for bad in [(-1.0, 10.0, 5), (10.0, 10.0, 5), (0.0, math.inf, 5), (0.0, 10.0, 1)]:
+    for bad in [(-1.0, 10.0, 5), (10.0, 10.0, 5), (0.0, math.inf, 5), (0.0, 10.0, 1), (0.0, 10.0, 2)]:
         with pytest.raises(ValueError):
             speed_grid(*bad)
 
@@ -104,5 +105,5 @@ def test_table_output():
     assert result.returncode == 0, result.stderr
     out = result.stdout
     for text in ("omega_c = omega_s", "omega_c = 2 omega_s", "2 pi V0/lam = 2 omega_s",
-                 "max E_r", "C_D =", "-1 1/s", "V0 = 0 excluded"):
+                 "max E_max", "C_D =", "-1 1/s", "V0 = 0 excluded"):
         assert text in out, text

@@ -13,8 +13,8 @@ import pytest
 
 from wheelshimmy import Parameters
 from wheelshimmy.generated import reduced_model
-from wheelshimmy.linear import (EigenstructureError, NoResonanceError, resonance_speed,
-                                shimmy_mode, stability_map)
+from wheelshimmy.linear import (EigenstructureError, Instability, NoResonanceError,
+                                eigenstability, resonance_speed, shimmy_mode, stability_map)
 
 PAPER = Parameters.paper()
 V0_PLANE = np.linspace(50.0, 3000.0, 60)
@@ -40,7 +40,8 @@ def test_two_negative_real_eigenvalues_and_one_complex_pair_everywhere():
             pair = z[z.imag != 0]
             assert real.size == 2 and np.all(real < 0), (V0, T, z)
             assert pair.size == 2 and pair[0] == np.conj(pair[1]), (V0, T, z)
-    stability_map(PAPER, np.linspace(50.0, 3000.0, 300), np.linspace(0.0, 8.0, 200))  # raises otherwise
+    ds = stability_map(PAPER, np.linspace(50.0, 3000.0, 300), np.linspace(0.0, 8.0, 200))
+    assert np.isfinite(ds["omega_s"].values).all()       # NaN where there is no such pair
 
 
 # (b) -------------------------------------------------------------------------
@@ -164,23 +165,60 @@ def test_nonpositive_creep_coefficient_names_the_speed():
     dN = 5000.0 - 3100.0
     V0_zero = -heavy.C1v * dN / (heavy.C1fv + heavy.C1vv * dN)
     assert 40.0 < V0_zero < 50.0
-    with pytest.raises(ValueError, match=r"^V0 = 20.0 in/s .*C1"):
+    with pytest.raises(ValueError, match=r"^V0 = 20 in/s .*C1.* for V0 > 47.1026 in/s$"):
         shimmy_mode(heavy, 20.0, 4.0)
-    with pytest.raises(ValueError, match=r"^V0_grid\[0\] = 30.0 in/s .*C1"):
+    with pytest.raises(ValueError, match=r"^V0_grid from 30 to 60 in/s .*C1 .* at V0 = 30 in/s"):
         stability_map(heavy, [30.0, 60.0], [4.0])
     shimmy_mode(heavy, 60.0, 4.0)
 
 
-def test_other_eigenstructure_is_a_clear_error():
+def test_other_eigenstructure_is_a_clear_error_and_the_map_still_gives_E_max():
     """A heavily damped steering (C_D = 1e4 in lb s) makes all four
-    eigenvalues real: there is no shimmy mode."""
+    eigenvalues real: there is no shimmy mode, but E_max (the largest of
+    them, from LAPACK here) still decides stability."""
     damped = PAPER.replace(C_D=1e4)
     z = eigenvalues_of_B(damped, 1000.0, 4.0)
     assert np.all(z.imag == 0)
-    with pytest.raises(EigenstructureError, match=r"V0 = 1000.0 in/s, T = 4.0 in"):
+    with pytest.raises(EigenstructureError, match=r"V0 = 1000 in/s, T = 4 in"):
         shimmy_mode(damped, 1000.0, 4.0)
-    with pytest.raises(EigenstructureError):
-        stability_map(damped, [500.0, 1000.0], [2.0, 4.0])
+    ds = stability_map(damped, [500.0, 1000.0], [2.0, 4.0])
+    assert np.isnan(ds["E_r"].values[1, 1]) and np.isnan(ds["omega_s"].values[1, 1])
+    assert ds["E_max"].values[1, 1] == pytest.approx(z.real.max(), rel=1e-9)
+    assert eigenstability(damped, 1000.0, 4.0).E_max == pytest.approx(z.real.max(), rel=1e-12)
+
+
+def test_negative_trail_diverges_statically():
+    """T = -5 in: a real eigenvalue of [B] is positive (+32.88 1/s at
+    1000 in/s, LAPACK here) while the shimmy pair decays: the verdict is
+    unstable, static divergence -- from E_max, not E_r."""
+    z = eigenvalues_of_B(PAPER, 1000.0, -5.0)
+    top = z[np.argmax(z.real)]
+    assert top.imag == 0 and 32.8 < top.real < 32.9
+    mode = shimmy_mode(PAPER, 1000.0, -5.0)
+    assert mode.E_r < 0 and mode.E_max == pytest.approx(top.real, rel=1e-12)
+    assert not mode.stable and mode.instability is Instability.DIVERGENCE
+    ds = stability_map(PAPER, [1000.0, 2000.0], [-5.0, 4.0])
+    assert ds["E_max"].values[0, 0] == pytest.approx(top.real, rel=1e-9)
+    assert ds["instability"].values[0].tolist() == [Instability.DIVERGENCE] * 2   # 4 real at 2000
+    assert ds["instability"].values[1].tolist() == [Instability.SHIMMY] * 2
+    assert "static divergence" in ds["instability"].attrs["description"]
+    assert shimmy_mode(PAPER, 1000.0, 4.0).instability is Instability.SHIMMY
+
+
+def test_E_max_is_the_rightmost_eigenvalue_on_a_grid():
+    """E_max of the compiled map against LAPACK on the generated [B], also
+    where a real eigenvalue is the rightmost (low speed, T < 0)."""
+    V0 = np.array([10.0, 20.0, 50.0, 1000.0, 2500.0])
+    T = np.array([-5.0, -1.0, 0.0, 4.0, 8.0])
+    ds = stability_map(PAPER, V0, T)
+    for j, t in enumerate(T):
+        for i, v in enumerate(V0):
+            z = eigenvalues_of_B(PAPER, v, t)
+            assert abs(ds["E_max"].values[j, i] - z.real.max()) <= 1e-9 * abs(z).max()
+            top = z[np.argmax(z.real)]
+            expected = (Instability.NONE if top.real < 0 else
+                        Instability.DIVERGENCE if top.imag == 0 else Instability.SHIMMY)
+            assert ds["instability"].values[j, i] == expected
 
 
 @pytest.mark.parametrize("kwargs, name", [
@@ -218,7 +256,8 @@ def test_stability_command(T, verdict):
     assert float(values["omega_s"].split()[0]) == pytest.approx(pair.imag, rel=1e-5)
     eigen_lines = result.stdout.split("eigenvalues of [B] (1/s):\n")[1].splitlines()[:4]
     assert len(eigen_lines) == 4
-    assert result.stdout.splitlines()[-1].startswith(f"verdict: {verdict} ")
+    last = result.stdout.splitlines()[-1]
+    assert last.startswith(f"verdict: {verdict}") and ("shimmy oscillation" in last) == (verdict == "unstable")
 
 
 @pytest.mark.parametrize("args, name", [

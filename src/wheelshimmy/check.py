@@ -8,24 +8,28 @@ load N0) at the operating trail T, over a speed range V0 in [low, high]:
   or an out-of-round tire, Fig. 15), both `linear.resonance_speed` with
   omega_c = V0/R_e (Eq. 26), and, for a road of wavelength lam,
   omega_r = 2 pi V0/lam = 2 omega_s (the road's parametric resonance);
-* the smallest stability margin: max E_r over the range (1/s; > 0 means
-  the shimmy grows somewhere) and where, and the unstable speed intervals;
+* the smallest stability margin: the largest E_max over the range (1/s,
+  E_max the largest real part of all eigenvalues of [B]; > 0 means a mode
+  grows somewhere) and where, and the unstable speed intervals with the
+  unstable mode (shimmy oscillation or static divergence);
 * the smallest steering damper C_D (in lb s) that makes the reference case
-  stable over the whole range with the margin max E_r <= -margin.
+  stable over the whole range with the margin max E_max <= -margin.
 
 The speed grid is ``points`` equally spaced speeds from low to high; V0 = 0
 itself is left out, because [B] is singular there (C1 of Eq. 22 vanishes
 with the speed at N0 = N_ref and Eq. 20 divides by it): a range starting at
 0 is evaluated from its second grid point.  Maxima found on the grid are
 refined by a bounded scalar search between the neighbouring grid points,
-sign changes by Brent's method, both on `linear.shimmy_mode`.
+sign changes by Brent's method, both on `linear.eigenstability`.  Every
+speed must lie in the validity domain (C1 of Eq. 22 > 0 there:
+`validity.check_speeds`).
 
 The damper is found by doubling C_D from 1 in lb s until the margin holds,
 then by bisection (relative tolerance 1e-5); the value reported is rounded
-up to four significant digits and checked again.  Bisection assumes max E_r
-falls as C_D grows, which holds for the paper's gear between 0 and the
-damping at which the shimmy pair turns into two real eigenvalues (then
-there is no shimmy mode and `linear.EigenstructureError` ends the search).
+up to four significant digits and checked again.  Bisection assumes max
+E_max falls as C_D grows, which holds for the paper's gear between 0 and the
+damping that makes a real eigenvalue the rightmost; beyond it more damping
+slows that mode towards 0 and no damper gives the margin.
 """
 from __future__ import annotations
 
@@ -38,11 +42,13 @@ import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
 from .cli import UsageError, command
-from .linear import EigenstructureError, NoResonanceError, resonance_speed, shimmy_mode, stability_map
+from .linear import (EigenstructureError, Instability, NoResonanceError, eigenstability,
+                     resonance_speed, shimmy_mode, stability_map)
 from .params import Parameters
+from .validity import check_speeds
 
 DEFAULT_MARGIN = 0.5
-"""Required stability margin (1/s): max E_r <= -DEFAULT_MARGIN over the range."""
+"""Required stability margin (1/s): max E_max <= -DEFAULT_MARGIN over the range."""
 DEFAULT_POINTS = 601
 """Speeds in the grid (601 over 0-3000 in/s: a step of 5 in/s)."""
 _C_D_LIMIT = 1e6
@@ -62,11 +68,12 @@ class Resonance:
 
 @dataclass(frozen=True)
 class Margin:
-    """The smallest stability margin over the range: ``max_E_r`` (1/s) at
-    ``V0`` (in/s); ``unstable`` lists the (from, to) speed intervals (in/s)
-    with E_r > 0."""
+    """The smallest stability margin over the range: ``max_E_max`` (1/s),
+    the largest E_max, at ``V0`` (in/s); ``unstable`` lists the (from, to,
+    modes) speed intervals (in/s) with E_max > 0 and the unstable modes in
+    them ("shimmy oscillation", "static divergence")."""
 
-    max_E_r: float
+    max_E_max: float
     V0: float
     stable: bool
     unstable: list
@@ -74,13 +81,13 @@ class Margin:
 
 @dataclass(frozen=True)
 class Damper:
-    """The smallest steering damper with max E_r <= -margin over the range:
-    ``C_D`` (in lb s; None if there is none up to 1e6), and max E_r (1/s)
+    """The smallest steering damper with max E_max <= -margin over the range:
+    ``C_D`` (in lb s; None if there is none up to 1e6), and max E_max (1/s)
     with that damper and where (in/s); ``note`` explains a missing value."""
 
     margin: float
     C_D: float | None
-    max_E_r: float | None
+    max_E_max: float | None
     V0: float | None
     note: str = ""
 
@@ -116,6 +123,9 @@ def speed_grid(low: float, high: float, points: int = DEFAULT_POINTS) -> np.ndar
         raise ValueError(f"the speed range {low!r}:{high!r} in/s is empty: must have LOW < HIGH")
     if points < 2:
         raise ValueError(f"{points} speeds: need at least 2")
+    if low == 0 and points < 3:
+        raise ValueError(f"{points} speeds from V0 = 0 leave one speed once V0 = 0 is left out "
+                         f"([B] is singular there): give N >= 3")
     grid = np.linspace(low, high, points)
     return grid[1:] if low == 0 else grid
 
@@ -150,48 +160,56 @@ def road_resonance_speed(params: Parameters, T: float, lam: float,
                         speeds[k], speeds[k + 1], xtol=1e-10, rtol=1e-14))
 
 
-def _E_r(params: Parameters, V0: float, T: float) -> float:
-    return shimmy_mode(params, V0, T).E_r
+def _E_max(params: Parameters, V0: float, T: float) -> float:
+    return eigenstability(params, V0, T).E_max
 
 
 def largest_growth_rate(params: Parameters, speeds: np.ndarray, T: float) -> tuple[float, float, np.ndarray]:
-    """max E_r (1/s) of the reference case over ``speeds`` (in/s) at trail
-    T (in) and the speed (in/s) where it is, refined between the grid
-    neighbours of the grid maximum; and E_r on the grid.  Raises
-    `linear.EigenstructureError` where there is no shimmy mode."""
-    E_r = stability_map(params, speeds, [T])["E_r"].values[0]
-    k = int(np.argmax(E_r))
-    best_V, best_E = float(speeds[k]), float(E_r[k])
+    """The largest E_max (1/s, the largest real part of all eigenvalues of
+    [B]) of the reference case over ``speeds`` (in/s) at trail T (in) and
+    the speed (in/s) where it is, refined between the grid neighbours of the
+    grid maximum; and E_max on the grid."""
+    E_max = stability_map(params, speeds, [T])["E_max"].values[0]
+    k = int(np.argmax(E_max))
+    best_V, best_E = float(speeds[k]), float(E_max[k])
     low, high = speeds[max(k - 1, 0)], speeds[min(k + 1, speeds.size - 1)]
     if high > low:
-        found = minimize_scalar(lambda V0: -_E_r(params, V0, T), bounds=(low, high),
+        found = minimize_scalar(lambda V0: -_E_max(params, V0, T), bounds=(low, high),
                                 method="bounded", options={"xatol": 1e-6 * high})
         if -found.fun > best_E:
             best_V, best_E = float(found.x), float(-found.fun)
-    return best_E, best_V, E_r
+    return best_E, best_V, E_max
 
 
 def stability_margin(params: Parameters, speeds: np.ndarray, T: float) -> Margin:
     """The smallest stability margin over ``speeds`` (in/s) at trail T (in):
-    `largest_growth_rate` and the unstable intervals (ends by Brent's method)."""
-    max_E_r, V_max, E_r = largest_growth_rate(params, speeds, T)
+    `largest_growth_rate` and the unstable intervals (ends by Brent's method
+    on E_max), each with the unstable modes on its grid points."""
+    max_E, V_max, E_max = largest_growth_rate(params, speeds, T)
+    modes = stability_map(params, speeds, [T])["instability"].values[0]
     edges = []
-    for k in np.nonzero(np.sign(E_r[:-1]) != np.sign(E_r[1:]))[0]:
-        if E_r[k] == 0 or E_r[k + 1] == 0:
-            edges.append(float(speeds[k] if E_r[k] == 0 else speeds[k + 1]))
+    for k in np.nonzero(np.sign(E_max[:-1]) != np.sign(E_max[1:]))[0]:
+        if E_max[k] == 0 or E_max[k + 1] == 0:
+            edges.append(float(speeds[k] if E_max[k] == 0 else speeds[k + 1]))
         else:
-            edges.append(float(brentq(lambda V0: _E_r(params, V0, T), speeds[k], speeds[k + 1],
+            edges.append(float(brentq(lambda V0: _E_max(params, V0, T), speeds[k], speeds[k + 1],
                                       xtol=1e-8)))
-    unstable, start = [], float(speeds[0]) if E_r[0] > 0 else None
+    intervals, start = [], float(speeds[0]) if E_max[0] > 0 else None
     for edge in edges:
         if start is None:
             start = edge
         else:
-            unstable.append((start, edge))
+            intervals.append((start, edge))
             start = None
     if start is not None:
-        unstable.append((start, float(speeds[-1])))
-    return Margin(max_E_r=max_E_r, V0=V_max, stable=max_E_r < 0, unstable=unstable)
+        intervals.append((start, float(speeds[-1])))
+    unstable = []
+    for a, b in intervals:
+        inside = modes[(speeds >= a) & (speeds <= b)]
+        names = [m.description.split(" (")[0] for m in (Instability.SHIMMY, Instability.DIVERGENCE)
+                 if (inside == m).any()]
+        unstable.append((a, b, ", ".join(names) or "shimmy oscillation"))
+    return Margin(max_E_max=max_E, V0=V_max, stable=max_E < 0, unstable=unstable)
 
 
 def _round_up(value: float, digits: int = 4) -> float:
@@ -209,34 +227,25 @@ def smallest_damper(params: Parameters, speeds: np.ndarray, T: float,
                     margin: float = DEFAULT_MARGIN) -> Damper:
     """The smallest steering damper C_D (in lb s) for which the reference
     case has max E_r <= -margin (1/s) over ``speeds`` (in/s) at trail T (in)
-    (see the module docstring for the search)."""
+    (see the module docstring for the search), E_max from all eigenvalues."""
     def excess(C_D: float) -> float:
         return largest_growth_rate(params.replace(C_D=C_D), speeds, T)[0] + margin
 
     def result(C_D: float) -> Damper:
-        max_E_r, V0, _ = largest_growth_rate(params.replace(C_D=C_D), speeds, T)
-        return Damper(margin, C_D, max_E_r, V0)
+        max_E, V0, _ = largest_growth_rate(params.replace(C_D=C_D), speeds, T)
+        return Damper(margin, C_D, max_E, V0)
 
-    try:
-        if excess(0.0) <= 0:
-            return result(0.0)
-        low, high = 0.0, 1.0
-        while excess(high) > 0:
-            low, high = high, 2.0 * high
-            if high > _C_D_LIMIT:
-                return Damper(margin, None, None, None,
-                              f"no C_D up to {_C_D_LIMIT:g} in lb s gives the margin")
-    except EigenstructureError as err:
-        return Damper(margin, None, None, None,
-                      f"no C_D up to {high:g} in lb s gives the margin; beyond it the shimmy mode "
-                      f"ceases to exist ({' '.join(str(err).split())[:160]})")
+    if excess(0.0) <= 0:
+        return result(0.0)
+    low, high = 0.0, 1.0
+    while excess(high) > 0:
+        low, high = high, 2.0 * high
+        if high > _C_D_LIMIT:
+            return Damper(margin, None, None, None,
+                          f"no C_D up to {_C_D_LIMIT:g} in lb s gives the margin")
     while high - low > _C_D_RTOL * high:
         middle = 0.5 * (low + high)
-        try:
-            ok = excess(middle) <= 0
-        except EigenstructureError:
-            ok = False
-        low, high = (low, middle) if ok else (middle, high)
+        low, high = (low, middle) if excess(middle) <= 0 else (middle, high)
     rounded = _round_up(high)
     return result(rounded if excess(rounded) <= 0 else high)
 
@@ -258,6 +267,7 @@ def design_check(params: Parameters, speed_range: tuple[float, float] = (0.0, 30
         raise ValueError(f"margin = {margin!r} 1/s is out of range: must be a finite number >= 0")
     speeds = speed_grid(*speed_range, points)
     window = (float(speeds[0]), float(speeds[-1]))
+    check_speeds(params, *window, "speed_range")
 
     def at(V0):
         return None if V0 is None else shimmy_mode(params, V0, T).E_r
@@ -265,7 +275,7 @@ def design_check(params: Parameters, speed_range: tuple[float, float] = (0.0, 30
     def wheel(harmonic):
         try:
             return resonance_speed(params, T, harmonic, window)
-        except NoResonanceError:
+        except (NoResonanceError, EigenstructureError):
             return None
 
     first, second = wheel(1), wheel(2)
@@ -276,7 +286,7 @@ def design_check(params: Parameters, speed_range: tuple[float, float] = (0.0, 30
     if lam is not None:
         try:
             road = road_resonance_speed(params, T, lam, window)
-        except NoResonanceError:
+        except (NoResonanceError, EigenstructureError):
             road = None
         resonances.append(Resonance(f"road (lam = {lam:g} in)", "2 pi V0/lam = 2 omega_s", road, at(road)))
     return DesignCheck(T=T, N0=params.N0, R_e=params.R_e, speed_range=tuple(map(float, speed_range)),
@@ -300,17 +310,18 @@ def format_check(result: DesignCheck) -> str:
         lines.append(f"{r.source:<28} {r.condition:<26} {V0} {E_r}")
     lines.append(f"(omega_c = V0/R_e, R_e = {result.R_e:.4f} in)")
     m = result.margin
-    lines += ["", f"smallest stability margin: max E_r = {m.max_E_r:.4f} 1/s at V0 = {m.V0:.1f} in/s "
-                  f"({'stable over the whole range' if m.stable else 'UNSTABLE'})"]
-    for a, b in m.unstable:
-        lines.append(f"  unstable (E_r > 0) from {a:.1f} to {b:.1f} in/s")
+    lines += ["", f"smallest stability margin: max E_max = {m.max_E_max:.4f} 1/s at V0 = {m.V0:.1f} in/s "
+                  f"({'stable over the whole range' if m.stable else 'UNSTABLE'}; E_max: the largest "
+                  f"real part of all eigenvalues of [B])"]
+    for a, b, modes in m.unstable:
+        lines.append(f"  unstable (E_max > 0) from {a:.1f} to {b:.1f} in/s: {modes}")
     d = result.damper
     lines.append("")
     if d.C_D is None:
-        lines.append(f"steering damper for max E_r <= -{d.margin:g} 1/s: none found: {d.note}")
+        lines.append(f"steering damper for max E_max <= -{d.margin:g} 1/s: none found: {d.note}")
     else:
-        lines.append(f"smallest steering damper for max E_r <= -{d.margin:g} 1/s over the range: "
-                     f"C_D = {d.C_D:.4g} in lb s (then max E_r = {d.max_E_r:.4f} 1/s at "
+        lines.append(f"smallest steering damper for max E_max <= -{d.margin:g} 1/s over the range: "
+                     f"C_D = {d.C_D:.4g} in lb s (then max E_max = {d.max_E_max:.4f} 1/s at "
                      f"V0 = {d.V0:.1f} in/s)")
     return "\n".join(lines) + "\n"
 
@@ -340,19 +351,21 @@ def _arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--trail", type=float, metavar="IN",
                         help="operating trail T (in, Eq. 25; default: T of the parameters)")
     parser.add_argument("--margin", type=float, default=DEFAULT_MARGIN, metavar="PER_S",
-                        help=f"stability margin for the damper: max E_r <= -margin "
+                        help=f"stability margin for the damper: max E_max <= -margin "
                              f"(1/s, default {DEFAULT_MARGIN:g})")
     parser.add_argument("--json", action="store_true", help="print JSON instead of the table")
 
 
 @command("check", "design check over an operating speed range: resonance speeds, the smallest "
-         "stability margin and the smallest steering damper C_D", _arguments)
+         "stability margin (E_max of all eigenvalues) and the smallest steering damper C_D", _arguments)
 def _check(args: argparse.Namespace, params: Parameters) -> int:
     low, high, points = args.speeds
     try:
-        speed_grid(low, high, points)
+        grid = speed_grid(low, high, points)
+        check_speeds(params, float(grid[0]), float(grid[-1]), "--speeds",
+                     label=f"--speeds {low:g}:{high:g} (evaluated from {grid[0]:g} in/s)")
     except ValueError as err:
-        raise UsageError(f"--speeds: {err}") from None
+        raise UsageError(f"--speeds: {err}" if not str(err).startswith("--speeds") else str(err)) from None
     for name, value, ok in (("--road-wavelength", args.road_wavelength, lambda v: v > 0),
                             ("--trail", args.trail, lambda v: True),
                             ("--margin", args.margin, lambda v: v >= 0)):

@@ -35,13 +35,14 @@ The shimmy equation with N(t): what the stiffness means for [B]
   (h |lambda_f| <= 8, which keeps every step propagator numerically
   non-singular for the Liouville check) -- 150-300 in the cruise range,
   ~1300 below 200 in/s, ~4000 at 50 in/s with omega = omega_c.
-* Tire constants out of range: Eq. 22 is linear in N, so C, C1, K1 are
-  extreme at N0 +- |delta_N|; if N or one of them reaches zero or below
-  there, ``LoadRangeError`` names the constant, the load and the speed (C1
-  first: at 1500 in/s it vanishes at delta_N/N0 = 0.298).  mu1 of Table 2
-  changes sign at delta_N/N0 = 0.237 (an aligning torque that turns the
-  wheel away from the slip) without making Eq. 24 singular; it is not
-  refused.
+* Tire constants out of range: Eq. 22 is linear in N, so C, C1, K1, C_L
+  are extreme at N0 +- |delta_N|; if N or one of them reaches zero or below
+  there, ``LoadRangeError`` (``validity.check_shimmy_cycle``) names the
+  constant, the load and the speed (C1 first: at 1500 in/s it vanishes at
+  delta_N/N0 = 0.298).  mu1 of Table 2 changes sign at delta_N/N0 = 0.237
+  (an aligning torque that turns the wheel away from the slip) without
+  making Eq. 24 singular; it is not refused but reported
+  (``ShimmyExponents.mu1_zero``, the load where it happens).
 
 Why a Magnus integrator
 -----------------------
@@ -140,6 +141,7 @@ from scipy import integrate
 from .generated import reduced_model as _reduced
 from .linear import _characteristic_polynomial, _quartic_shimmy_roots
 from .params import ParameterError, Parameters
+from .validity import LoadRangeError, check_shimmy_cycle
 
 __all__ = [
     "FloquetResult",
@@ -939,16 +941,6 @@ def converged_monodromy(A, period, e_tol=1e-6, args=(), *, dim=None,
 # Model-specific layer: Eq. 24 with N(t) = N0 + delta_N cos(omega t) (Eq. 30)
 # --------------------------------------------------------------------------
 
-class LoadRangeError(ParameterError):
-    """N(t) leaves the range where the tire law (Eq. 22) is meaningful.
-
-    Raised, never a number returned, when over the load cycle the normal load
-    or one of the tire constants C, C1, K1 reaches zero or below (C1 = 0 makes
-    Eq. 20 singular: B21..B24 = ... / C1).  A ``ParameterError``, so the
-    command line reports it as one line with exit status 2.
-    """
-
-
 CASES: dict[str, tuple[str, ...]] = {
     "A": (),
     "B": ("K1v", "CLv", "mu1v", "C1v", "C1vv", "C_v", "C2v"),
@@ -980,7 +972,6 @@ CASE_DESCRIPTIONS: dict[str, str] = {
 # Row of the compiled shimmy matrix: [V0, T, N0, delta_N, omega, *p].
 _ROW_HEAD = 5
 _P_NAMES = _reduced.PARAM_NAMES
-_CHECKED_CONSTANTS = (("C", "rad/lb"), ("C1", "s/rad"), ("K1", "lb/in"))
 
 
 def case_parameters(params: Parameters, case: str = "A") -> Parameters:
@@ -1046,51 +1037,6 @@ def _shimmy_batch_max_exponent(rows, periods, n_steps):
     return e_max, liouville_error
 
 
-def _check_load_range(params, V0, T, N0, delta_N, omega, case):
-    """Raise ``LoadRangeError`` for the first point whose load cycle leaves
-    the range (arrays broadcast together; scalars allowed).
-
-    The tire constants are linear in N (Eq. 22), so their minimum over the
-    cycle N0 - |delta_N| <= N <= N0 + |delta_N| is at one of its ends: the
-    check is exact, not sampled.
-    """
-    V0, T, delta_N, omega = np.broadcast_arrays(*(np.asarray(x, dtype=float)
-                                                  for x in (V0, T, delta_N, omega)))
-    where = f"(N0 = {N0:.6g} lb, delta_N = {{dN:.6g}} lb, V0 = {{V:.6g}} in/s, T = {{T:.6g}} in, case {case})"
-    for name, value in (("V0", V0), ("omega", omega)):
-        bad = ~(np.isfinite(value) & (value > 0))
-        if bad.any():
-            i = np.flatnonzero(bad.ravel())[0]
-            raise ParameterError(f"{name} = {value.ravel()[i]!r} is out of range: must be > 0 "
-                                 f"({'in/s' if name == 'V0' else 'rad/s'})")
-    for name, value in (("T", T), ("delta_N", delta_N)):
-        bad = ~np.isfinite(value)
-        if bad.any():
-            i = np.flatnonzero(bad.ravel())[0]
-            raise ParameterError(f"{name} = {value.ravel()[i]!r} is not finite")
-    amplitude = np.abs(delta_N)
-    low = N0 - amplitude
-    bad = ~(low > 0)
-    if bad.any():
-        i = np.flatnonzero(bad.ravel())[0]
-        raise LoadRangeError(
-            f"normal load N0 - |delta_N| = {low.ravel()[i]:.6g} lb is out of range: the tire "
-            f"leaves the road during the cycle "
-            + where.format(dN=delta_N.ravel()[i], V=V0.ravel()[i], T=T.ravel()[i]))
-    for N in (low, N0 + amplitude):
-        constants = params.tire_constants(N, V0)
-        for name, units in _CHECKED_CONSTANTS:
-            value = np.asarray(getattr(constants, name))
-            bad = ~(value > 0)
-            if bad.any():
-                i = np.flatnonzero(bad.ravel())[0]
-                raise LoadRangeError(
-                    f"tire constant {name} = {value.ravel()[i]:.6g} {units} (Eq. 22) at "
-                    f"N = {N.ravel()[i]:.6g} lb, V0 = {V0.ravel()[i]:.6g} in/s is out of range: "
-                    f"must be > 0 over the load cycle "
-                    + where.format(dN=delta_N.ravel()[i], V=V0.ravel()[i], T=T.ravel()[i]))
-
-
 def _shimmy_row(p, V0, T, N0, delta_N, omega):
     return np.concatenate(([V0, T, N0, delta_N, omega], p))
 
@@ -1111,6 +1057,8 @@ class ShimmyExponents:
         doubling (<= e_tol; the error itself is about e_change/15), or None
         when n_steps was given.
     floquet : the underlying ``FloquetResult`` (monodromy, multipliers).
+    mu1_zero : the load (lb) at which mu1 (Eq. 22) changes sign inside the
+        load cycle, NaN if it does not (allowed, reported: ``validity.LoadCycle``).
     """
 
     V0: float
@@ -1125,6 +1073,7 @@ class ShimmyExponents:
     n_steps: int
     e_change: float | None
     floquet: FloquetResult
+    mu1_zero: float = math.nan
 
     @property
     def period(self) -> float:
@@ -1154,12 +1103,13 @@ def shimmy_exponents(params: Parameters, V0: float, T: float, delta_N: float,
     liouville_tol : ``LiouvilleError`` if the monodromy's relative
         Liouville error exceeds it.
 
-    Raises ``LoadRangeError`` if over the cycle N, C, C1 or K1 reach zero
-    or below, ``ParameterError`` for a bad V0, omega or case.
+    Raises ``LoadRangeError`` if over the cycle N, C, C1, K1 or C_L reach
+    zero or below (``validity.check_shimmy_cycle``; mu1 changing sign is
+    reported in ``mu1_zero``), ``ParameterError`` for a bad V0, omega or case.
     """
     model = case_parameters(params, case)
     V0, T, delta_N, omega = (float(x) for x in (V0, T, delta_N, omega))
-    _check_load_range(model, V0, T, model.N0, delta_N, omega, case)
+    cycle = check_shimmy_cycle(model, V0, T, delta_N, omega, case)
     row = _shimmy_row(model.vector(_P_NAMES), V0, T, model.N0, delta_N, omega)
     period = 2.0 * math.pi / omega
     check = dict(liouville_tol=liouville_tol, on_liouville_failure="raise")
@@ -1172,7 +1122,8 @@ def shimmy_exponents(params: Parameters, V0: float, T: float, delta_N: float,
     return ShimmyExponents(V0=V0, T=T, N0=model.N0, delta_N=delta_N, omega=omega,
                            case=case, e_max=result.e_max, exponents=result.exponents,
                            liouville_error=result.liouville_error,
-                           n_steps=result.n_steps, e_change=change, floquet=result)
+                           n_steps=result.n_steps, e_change=change, floquet=result,
+                           mu1_zero=cycle.mu1_zero)
 
 
 def _on_grid(value, V0, T, name):
@@ -1220,7 +1171,7 @@ def floquet_points(params: Parameters, V0, T, delta_N, omega, case: str = "A", *
     T = np.broadcast_to(np.asarray(T, dtype=float), shape)
     dN = _on_grid(delta_N, V0, T, "delta_N")
     om = _on_grid(omega, V0, T, "omega")
-    _check_load_range(model, V0, T, model.N0, dN, om, case)
+    check_shimmy_cycle(model, V0, T, dN, om, case)
     p = model.vector(_P_NAMES)
     rows = np.empty((V0.size, _ROW_HEAD + p.size))
     rows[:, 0], rows[:, 1], rows[:, 2] = V0.ravel(), T.ravel(), model.N0

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from enum import IntEnum
 
 import numba
 import numpy as np
@@ -27,8 +28,7 @@ from scipy.optimize import brentq
 
 from .generated import reduced_model
 from .params import Parameters
-
-_C1 = reduced_model.TIRE_CONSTANT_NAMES.index("C1")
+from .validity import check_speeds
 
 
 class EigenstructureError(ValueError):
@@ -39,6 +39,59 @@ class NoResonanceError(ValueError):
     """Eq. 27 has no root in the speed range searched."""
 
 
+class Instability(IntEnum):
+    """Which mode of [B] (Eq. 24) is unstable: the one of the rightmost
+    eigenvalue when its real part E_max is >= 0."""
+
+    NONE = 0
+    SHIMMY = 1
+    DIVERGENCE = 2
+
+    @property
+    def description(self) -> str:
+        return {Instability.NONE: "none (every eigenvalue of [B] has a negative real part)",
+                Instability.SHIMMY: "shimmy oscillation (the complex pair grows)",
+                Instability.DIVERGENCE: "static divergence (a real eigenvalue >= 0: the wheel "
+                                        "turns away without oscillating)"}[self]
+
+
+def instability_attrs() -> dict:
+    """Attributes of an ``instability`` variable (CF flags, one line per code)."""
+    return {"long_name": "unstable mode of [B] (Eq. 24)",
+            "flag_values": np.array([int(m) for m in Instability], dtype=np.int8),
+            "flag_meanings": " ".join(m.name.lower() for m in Instability),
+            "description": "; ".join(f"{int(m)}: {m.description}" for m in Instability)}
+
+
+def _classify(eigenvalues: np.ndarray) -> tuple[float, Instability]:
+    """E_max (1/s), the largest real part of all eigenvalues, and the
+    unstable mode (that of the rightmost eigenvalue when E_max >= 0)."""
+    k = int(np.argmax(eigenvalues.real))
+    E_max = float(eigenvalues[k].real)
+    if E_max < 0:
+        return E_max, Instability.NONE
+    return E_max, Instability.SHIMMY if eigenvalues[k].imag != 0 else Instability.DIVERGENCE
+
+
+@dataclass(frozen=True)
+class Eigenstability:
+    """Stability of [B] (Eq. 24) at one operating point from all its
+    eigenvalues: ``E_max`` (1/s), the largest real part of all of them;
+    ``instability`` names the unstable mode (`Instability.NONE` when
+    E_max < 0); ``eigenvalues`` (1/s, complex, shape (4,)) in LAPACK's
+    order; ``stable`` is E_max < 0."""
+
+    V0: float
+    T: float
+    E_max: float
+    instability: Instability
+    eigenvalues: np.ndarray
+
+    @property
+    def stable(self) -> bool:
+        return self.E_max < 0
+
+
 @dataclass(frozen=True)
 class ShimmyMode:
     """The shimmy mode of [B] (Eq. 24) at one operating point.
@@ -47,7 +100,11 @@ class ShimmyMode:
     magnitude of the imaginary part of the complex pair; ``eigenvalues``
     (1/s, complex, shape (4,)) are all four eigenvalues of [B]: the two real
     ones in increasing order, then E_r + i omega_s, E_r - i omega_s.
-    ``stable`` is E_r < 0 (the shimmy decays).
+    ``E_max`` (1/s) is the largest real part of all four: the stability
+    verdict, ``stable`` is E_max < 0 (E_max = E_r where the shimmy pair is
+    the rightmost, as everywhere on the paper's plane; a negative trail makes
+    a real eigenvalue positive: static divergence).  ``instability`` names
+    the unstable mode.
     """
 
     V0: float
@@ -56,6 +113,8 @@ class ShimmyMode:
     omega_s: float
     eigenvalues: np.ndarray
     stable: bool
+    E_max: float
+    instability: Instability
 
 
 # -- validation ---------------------------------------------------------------
@@ -106,60 +165,57 @@ def _check_grid(name: str, values, units: str, positive: bool = False) -> np.nda
     return grid
 
 
-@numba.njit(cache=True)
-def _creep_coefficients(V0_grid, N, p):
-    """C1 of Eq. 22 (s/rad) at load N and each speed of V0_grid."""
-    constants = np.empty(len(reduced_model.TIRE_CONSTANT_NAMES))
-    C1 = np.empty(V0_grid.size)
-    for i in range(V0_grid.size):
-        reduced_model.tire_constants(V0_grid[i], N, p, constants)
-        C1[i] = constants[_C1]
-    return C1
-
-
-def _check_creep(name: str, V0_grid: np.ndarray, N: float, p: np.ndarray) -> None:
-    """C1 (Eq. 22) > 0 at every speed: Eq. 20 divides by it."""
-    C1 = _creep_coefficients(V0_grid, N, p)
-    bad = np.nonzero(~(C1 > 0))[0]
-    if bad.size:
-        k = int(bad[0])
-        where = name if V0_grid.size == 1 else f"{name}[{k}]"
-        raise ValueError(
-            f"{where} = {float(V0_grid[k])!r} in/s is out of range: the tire constant C1 (Eq. 22) "
-            f"there is {float(C1[k])!r} s/rad at N0 = {N!r} lb and must be > 0 (Eq. 20 divides by C1)")
-
-
 # -- one point: LAPACK ----------------------------------------------------------
+
+def _matrix(params: Parameters, V0: float, T: float) -> np.ndarray:
+    """[B] of Eq. 24 at (V0, T) and the mean load, after the domain checks."""
+    V0 = _check_speed("V0", V0)
+    T = _real("T", T, "in")
+    check_speeds(params, V0, V0, "V0")
+    B = np.empty((4, 4))
+    reduced_model.matrix(V0, T, params.N0, params.vector(reduced_model.PARAM_NAMES), B)
+    return B
+
+
+def eigenstability(params: Parameters, V0: float, T: float) -> Eigenstability:
+    """Stability of the reference case at speed V0 (in/s) and trail T (in)
+    from every eigenvalue of [B] (Eq. 24, LAPACK), whatever their structure
+    (``params.V0``, ``params.T`` are not used).  Raises ValueError for
+    V0 <= 0, a non-finite T, or a tire constant of Eq. 22 <= 0 at (N0, V0)
+    (`validity.OutOfDomainError`)."""
+    eigenvalues = np.linalg.eigvals(_matrix(params, V0, T))
+    E_max, instability = _classify(eigenvalues)
+    return Eigenstability(float(V0), float(T), E_max, instability, eigenvalues)
+
 
 def shimmy_mode(params: Parameters, V0: float, T: float) -> ShimmyMode:
     """The shimmy mode of the reference case at speed V0 (in/s) and trail
     T (in): the complex pair E_r +- i omega_s of [B] (Eq. 24) at the mean
-    normal load ``params.N0`` (``params.V0`` and ``params.T`` are not used).
+    normal load ``params.N0`` (``params.V0`` and ``params.T`` are not used),
+    and E_max, the largest real part of all eigenvalues (the verdict).
 
     The eigenvalues are LAPACK's (numpy.linalg.eigvals), which returns the
     real ones with an imaginary part of exactly zero.  Raises ValueError
-    for V0 <= 0, a non-finite T or C1 <= 0 (Eq. 22) at V0, and
-    `EigenstructureError` when [B] does not have exactly two real
-    eigenvalues and one complex pair.
+    for V0 <= 0, a non-finite T or a tire constant of Eq. 22 <= 0 at
+    (N0, V0), and `EigenstructureError` when [B] does not have exactly two
+    real eigenvalues and one complex pair (`eigenstability` then still
+    gives E_max).
     """
     V0 = _check_speed("V0", V0)
     T = _real("T", T, "in")
-    p = params.vector(reduced_model.PARAM_NAMES)
-    _check_creep("V0", np.array([V0]), params.N0, p)
-    B = np.empty((4, 4))
-    reduced_model.matrix(V0, T, params.N0, p, B)
-    eigenvalues = np.linalg.eigvals(B)
+    eigenvalues = np.linalg.eigvals(_matrix(params, V0, T))
     real = np.sort(eigenvalues[eigenvalues.imag == 0].real)
     upper = eigenvalues[eigenvalues.imag > 0]
     if real.size != 2 or upper.size != 1:
         listed = ", ".join(f"{z:.6g}" for z in np.sort_complex(eigenvalues))
         raise EigenstructureError(
-            f"at V0 = {V0!r} in/s, T = {T!r} in the eigenvalues of [B] (Eq. 24) are {listed}: "
+            f"at V0 = {V0:.6g} in/s, T = {T:.6g} in the eigenvalues of [B] (Eq. 24) are {listed}: "
             f"not two real eigenvalues and one complex pair, so there is no single shimmy mode")
     pair = upper[0]
+    ordered = np.array([real[0], real[1], pair, pair.conjugate()])
+    E_max, instability = _classify(ordered)
     return ShimmyMode(V0=V0, T=T, E_r=float(pair.real), omega_s=float(pair.imag),
-                      eigenvalues=np.array([real[0], real[1], pair, pair.conjugate()]),
-                      stable=bool(pair.real < 0))
+                      eigenvalues=ordered, stable=E_max < 0, E_max=E_max, instability=instability)
 
 
 # -- a grid: compiled roots of the characteristic polynomial -----------------------
@@ -290,49 +346,90 @@ def _quartic_shimmy_roots(c3, c2, c1, c0):
     return True, r1, r2, z.real, abs(z.imag)
 
 
+@numba.njit(cache=True)
+def _point_stability(B, E_max, instability, E_r, omega_s):
+    """E_r, omega_s of the shimmy pair of [B] (Ferrari on its characteristic
+    polynomial), E_max over all eigenvalues and the unstable mode (an
+    `Instability` code), written into index 0 of the 1-element outputs;
+    returns False (E_r, omega_s NaN) where [B] has not two real eigenvalues
+    and a complex pair, E_max then from LAPACK (complex eigvals; a rightmost
+    eigenvalue with |Im| <= 1e-8 max|z| counts as real)."""
+    c3, c2, c1, c0 = _characteristic_polynomial(B)
+    ok, _, r2, er, om = _quartic_shimmy_roots(c3, c2, c1, c0)
+    if ok:
+        E_r[0], omega_s[0] = er, om
+        real = r2 > er
+        E_max[0] = r2 if real else er
+    else:
+        E_r[0], omega_s[0] = np.nan, np.nan
+        z = np.linalg.eigvals(B.astype(np.complex128))
+        k = np.argmax(z.real)
+        E_max[0] = z[k].real
+        # complex LAPACK leaves round-off in the imaginary part of a real eigenvalue
+        real = abs(z[k].imag) <= 1e-8 * np.abs(z).max()
+    instability[0] = 0 if E_max[0] < 0.0 else (2 if real else 1)
+    return ok
+
+
 @numba.njit(cache=True, parallel=True)
-def _stability_kernel(V0_grid, T_grid, N, p, E_r, omega_s, ok):
-    """E_r, omega_s (shape (T, V0)) of [B] (Eq. 24) over the grid; ``ok``
-    is False where [B] has not two real eigenvalues and a complex pair."""
+def _stability_kernel(V0_grid, T_grid, N, p, E_r, omega_s, E_max, instability, ok):
+    """E_r, omega_s, E_max, instability (shape (T, V0)) of [B] (Eq. 24)
+    over the grid; ``ok`` is False (E_r, omega_s NaN) where [B] has not two
+    real eigenvalues and a complex pair."""
     for j in numba.prange(T_grid.size):
         B = np.empty((4, 4))
+        er, om, em = np.empty(1), np.empty(1), np.empty(1)
+        mode = np.empty(1, dtype=np.int8)
         for i in range(V0_grid.size):
             reduced_model.matrix(V0_grid[i], T_grid[j], N, p, B)
-            c3, c2, c1, c0 = _characteristic_polynomial(B)
-            ok[j, i], _, _, E_r[j, i], omega_s[j, i] = _quartic_shimmy_roots(c3, c2, c1, c0)
+            ok[j, i] = _point_stability(B, em, mode, er, om)
+            E_r[j, i], omega_s[j, i], E_max[j, i], instability[j, i] = er[0], om[0], em[0], mode[0]
+
+
+def stability_grid(params: Parameters, V0_grid: np.ndarray, T_grid: np.ndarray) -> dict:
+    """The arrays of `stability_map` (no checks): E_r, omega_s, E_max,
+    instability, ok on dims (T, V0)."""
+    shape = (T_grid.size, V0_grid.size)
+    out = {"E_r": np.empty(shape), "omega_s": np.empty(shape), "E_max": np.empty(shape),
+           "instability": np.empty(shape, dtype=np.int8), "ok": np.empty(shape, dtype=np.bool_)}
+    _stability_kernel(V0_grid, T_grid, params.N0, params.vector(reduced_model.PARAM_NAMES),
+                      out["E_r"], out["omega_s"], out["E_max"], out["instability"], out["ok"])
+    return out
 
 
 def stability_map(params: Parameters, V0_grid, T_grid) -> xr.Dataset:
-    """E_r (1/s) and omega_s (rad/s) of the shimmy mode of [B] (Eq. 24)
-    over the V0-T plane at the mean load ``params.N0``: the data of Fig. 9.
+    """Stability of the reference case over the V0-T plane at the mean load
+    ``params.N0``: the data of Fig. 9.
 
     ``V0_grid`` (in/s, > 0) and ``T_grid`` (in) are 1-D, non-empty, finite
-    and strictly increasing.  Returns a Dataset with variables ``E_r`` and
-    ``omega_s`` on dims (T, V0), with coordinates and ``units`` attributes.
-    The grid is evaluated by a compiled parallel kernel (roots of the
-    characteristic polynomial of [B]); it agrees with `shimmy_mode`.
-    Raises ValueError for a bad grid or C1 <= 0 (Eq. 22) at a speed, and
-    `EigenstructureError` at the first point where [B] has not two real
-    eigenvalues and one complex pair.
+    and strictly increasing.  Returns a Dataset on dims (T, V0) with
+    ``E_r`` (1/s) and ``omega_s`` (rad/s) of the shimmy mode (NaN where [B]
+    has not two real eigenvalues and one complex pair), ``E_max`` (1/s), the
+    largest real part of all eigenvalues of [B] -- the stability verdict,
+    stable where E_max < 0 -- and ``instability``, the `Instability` code of
+    the unstable mode; with coordinates and ``units`` attributes.  The grid
+    is evaluated by a compiled parallel kernel (roots of the characteristic
+    polynomial of [B], LAPACK where it has no shimmy pair); it agrees with
+    `shimmy_mode`.  Raises ValueError for a bad grid or a tire constant of
+    Eq. 22 <= 0 at a speed (`validity.OutOfDomainError`).
     """
     V0_grid = _check_grid("V0_grid", V0_grid, "in/s", positive=True)
     T_grid = _check_grid("T_grid", T_grid, "in")
-    p = params.vector(reduced_model.PARAM_NAMES)
-    _check_creep("V0_grid", V0_grid, params.N0, p)
-    shape = (T_grid.size, V0_grid.size)
-    E_r, omega_s, ok = np.empty(shape), np.empty(shape), np.empty(shape, dtype=np.bool_)
-    _stability_kernel(V0_grid, T_grid, params.N0, p, E_r, omega_s, ok)
-    if not ok.all():
-        j, i = (int(k[0]) for k in np.nonzero(~ok))
-        shimmy_mode(params, V0_grid[i], T_grid[j])  # raises with the eigenvalues
-        raise EigenstructureError(
-            f"at V0 = {float(V0_grid[i])!r} in/s, T = {float(T_grid[j])!r} in [B] (Eq. 24) is at the edge of having "
-            f"two real eigenvalues and one complex pair (its characteristic polynomial says it has not)")
+    check_speeds(params, float(V0_grid[0]), float(V0_grid[-1]), "V0_grid")
+    out = stability_grid(params, V0_grid, T_grid)
+    dims = ("T", "V0")
     return xr.Dataset(
-        {"E_r": (("T", "V0"), E_r, {"units": "1/s", "long_name": "shimmy growth rate E_r",
-                                    "description": "real part of the complex eigenvalue pair of [B], Eq. 24"}),
-         "omega_s": (("T", "V0"), omega_s, {"units": "rad/s", "long_name": "shimmy frequency omega_s",
-                                            "description": "imaginary part of the complex eigenvalue pair of [B], Eq. 24"})},
+        {"E_r": (dims, out["E_r"], {"units": "1/s", "long_name": "shimmy growth rate E_r",
+                                    "description": "real part of the complex eigenvalue pair of [B], "
+                                                   "Eq. 24; NaN where [B] has no single such pair"}),
+         "omega_s": (dims, out["omega_s"], {"units": "rad/s", "long_name": "shimmy frequency omega_s",
+                                            "description": "imaginary part of the complex eigenvalue "
+                                                           "pair of [B], Eq. 24; NaN where [B] has no "
+                                                           "single such pair"}),
+         "E_max": (dims, out["E_max"], {"units": "1/s", "long_name": "largest real part E_max",
+                                        "description": "largest real part of all eigenvalues of [B], "
+                                                       "Eq. 24: stable where E_max < 0"}),
+         "instability": (dims, out["instability"], instability_attrs())},
         coords={"T": ("T", T_grid, {"units": "in", "long_name": "trail T (Eq. 25)"}),
                 "V0": ("V0", V0_grid, {"units": "in/s", "long_name": "forward speed V0"})},
         attrs={"N0": params.N0, "N0_units": "lb", "model": "reference case, [B] of Eq. 24"})

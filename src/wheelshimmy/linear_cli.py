@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import argparse
 
+import numpy as np
+
 from .cli import UsageError, command
-from .linear import shimmy_mode
+from .linear import EigenstructureError, Instability, eigenstability, shimmy_mode
 from .params import Parameters
 
 
@@ -17,21 +19,39 @@ def _stability_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 @command("stability", "the shimmy mode E_r +- i omega_s of [B] (Eq. 24) at one speed and trail, "
-         "and the verdict", _stability_arguments)
+         "E_max of all its eigenvalues and the verdict", _stability_arguments)
 def _stability(args: argparse.Namespace, params: Parameters) -> int:
     V0 = params.V0 if args.V0 is None else args.V0
     T = params.T if args.T is None else args.T
     try:
+        result = eigenstability(params, V0, T)
         mode = shimmy_mode(params, V0, T)
+    except EigenstructureError:
+        mode = None
     except ValueError as err:
         raise UsageError(str(err)) from None
-    print(f"reference case at V0 = {mode.V0:g} in/s, T = {mode.T:g} in, N0 = {params.N0:g} lb")
-    print(f"E_r     = {mode.E_r:.6g} 1/s")
-    print(f"omega_s = {mode.omega_s:.6g} rad/s")
+    print(f"reference case at V0 = {result.V0:g} in/s, T = {result.T:g} in, N0 = {params.N0:g} lb")
+    if mode is None:
+        print("shimmy mode: none ([B] has not two real eigenvalues and one complex pair)")
+        eigenvalues = np.sort_complex(result.eigenvalues)
+    else:
+        print(f"E_r     = {mode.E_r:.6g} 1/s")
+        print(f"omega_s = {mode.omega_s:.6g} rad/s")
+        eigenvalues = mode.eigenvalues
+    print(f"E_max   = {result.E_max:.6g} 1/s (largest real part of all eigenvalues)")
     print("eigenvalues of [B] (1/s):")
-    for z in mode.eigenvalues:
+    for z in eigenvalues:
         sign = "-" if z.imag < 0 else "+"
         print(f"  {z.real:.6g}" if z.imag == 0 else f"  {z.real:.6g} {sign} {abs(z.imag):.6g}j")
-    verdict = "stable (E_r < 0: the shimmy decays)" if mode.stable else "unstable (E_r >= 0: the shimmy grows)"
-    print(f"verdict: {verdict}")
+    print(f"verdict: {verdict(result.E_max, result.instability)}")
     return 0
+
+
+def verdict(E_max: float, instability: Instability) -> str:
+    """The stability verdict from E_max (1/s) and the unstable mode."""
+    if instability is Instability.NONE:
+        return "stable (E_max < 0: every mode decays)"
+    if instability is Instability.SHIMMY:
+        return "unstable: shimmy oscillation (E_max >= 0 is the shimmy pair's: the shimmy grows)"
+    return (f"unstable: static divergence (a real eigenvalue {E_max:.6g} 1/s >= 0: the wheel "
+            "turns away without oscillating)")

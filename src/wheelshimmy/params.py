@@ -312,13 +312,10 @@ class Parameters:
                 f"must be < R0 = {self.R0!r} in (N0 = {self.N0!r} lb, K_T = {self.K_T!r} lb/in)")
 
     def _check_tire_constants(self) -> None:
-        constants = self.tire_constants()
-        for name in ("C", "C1", "K1"):
-            value = getattr(constants, name)
-            if not value > 0:
-                raise ParameterError(
-                    f"tire constant {name} = {value!r} (Eq. 22) at N0 = {self.N0!r} lb, "
-                    f"V0 = {self.V0!r} in/s is out of range: must be > 0")
+        """C, C1, K1, C_L, mu1 (Eq. 22) > 0 at (N0, V0): `validity.check_operating_point`."""
+        from .validity import check_operating_point
+
+        check_operating_point(self)
 
 
 FIELD_INFO: dict[str, FieldInfo] = {
