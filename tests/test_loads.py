@@ -70,8 +70,10 @@ def test_amplitude_matches_full_model_simulation(source, change):
 
 def test_out_of_round_quasi_static_limit():
     """At low speed the suspension and the tire act as springs in series: an
-    out-of-round e3 changes the load by K_T e3 K_s / (K_s + K_T cos^2 nu)."""
-    params = Parameters.paper().replace(V0=1.0, e3=0.05)
+    out-of-round e3 changes the load by K_T e3 K_s / (K_s + K_T cos^2 nu).
+    (e3 = 0.02 in: below 69 in/s C1 of Eq. 22 falls with the load, and at
+    1 in/s the 28 lb cycle of e3 = 0.05 in would reach C1 < 0 above 3113 lb.)"""
+    params = Parameters.paper().replace(V0=1.0, e3=0.02)
     load = normal_load(params, "out_of_round")
     c2 = math.cos(params.nu) ** 2
     expected = params.K_T * params.e3 * params.K_s / (params.K_s + params.K_T * c2)

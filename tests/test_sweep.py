@@ -56,6 +56,9 @@ def test_shimmy_sweep_equals_shimmy_mode_per_point():
                 scale = abs(complex(mode.E_r, mode.omega_s))
                 assert abs(ds["E_r"].values[k, j, i] - mode.E_r) <= 1e-12 * scale
                 assert abs(ds["omega_s"].values[k, j, i] - mode.omega_s) <= 1e-12 * scale
+                assert abs(ds["E_max"].values[k, j, i] - mode.E_max) <= 1e-12 * scale
+                assert ds["instability"].values[k, j, i] == mode.instability
+    assert np.all(ds["status"].values == 0) and "flag_meanings" in ds["status"].attrs
 
 
 def test_result_does_not_depend_on_the_chunking():
@@ -221,7 +224,7 @@ def test_a_damaged_chunk_file_is_deleted_and_recomputed(tmp_path):
     ("shimmy", {"V0": []}, {}, "empty"),
     ("shimmy", {"T": [1.0, np.nan]}, {}, "non-finite"),
     ("shimmy", {"T": [[1.0, 2.0]]}, {}, "one-dimensional"),
-    ("shimmy", {"V0": [0.0, 100.0]}, {}, "V0 = 0.0 in/s is out of range"),
+    ("shimmy", {"V0": [0.0, 100.0]}, {}, "V0 = 0 in/s is out of range"),
     ("shimmy", {"K_s": [0.0, 750.0]}, {}, "at K_s = 0.0: K_s = 0.0 is out of range"),
     ("shimmy", {}, {"case": "B"}, "unknown option 'case'"),
     ("shimmy", {}, {"chunk_points": 0}, "chunk_points"),

@@ -12,6 +12,7 @@ from .cli import UsageError, command
 from .floquet import CASE_DESCRIPTIONS, CASES, FloquetResult, LiouvilleError, shimmy_exponents
 from .linear import shimmy_mode
 from .params import Parameters
+from .validity import mu1_note
 
 
 def _floquet_arguments(parser: argparse.ArgumentParser) -> None:
@@ -65,9 +66,8 @@ def _floquet(args: argparse.Namespace, params: Parameters) -> int:
     try:
         result = shimmy_exponents(params, V0, T, args.delta_N or 0.0, omega, args.case or "A",
                                   e_tol=args.e_tol)
-    except (LiouvilleError, RuntimeError) as err:
-        print(f"wheelshimmy: error: {' '.join(str(err).split())}", file=sys.stderr)
-        return 1
+    except (LiouvilleError, RuntimeError, FloatingPointError) as err:
+        return _failed(err)
     print(f"Eq. 24 with N(t) = N0 + delta_N cos(omega t), case {result.case} "
           f"({CASE_DESCRIPTIONS[result.case]})")
     print(f"V0 = {result.V0:g} in/s, T = {result.T:g} in, N0 = {result.N0:g} lb, "
@@ -75,7 +75,24 @@ def _floquet(args: argparse.Namespace, params: Parameters) -> int:
     print(f"omega = {result.omega:.6g} rad/s (omega/omega_s = {result.omega / mode.omega_s:.6g}), "
           f"period P = {result.period:.6g} s")
     _print_rates(result.floquet, result.e_change, "delta_N = 0", mode)
+    _print_mu1_note(result.mu1_zero, result.N0 - abs(result.delta_N))
     return 0
+
+
+def _failed(err: Exception) -> int:
+    """One line on stderr for a computation that failed; status 1.  The
+    library's advice to raise n_steps becomes the option this command has."""
+    message = " ".join(str(err).split()).replace(
+        "; increase n_steps", "; a smaller --e-tol takes more Magnus steps per period")
+    print(f"wheelshimmy: error: {message}", file=sys.stderr)
+    return 1
+
+
+def _print_mu1_note(mu1_zero: float, N_min: float) -> None:
+    """Say so when mu1 (Eq. 22) changes sign on the load cycle (allowed)."""
+    note = mu1_note(mu1_zero, N_min)
+    if note:
+        print(note)
 
 
 def _print_rates(floquet: FloquetResult, change: float, reference: str, mode) -> None:
@@ -88,7 +105,7 @@ def _print_rates(floquet: FloquetResult, change: float, reference: str, mode) ->
     print(f"Magnus steps per period = {floquet.n_steps} "
           f"(E_max changed by {change:.2g} 1/s on the last doubling)")
     print(f"reference case ({reference}): E_r = {mode.E_r:.6g} 1/s, "
-          f"omega_s = {mode.omega_s:.6g} rad/s")
+          f"omega_s = {mode.omega_s:.6g} rad/s, E_max = {mode.E_max:.6g} 1/s")
     verdict = ("stable (E_max < 0: the shimmy decays)" if floquet.e_max < 0
                else "unstable (E_max >= 0: the shimmy grows)")
     print(f"verdict: {verdict}")
@@ -106,9 +123,8 @@ def _full_model(args: argparse.Namespace, wheel: Parameters, mode) -> int:
                          "follows from the irregularities e1, e3 of --params)")
     try:
         result = orbit_exponents(wheel, e_tol=args.e_tol)
-    except (LiouvilleError, RuntimeError) as err:
-        print(f"wheelshimmy: error: {' '.join(str(err).split())}", file=sys.stderr)
-        return 1
+    except (LiouvilleError, RuntimeError, FloatingPointError) as err:
+        return _failed(err)
     orbit, floquet = result.orbit, result.floquet
     N = orbit.N[:-1]
     print(f"full model (Eq. 21) along its rolling orbit: e1 = {wheel.e1:g} in, "
@@ -119,4 +135,5 @@ def _full_model(args: argparse.Namespace, wheel: Parameters, mode) -> int:
     print(f"normal load on the orbit: {N.min():.6g} to {N.max():.6g} lb "
           f"(N0 = {wheel.N0:g} lb); F_x holding the spin = {orbit.F_x:.6g} lb")
     _print_rates(floquet, result.change, "Eq. 24, perfect wheel", mode)
+    _print_mu1_note(orbit.mu1_zero, float(N.min()))
     return 0

@@ -22,6 +22,7 @@ import numpy as np
 
 from .generated import loads as _loads
 from .params import Parameters
+from .validity import check_load_cycle
 
 SOURCES = tuple(_loads.SOURCE_NAMES)
 
@@ -34,6 +35,7 @@ class NormalLoad:
     delta_N: float   # amplitude of the oscillation (lb)
     omega: float     # its frequency (rad/s)
     phase: float     # Phi (rad)
+    mu1_zero: float = math.nan   # load (lb) where mu1 (Eq. 22) changes sign in the cycle, else NaN
 
     def __call__(self, t):
         """The load at time(s) t (s), lb."""
@@ -47,6 +49,12 @@ def normal_load(params: Parameters, source: str) -> NormalLoad:
     ``"road"`` (delta_p, lam); the speed is ``params.V0``.  The amplitude is
     first order in the irregularity (harmonic balance of the linearised eta
     equation); the other sources' amplitudes in ``params`` are ignored.
+
+    The cycle N0 - |delta_N| <= N <= N0 + |delta_N| must lie in the validity
+    domain (`validity.check_load_cycle`): ``LoadRangeError`` if N or a tire
+    constant C, C1, K1, C_L of Eq. 22 reaches zero or below on it (e.g. a
+    road of delta_p = 5 in, lam = 200 in at 2000 in/s: delta_N = 6387 lb >
+    N0); mu1 changing sign, which Eq. 24 allows, is reported in ``mu1_zero``.
     """
     if source not in SOURCES:
         raise ValueError(f"source = {source!r} is not one of {', '.join(SOURCES)}")
@@ -57,5 +65,11 @@ def normal_load(params: Parameters, source: str) -> NormalLoad:
     _loads.harmonics(params.V0, p, coefficients)
     _loads.frequencies(params.V0, p, omegas)
     n_c, n_s = coefficients[i]
-    return NormalLoad(source=source, N0=params.N0, delta_N=math.hypot(n_c, n_s),
-                      omega=float(omegas[i]), phase=math.atan2(n_s, n_c))
+    delta_N = math.hypot(n_c, n_s)
+    amplitude = {"imbalance": "e1, e2", "out_of_round": "e3", "road": "delta_p, lam"}[source]
+    cycle = check_load_cycle(
+        params, params.V0, params.N0 - delta_N, params.N0 + delta_N, allow_mu1=True,
+        where=f"(the {source.replace('_', '-')} load N0 +- delta_N = {params.N0:.6g} +- {delta_N:.6g} lb "
+              f"of {amplitude} at V0 = {params.V0:.6g} in/s, Eqs. 28-30)")
+    return NormalLoad(source=source, N0=params.N0, delta_N=delta_N, omega=float(omegas[i]),
+                      phase=math.atan2(n_s, n_c), mu1_zero=cycle.mu1_zero)

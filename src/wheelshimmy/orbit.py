@@ -50,6 +50,7 @@ full model agree with ``orbit_exponents`` (tests/test_orbit.py).
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -61,6 +62,7 @@ from .floquet import FloquetResult, converged_monodromy
 from .generated import full_model
 from .params import ParameterError, Parameters
 from .simulate import STATE_NAMES, simulate
+from .validity import check_load_cycle
 
 LATERAL = tuple(STATE_NAMES.index(n) for n in ("Delta", "psi_t", "psi", "psi_dot"))
 """Indices of the lateral states in the full model's state vector."""
@@ -86,6 +88,8 @@ class RollingOrbit:
     residual : the largest periodicity residual of the shooting (eta in in,
         eta' R_e/V0 in, theta' rad/s, theta rad).
     evaluations : one-period integrations the shooting needed.
+    mu1_zero : the load (lb) at which mu1 (Eq. 22) changes sign on the
+        orbit, NaN if it does not (allowed and reported, as for Eq. 24).
     """
 
     params: Parameters
@@ -96,6 +100,7 @@ class RollingOrbit:
     N: np.ndarray
     residual: float
     evaluations: int
+    mu1_zero: float = math.nan
 
     def state(self, name: str) -> np.ndarray:
         """The samples of state ``name`` (one of `STATE_NAMES`)."""
@@ -155,10 +160,47 @@ def rolling_orbit(params: Parameters, *, samples: int = SAMPLES) -> RollingOrbit
     Shooting over one wheel revolution (module docstring): unknowns eta, eta',
     theta' at theta = 0 and the contact-point force F_x; ``params.F_x`` is
     replaced.  Needs e2 = 0, beta = 0, delta_p = 0 (``ParameterError``
-    otherwise).  Raises ``RuntimeError`` if the shooting does not converge or
-    the orbit leaves the symmetric subspace.
+    otherwise).  The orbit must stay in the validity domain: N > 0 and the
+    tire constants of Eq. 22 > 0 at its lowest and highest load
+    (`check_orbit_loads`, ``LoadRangeError``; mu1 changing sign is reported
+    in ``mu1_zero``); when the shooting fails and the steady load of
+    Eqs. 28-30 (`loads.normal_load`) already leaves the domain, that is
+    the ``LoadRangeError`` raised.  Raises ``RuntimeError`` if the shooting
+    does not converge otherwise or the orbit leaves the symmetric subspace.
     """
     check_symmetric(params)
+    try:
+        return _shoot(params, samples)
+    except RuntimeError:
+        _check_linear_load(params)
+        raise
+
+
+def _check_linear_load(params: Parameters) -> None:
+    """``LoadRangeError`` if the first-order load of the irregularities
+    (Eqs. 28-30) leaves the domain: the likely reason a shooting failed."""
+    from .loads import normal_load
+
+    for source, active in (("imbalance", params.e1 != 0.0), ("out_of_round", params.e3 != 0.0)):
+        if active:
+            normal_load(params, source)
+
+
+def check_orbit_loads(orbit: RollingOrbit) -> float:
+    """Raise ``LoadRangeError`` unless N > 0 and the tire constants of
+    Eq. 22 are > 0 between the orbit's lowest and highest load (exact: they
+    are linear in N); returns the load (lb) at which mu1 changes sign on the
+    orbit, NaN if it does not."""
+    p = orbit.params
+    cycle = check_load_cycle(
+        p, p.V0, float(orbit.N.min()), float(orbit.N.max()), allow_mu1=True,
+        where=f"on the rolling orbit (N from {orbit.N.min():.6g} to {orbit.N.max():.6g} lb over one "
+              f"wheel revolution, e1 = {p.e1:.6g} in, e3 = {p.e3:.6g} in, V0 = {p.V0:.6g} in/s)")
+    return cycle.mu1_zero
+
+
+def _shoot(params: Parameters, samples: int) -> RollingOrbit:
+    """`rolling_orbit` after the symmetry check."""
     period = 2.0 * math.pi * params.R_e / params.V0
     ends = np.array([0.0, period])
     spin_scale = params.R_e / params.V0
@@ -188,8 +230,9 @@ def rolling_orbit(params: Parameters, *, samples: int = SAMPLES) -> RollingOrbit
     if drift != 0.0:
         raise RuntimeError(f"rolling orbit left psi = 0 (lateral states up to {drift:.3g}): "
                            "the model is not mirror symmetric with these parameters")
-    return RollingOrbit(params=wheel, F_x=wheel.F_x, period=period, t=t, x=run.x,
-                        N=run.outputs("N"), residual=worst, evaluations=int(solution.nfev))
+    orbit = RollingOrbit(params=wheel, F_x=wheel.F_x, period=period, t=t, x=run.x,
+                         N=run.outputs("N"), residual=worst, evaluations=int(solution.nfev))
+    return dataclasses.replace(orbit, mu1_zero=check_orbit_loads(orbit))
 
 
 def lateral_matrix(orbit: RollingOrbit, params: Parameters | None = None):
@@ -221,7 +264,10 @@ def orbit_exponents(params: Parameters, *, e_tol: float = 1e-6,
 
     Without irregularities the orbit is steady rolling and E_max is the
     largest real part of the full model's lateral eigenvalues there.
+    Raises ``LoadRangeError`` for an orbit outside the validity domain
+    (`check_orbit_loads`; `rolling_orbit` for the other errors).
     """
     orbit = rolling_orbit(params) if orbit is None else orbit
+    check_orbit_loads(orbit)
     result, change = converged_monodromy(lateral_matrix(orbit), orbit.period, e_tol)
     return OrbitExponents(e_max=result.e_max, change=change, floquet=result, orbit=orbit)

@@ -97,7 +97,7 @@ import numpy as np
 import xarray as xr
 from tqdm import tqdm
 
-from . import floquet, linear, orbit
+from . import floquet, linear, orbit, validity
 from .figures import write_atomically
 from .generated import reduced_model
 from .params import FIELD_INFO, ParameterError, Parameters
@@ -105,7 +105,7 @@ from .params import FIELD_INFO, ParameterError, Parameters
 __all__ = ["QUANTITIES", "SweepDefinition", "SweepRun", "StaleStoreError", "compute_chunk",
            "define", "local_executor", "run_sweep", "sweep"]
 
-STORE_FORMAT = 1
+STORE_FORMAT = 2
 """Version of the chunk-store layout; part of every digest."""
 
 
@@ -162,20 +162,21 @@ def _rectangles(start: int, stop: int, width: int):
 
 
 def _shimmy_block(definition: SweepDefinition, params: Parameters, start: int, stop: int):
-    """E_r, omega_s at points [start, stop) of the (T, V0) plane: the kernel
-    of `linear.stability_map`, one call per rectangle; NaN where [B] has not
+    """E_r, omega_s, E_max, instability, status at points [start, stop) of
+    the (T, V0) plane: the kernel of `linear.stability_map`, one call per
+    rectangle; E_r, omega_s NaN (status EIGENSTRUCTURE) where [B] has not
     two real eigenvalues and one complex pair."""
     V0, T = definition.coord("V0"), definition.coord("T")
-    p = params.vector(reduced_model.PARAM_NAMES)
-    values = {name: np.empty(stop - start) for name in ("E_r", "omega_s")}
+    names = ("E_r", "omega_s", "E_max", "instability", "status")
+    values = {name: np.empty(stop - start, QUANTITIES["shimmy"].variables[name][0]) for name in names}
     offset = 0
     for j0, j1, i0, i1 in _rectangles(start, stop, V0.size):
-        shape = (j1 - j0, i1 - i0)
-        E_r, omega_s, ok = np.empty(shape), np.empty(shape), np.empty(shape, dtype=np.bool_)
-        linear._stability_kernel(V0[i0:i1], T[j0:j1], params.N0, p, E_r, omega_s, ok)
-        n = E_r.size
-        values["E_r"][offset:offset + n] = np.where(ok, E_r, np.nan).ravel()
-        values["omega_s"][offset:offset + n] = np.where(ok, omega_s, np.nan).ravel()
+        out = linear.stability_grid(params, V0[i0:i1], T[j0:j1])
+        n = out["E_r"].size
+        for name in names[:4]:
+            values[name][offset:offset + n] = out[name].ravel()
+        values["status"][offset:offset + n] = np.where(
+            out["ok"], validity.Status.OK, validity.Status.EIGENSTRUCTURE).ravel()
         offset += n
     return values
 
@@ -189,24 +190,34 @@ def _floquet_block(definition: SweepDefinition, params: Parameters, start: int, 
     options = definition.option_dict
     e_max, error, steps = floquet.floquet_points(
         params, V0, T, dN, omega, options["case"], e_tol=options["e_tol"], liouville_tol=np.inf)
-    return {"E_max": np.where(error <= options["liouville_tol"], e_max, np.nan),
+    accurate = error <= options["liouville_tol"]
+    finite = np.isfinite(e_max)
+    status = np.where(~finite, validity.Status.NOT_FINITE,
+                      np.where(accurate, validity.Status.OK, validity.Status.LIOUVILLE))
+    return {"E_max": np.where(accurate & finite, e_max, np.nan),
             "liouville_error": error,
-            "n_steps": steps.astype(np.int32)}
+            "n_steps": steps.astype(np.int32),
+            "status": status.astype(np.int8)}
 
 
 def _orbit_block(definition: SweepDefinition, params: Parameters, start: int, stop: int):
     """E_max, F_x, Liouville error at points [start, stop) of the (T, V0)
-    plane: `orbit.orbit_exponents` point by point; NaN where the orbit is
-    not found (RuntimeError) or the Liouville check fails."""
+    plane: `orbit.orbit_exponents` point by point; NaN where the point
+    cannot be computed, with its `validity.Status`: the orbit leaves the
+    validity domain (LoadRangeError: lift-off, tire constant), is not found
+    (RuntimeError), fails the Liouville check, or is not finite."""
     V0, T = definition.coord("V0"), definition.coord("T")
     e_tol = definition.option_dict["e_tol"]
     values = {name: np.full(stop - start, np.nan) for name in ("E_max", "F_x", "liouville_error")}
+    values["status"] = np.full(stop - start, validity.Status.OK, dtype=np.int8)
     for k, flat in enumerate(range(start, stop)):
         j, i = divmod(flat, V0.size)
         try:
             result = orbit.orbit_exponents(params.replace(V0=float(V0[i]), T=float(T[j])),
                                            e_tol=e_tol)
-        except (RuntimeError, floquet.LiouvilleError):
+        except (validity.LoadRangeError, RuntimeError, floquet.LiouvilleError,
+                FloatingPointError) as err:
+            values["status"][k] = validity.status_of(err)
             continue
         values["E_max"][k] = result.e_max
         values["F_x"][k] = result.orbit.F_x
@@ -223,7 +234,12 @@ QUANTITIES: dict[str, Quantity] = {
                                              "Eq. 24; NaN where [B] has no such pair"}),
          "omega_s": (np.float64, {"units": "rad/s", "long_name": "shimmy frequency omega_s",
                                   "description": "imaginary part of the complex eigenvalue pair "
-                                                 "of [B], Eq. 24; NaN where [B] has no such pair"})},
+                                                 "of [B], Eq. 24; NaN where [B] has no such pair"}),
+         "E_max": (np.float64, {"units": "1/s", "long_name": "largest real part E_max",
+                                "description": "largest real part of all eigenvalues of [B], Eq. 24: "
+                                               "stable where E_max < 0"}),
+         "instability": (np.int8, linear.instability_attrs()),
+         "status": (np.int8, validity.status_attrs())},
         {}, 1 << 18, _shimmy_block),
     "floquet": Quantity(
         "floquet", "Floquet exponent of Eq. 24 with N(t) = N0 + delta_N cos(omega t)",
@@ -231,7 +247,8 @@ QUANTITIES: dict[str, Quantity] = {
         {"E_max": (np.float64, {"units": "1/s", "long_name": "largest Floquet exponent E_max (Eq. 31)",
                                 "description": "NaN where the Liouville error exceeds liouville_tol"}),
          "liouville_error": (np.float64, {"units": "1", "long_name": "relative Liouville error"}),
-         "n_steps": (np.int32, {"units": "1", "long_name": "Magnus steps per period"})},
+         "n_steps": (np.int32, {"units": "1", "long_name": "Magnus steps per period"}),
+         "status": (np.int8, validity.status_attrs())},
         {"case": "A", "e_tol": 1e-6, "liouville_tol": 1e-8}, 1 << 11, _floquet_block),
     "orbit": Quantity(
         "orbit", "Floquet exponent of the full model along the rolling orbit of a wheel with "
@@ -240,11 +257,12 @@ QUANTITIES: dict[str, Quantity] = {
         {"E_max": (np.float64, {"units": "1/s", "long_name": "largest Floquet exponent E_max (Eq. 31)",
                                 "description": "lateral variational equation of the full model "
                                                "along its rolling orbit (orbit.orbit_exponents); "
-                                               "NaN where the orbit was not found"}),
+                                               "NaN where the point cannot be computed (see status)"}),
          "F_x": (np.float64, {"units": "lb", "long_name": "contact-point force holding the spin",
                               "description": "constant rolling resistance that keeps the mean "
                                              "spin at V0/R_e on the orbit"}),
-         "liouville_error": (np.float64, {"units": "1", "long_name": "relative Liouville error"})},
+         "liouville_error": (np.float64, {"units": "1", "long_name": "relative Liouville error"}),
+         "status": (np.int8, validity.status_attrs())},
         {"e_tol": 1e-6}, 16, _orbit_block),
 }
 """The quantities a sweep can compute, by name."""
@@ -423,13 +441,9 @@ def _check_shimmy(definition: SweepDefinition, params: Parameters) -> None:
     V0 = definition.coord("V0")
     low, high = float(V0[0]), float(V0[-1])
     if not low > 0:
-        raise ParameterError(f"V0 = {low!r} in/s is out of range: must be > 0 "
+        raise ParameterError(f"V0 = {low:.6g} in/s is out of range: must be > 0 "
                              f"(C1 of Eq. 22 vanishes at V0 = 0 and Eq. 20 divides by C1)")
-    for speed in (low, high):
-        C1 = params.tire_constants(params.N0, speed).C1
-        if not C1 > 0:
-            raise ParameterError(f"V0 = {speed!r} in/s is out of range: the tire constant C1 (Eq. 22) "
-                                 f"there is {C1!r} s/rad at N0 = {params.N0!r} lb and must be > 0")
+    validity.check_speeds(params, low, high, "V0")
 
 
 def _check_floquet_options(definition: SweepDefinition) -> None:
@@ -466,18 +480,12 @@ def _check_floquet(definition: SweepDefinition, params: Parameters) -> None:
             raise ParameterError(f"{name} = {ends[0]!r} {units} is out of range: must be > 0")
     amplitude = max(abs(dN[0]), abs(dN[1]))
     if not model.N0 - amplitude > 0:
-        raise ParameterError(f"delta_N = {amplitude!r} lb is out of range: the normal load "
-                             f"N0 - |delta_N| = {model.N0 - amplitude!r} lb must be > 0")
-    for load in (model.N0 - amplitude, model.N0 + amplitude):
-        for speed in V0:
-            constants = model.tire_constants(load, speed)
-            for name in ("C", "C1", "K1"):
-                value = getattr(constants, name)
-                if not value > 0:
-                    raise ParameterError(
-                        f"tire constant {name} = {value!r} (Eq. 22) at N = {load!r} lb, "
-                        f"V0 = {speed!r} in/s is out of range: must be > 0 over the load cycle "
-                        f"(delta_N = {amplitude!r} lb, case {options['case']})")
+        raise ParameterError(f"delta_N = {amplitude:.6g} lb is out of range: the normal load "
+                             f"N0 - |delta_N| = {model.N0 - amplitude:.6g} lb must be > 0")
+    # exact at the corners: the constants are linear in N and, at a given N, in V0
+    validity.check_load_cycle(model, np.array(V0), model.N0 - amplitude, model.N0 + amplitude,
+                              allow_mu1=True,
+                              where=f"(delta_N up to {amplitude:.6g} lb, case {options['case']})")
 
 
 # -- the task ----------------------------------------------------------------------------

@@ -11,6 +11,7 @@ import numpy as np
 from .cli import UsageError, command
 from .params import Parameters
 from .sweep import QUANTITIES, StaleStoreError, local_executor, run_sweep
+from .validity import Status
 
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 
@@ -153,4 +154,8 @@ def _sweep(args: argparse.Namespace, params: Parameters) -> int:
     print(f"{out}: {args.quantity} on {shape} = {run.chunks} chunk{'s' * (run.chunks != 1)}; "
           f"{run.chunks_computed} computed, {run.chunks_reused} already done; "
           f"{run.points_computed} points in {run.seconds:.3g} s = {run.points_per_second:.4g} points/s")
+    codes, counts = np.unique(dataset["status"].values, return_counts=True)
+    failed = [f"{n} {Status(c).name.lower()}" for c, n in zip(codes, counts) if c != Status.OK]
+    if failed:
+        print(f"note: points not computed (NaN, see the status variable): {', '.join(failed)}")
     return 0

@@ -263,17 +263,16 @@ class LoadCycle:
     N_max: float | np.ndarray
     mu1_zero: float | np.ndarray
 
-    @property
-    def note(self) -> str:
-        """One line on mu1 changing sign in the cycle, or ""."""
-        zero = np.asarray(self.mu1_zero, dtype=float)
-        if not np.isfinite(zero).any():
-            return ""
-        k = int(np.flatnonzero(np.isfinite(zero.ravel()))[0])
-        low = float(np.broadcast_to(self.N_min, zero.shape).ravel()[k])
-        return (f"note: mu1 (Eq. 22) changes sign at N = {float(zero.ravel()[k]):.6g} lb inside the "
-                f"load cycle (N down to {low:.6g} lb): below it the aligning torque turns the wheel "
-                f"away from the slip")
+
+def mu1_note(mu1_zero: float, N_min: float) -> str:
+    """One line saying that mu1 (Eq. 22) changes sign at the load
+    ``mu1_zero`` (lb) inside a load cycle reaching down to ``N_min`` (lb);
+    "" when ``mu1_zero`` is NaN (no sign change)."""
+    if not math.isfinite(mu1_zero):
+        return ""
+    return (f"note: mu1 (Eq. 22) changes sign at N = {mu1_zero:.6g} lb inside the load cycle "
+            f"(N down to {N_min:.6g} lb): below it the aligning torque turns the wheel away "
+            f"from the slip")
 
 
 def check_load_cycle(params, V0, N_min, N_max, *, allow_mu1: bool = False,
@@ -299,8 +298,8 @@ def check_load_cycle(params, V0, N_min, N_max, *, allow_mu1: bool = False,
     if bad.any():
         i = np.flatnonzero(bad.ravel())[0]
         raise LoadRangeError(
-            f"normal load N = {low.ravel()[i]:.6g} lb is out of range: the tire leaves the road "
-            f"(N must be > 0){suffix(i)}", "N")
+            f"normal load N = {low.ravel()[i]:.6g} lb is out of range: must be > 0, the tire "
+            f"leaves the road{suffix(i)}", "N")
     for N in (low, high):
         constants = params.tire_constants(N, V0)
         for name, info in CHECKED_CONSTANTS.items():
