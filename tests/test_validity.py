@@ -233,13 +233,17 @@ def test_floquet_full_model_refuses_an_orbit_below_the_c1_zero_load(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["p.toml"]
 
 
-def test_floquet_reports_mu1_changing_sign_in_the_cycle(tmp_path):
-    result = shimmy_exponents(PAPER, 1000.0, 4.0, 800.0, 155.0)
+def test_floquet_reports_mu1_changing_sign_in_the_cycle(capsys):
+    """delta_N = 800 lb about 3100 lb reaches below mu1 = 0 at
+    3100 - 8900/12.129 = 2366.2 lb (allowed by Eq. 24, reported)."""
+    from wheelshimmy.cli import main
+
+    result = shimmy_exponents(PAPER, 2000.0, 4.0, 800.0, 200.0, n_steps=256)
     assert result.mu1_zero == pytest.approx(3100 - 8900 / 12.129, rel=1e-12)
-    assert math.isnan(shimmy_exponents(PAPER, 1000.0, 4.0, 300.0, 155.0).mu1_zero)
-    out = run("floquet", "--V0", 1000, "--T", 4, "--delta-N", 800, cwd=tmp_path)
-    assert out.returncode == 0, out.stderr
-    assert "note: mu1 (Eq. 22) changes sign at N = 2366.22 lb" in out.stdout
+    assert math.isnan(shimmy_exponents(PAPER, 2000.0, 4.0, 300.0, 200.0, n_steps=256).mu1_zero)
+    assert main(["floquet", "--V0", "2000", "--T", "4", "--delta-N", "800", "--omega", "200",
+                 "--e-tol", "1e-3"]) == 0
+    assert f"note: mu1 (Eq. 22) changes sign at N = {3100 - 8900 / 12.129:.6g} lb" in capsys.readouterr().out
 
 
 def test_load_range_error_lives_in_validity_and_stays_importable_from_floquet():

@@ -199,6 +199,7 @@ def unbalanced_diagram(params: Parameters, V0_grid, T_grid) -> dict:
     e_max, error, steps, dN, om = unbalanced_exponents(params, V0, T)
     reference = stability_map(params, V0_grid, T_grid)
     return {"V0": V0_grid, "T": T_grid, "E_max": e_max, "E_r": reference["E_r"].values,
+            "E_max_reference": reference["E_max"].values,
             "omega_s": reference["omega_s"].values, "liouville_error": error,
             "n_steps": steps, "delta_N": dN, "omega": om}
 
@@ -444,12 +445,14 @@ def fig14(params: Parameters, out_dir: Path) -> list[Path]:
 
 
 def _diagram(ax, d, first, second, trails) -> list:
-    """Shade the reference (E_r) and unbalanced-wheel (E_max) regions; the legend handles."""
+    """Shade the reference (its E_max over all eigenvalues of [B], of the
+    sign of E_r on this plane) and unbalanced-wheel (E_max) regions; the
+    legend handles."""
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
     V0, T = d["V0"], d["T"]
-    ref_unstable = d["E_r"] > 0
+    ref_unstable = d["E_max_reference"] > 0
     new_unstable = (d["E_max"] > 0) & ~ref_unstable
     ax.contourf(V0, T, ref_unstable.astype(float), levels=[-0.5, 0.5, 1.5],
                 colors=["#cfe3f5", "#f7d0c8"])

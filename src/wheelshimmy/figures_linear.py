@@ -36,17 +36,20 @@ def _grid(params: Parameters):
 
 
 def _stability_diagram(ax, ds, *, contours: bool) -> list:
-    """Shade the stable (E_r < 0) and unstable regions, draw E_r = 0 and,
-    with ``contours``, labelled contours of E_r and omega_s; the legend handles."""
+    """Shade the stable (E_max < 0: every eigenvalue of [B] decays) and
+    unstable regions, draw E_r = 0 and, with ``contours``, labelled contours
+    of E_r and omega_s; the legend handles.  (On the paper's plane the real
+    eigenvalues are negative, so E_max and E_r have the same sign and the
+    E_r = 0 line bounds the regions: tests/test_validity.py.)"""
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
     V0, T = ds["V0"].values, ds["T"].values
     E_r, omega_s = ds["E_r"].values, ds["omega_s"].values
-    ax.contourf(V0, T, E_r, levels=[-np.inf, 0.0, np.inf], colors=[_STABLE, _UNSTABLE])
+    ax.contourf(V0, T, ds["E_max"].values, levels=[-np.inf, 0.0, np.inf], colors=[_STABLE, _UNSTABLE])
     ax.contour(V0, T, E_r, levels=[0.0], colors="black", linewidths=2.2)
-    handles = [Patch(color=_STABLE, label="stable ($E_r < 0$)"),
-               Patch(color=_UNSTABLE, label="unstable ($E_r > 0$)"),
+    handles = [Patch(color=_STABLE, label="stable ($E_{max} < 0$)"),
+               Patch(color=_UNSTABLE, label="unstable ($E_{max} > 0$)"),
                Line2D([], [], color="black", lw=2.2, label="$E_r = 0$")]
     if contours:
         er = ax.contour(V0, T, E_r, levels=_E_R_LEVELS, colors="0.3", linewidths=0.9,

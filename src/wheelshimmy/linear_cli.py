@@ -29,7 +29,11 @@ def _stability(args: argparse.Namespace, params: Parameters) -> int:
     except EigenstructureError:
         mode = None
     except ValueError as err:
-        raise UsageError(str(err)) from None
+        message = str(err)
+        typed = [name for name in ("V0", "T") if getattr(args, name) is not None]
+        if any(message.startswith(f"{name} = ") for name in typed):
+            message = f"--{message}"              # the option the user typed
+        raise UsageError(message) from None
     print(f"reference case at V0 = {result.V0:g} in/s, T = {result.T:g} in, N0 = {params.N0:g} lb")
     if mode is None:
         print("shimmy mode: none ([B] has not two real eigenvalues and one complex pair)")

@@ -59,8 +59,10 @@ on this machine), and reuses them for every later chunk.
 Resuming
 --------
 With ``out=PATH`` finished chunks go to the chunk store ``PATH.chunks/``
-as they arrive: ``manifest.json`` (the sweep's definition and its SHA-256
-digest) and one ``chunk-NNNNNNNN.npz`` per chunk, each written to a
+as they arrive (the store is created with the first finished chunk, so a
+sweep that fails before leaves nothing): ``manifest.json`` (the sweep's
+definition and its SHA-256 digest) and one ``chunk-NNNNNNNN.npz`` per
+chunk, each written to a
 temporary name and renamed into place (`os.replace`, atomic), so a chunk
 file is complete or absent whatever kills the process.  Run again with the
 same definition, the sweep computes only the chunks that have no file;
@@ -591,9 +593,9 @@ class ChunkStore:
         self.definition = definition
         self.run = uuid.uuid4().hex
         manifest = path / "manifest.json"
+        self._manifest = None
         if path.exists() and not resume:
             shutil.rmtree(path)
-        path.mkdir(parents=True, exist_ok=True)
         for leftover in path.glob(".*.tmp"):
             leftover.unlink()
         if manifest.exists() or self.done():
@@ -607,10 +609,10 @@ class ChunkStore:
                     f"{definition.digest[:12]}): repeat that sweep's arguments to resume it, "
                     f"discard it (resume=False, --restart) or write to another output")
         else:
-            text = json.dumps({"digest": definition.digest, "shape": list(definition.shape),
-                               "n_chunks": definition.n_chunks, "definition": definition.describe()},
-                              indent=1)
-            write_atomically(manifest, lambda temporary: temporary.write_text(text))
+            # written with the first chunk: a sweep that fails before leaves nothing
+            self._manifest = json.dumps({"digest": definition.digest, "shape": list(definition.shape),
+                                         "n_chunks": definition.n_chunks,
+                                         "definition": definition.describe()}, indent=1)
 
     def chunk_path(self, index: int) -> Path:
         return self.path / f"chunk-{index:08d}.npz"
@@ -621,6 +623,10 @@ class ChunkStore:
 
     def write(self, index: int, values: dict) -> None:
         start, stop = self.definition.chunk_range(index)
+        if self._manifest is not None:
+            self.path.mkdir(parents=True, exist_ok=True)
+            text, self._manifest = self._manifest, None
+            write_atomically(self.path / "manifest.json", lambda temporary: temporary.write_text(text))
 
         def save(temporary: Path) -> None:
             with open(temporary, "wb") as file:  # a file object: np.savez adds no suffix
