@@ -100,6 +100,22 @@ def test_load_intervals_are_where_eq_22_vanishes():
     assert [name for name in validity.CHECKED_CONSTANTS] == ["C", "C1", "K1", "C_L", "mu1"]
 
 
+def test_domain_loads_intersect_every_constant():
+    """At 1000 in/s the domain of Table 2 is mu1 > 0 (N > 2366.2 lb) up to
+    K1 > 0 (N < 18119 lb); without mu1 the lower end is C1's 2152.8 lb."""
+    t = TABLE_2
+    low, high, low_name, high_name = validity.domain_loads(PAPER, 1000.0)
+    assert (low_name, high_name) == ("mu1", "K1")
+    assert low == pytest.approx(3100 - t["mu1f"] / t["mu1v"]) and high == pytest.approx(3100 - t["K1f"] / t["K1v"])
+    low, _, low_name, _ = validity.domain_loads(PAPER, 1000.0, allow_mu1=True)
+    assert low_name == "C1" and low == pytest.approx(
+        3100 - t["C1fv"] * 1000 / (t["C1v"] + t["C1vv"] * 1000))
+    # at 10 in/s C1 > 0 only below 3100 - C1fv V / (C1v + C1vv V) = 3249.6 lb
+    low, high, _, high_name = validity.domain_loads(PAPER, 10.0)
+    assert high_name == "C1" and high == pytest.approx(3100 - t["C1fv"] * 10 / (t["C1v"] + t["C1vv"] * 10))
+    assert low == pytest.approx(3100 - t["mu1f"] / t["mu1v"])
+
+
 def test_reference_case_and_paper_as_printed_are_inside_the_domain():
     """The paper's reference case and Table 2 as printed (mu1 = 8.9 in lb/rad
     > 0 at exactly N0 = 3100 lb) are valid; every constant is positive there."""
@@ -251,6 +267,23 @@ def test_load_range_error_lives_in_validity_and_stays_importable_from_floquet():
     assert issubclass(validity.LoadRangeError, ParameterError)
 
 
+def test_status_codes_name_what_stopped_a_point():
+    from wheelshimmy.linear import EigenstructureError
+
+    cases = [(validity.LoadRangeError("x", "N"), validity.Status.LIFT_OFF),
+             (validity.LoadRangeError("x", "C1"), validity.Status.TIRE_CONSTANT),
+             (LiouvilleError("x"), validity.Status.LIOUVILLE),
+             (EigenstructureError("x"), validity.Status.EIGENSTRUCTURE),
+             (FloatingPointError("x"), validity.Status.NOT_FINITE),
+             (RuntimeError("rolling orbit not found"), validity.Status.NO_ORBIT)]
+    for error, status in cases:
+        assert validity.status_of(error) is status
+    attrs = validity.status_attrs()
+    assert attrs["flag_values"].tolist() == list(range(len(validity.Status)))
+    assert len(attrs["flag_meanings"].split()) == len(validity.Status)
+    assert all(s.description for s in validity.Status)
+
+
 def test_liouville_advice_names_an_option_the_command_has(capsys):
     from wheelshimmy.floquet_cli import _failed
 
@@ -297,6 +330,18 @@ def test_shimmy_sweep_outside_the_domain_writes_nothing(tmp_path):
     refused(run("sweep", "shimmy", "--params", path, "--V0", "10:3000:5", "--out", "s.nc",
                 cwd=tmp_path), "C1", "V0 > 47.1026 in/s")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["p.toml"]
+
+
+def test_a_sweep_that_fails_before_its_first_chunk_leaves_nothing(tmp_path, monkeypatch):
+    from wheelshimmy import sweep as sweep_module
+
+    def broken(definition, index, numba_threads=None):
+        raise RuntimeError("chunk failed")
+
+    monkeypatch.setattr(sweep_module, "compute_chunk", broken)
+    with pytest.raises(RuntimeError, match="chunk failed"):
+        sweep_module.run_sweep("shimmy", {"V0": [1000.0], "T": [4.0]}, out=tmp_path / "s.nc")
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_shimmy_sweep_gives_E_max_and_status_where_there_is_no_pair():

@@ -8,10 +8,22 @@ negative eigenvalues and one complex-conjugate pair E_r +- i omega_s: the
 shimmy mode.  E_r (1/s) is its growth (> 0) or decay (< 0) rate and
 omega_s (rad/s) its frequency (Section 3, "The Reference Case", Fig. 9).
 
-`shimmy_mode` evaluates one point with LAPACK (numpy.linalg.eigvals);
+Stability is decided by every eigenvalue: E_max (1/s), the largest real
+part of all four, is < 0 for a stable point, and `Instability` names the
+mode that grows otherwise -- the shimmy oscillation (the complex pair) or a
+static divergence (a real eigenvalue >= 0, e.g. +32.88 1/s at V0 = 1000
+in/s with a negative trail T = -5 in, where the pair decays).  On the
+paper's plane the real eigenvalues are negative, so E_max has the sign of
+E_r there (and equals it wherever the pair is the rightmost).  Every point
+must lie in the validity domain (`validity.check_speeds`: the tire
+constants of Eq. 22 > 0 at N0 and the speed).
+
+`shimmy_mode` evaluates one point with LAPACK (numpy.linalg.eigvals),
+`eigenstability` too, whatever the structure of the eigenvalues;
 `stability_map` evaluates a grid in a compiled, parallel kernel that finds
 the roots of the characteristic polynomial of [B]; `resonance_speed`
-solves Eq. 27 (wheel rotation rate = harmonic x shimmy frequency).
+solves Eq. 27 (wheel rotation rate = harmonic x shimmy frequency; speeds
+where [B] has no complex pair have no shimmy frequency and no resonance).
 
 Units: V0 in/s, T in, N lb, E_r 1/s, omega_s rad/s.
 """

@@ -30,6 +30,8 @@ not sampled.
 What lives here:
 
 * `CHECKED_CONSTANTS`: the table above (name -> `TireConstantInfo`);
+* `load_interval`, `speed_interval`, `domain_loads`: where Eq. 22 keeps
+  the constants (and N) positive;
 * `check_operating_point`: the check `Parameters` runs at (N0, V0);
 * `check_load_cycle`, `check_shimmy_cycle`: the check of a load cycle
   (Eqs. 24, 30, the rolling orbit, the steady loads of Eqs. 28-30), with
@@ -131,15 +133,18 @@ def status_attrs() -> dict:
 
 
 def status_of(error: BaseException) -> Status:
-    """The `Status` of a point whose computation raised ``error``."""
+    """The `Status` of a point whose computation raised ``error`` (any
+    other error than these is a rolling orbit not found: ``NO_ORBIT``)."""
+    from .floquet import LiouvilleError     # they import this module
+    from .linear import EigenstructureError
+
     if isinstance(error, OutOfDomainError):
         return Status.LIFT_OFF if error.quantity == "N" else Status.TIRE_CONSTANT
     if isinstance(error, FloatingPointError):
         return Status.NOT_FINITE
-    name = type(error).__name__
-    if name == "LiouvilleError":
+    if isinstance(error, LiouvilleError):
         return Status.LIOUVILLE
-    if name == "EigenstructureError":
+    if isinstance(error, EigenstructureError):
         return Status.EIGENSTRUCTURE
     return Status.NO_ORBIT
 
@@ -173,6 +178,29 @@ def load_interval(params, name: str, V: float | None = None) -> tuple[float, flo
     default ``params.V0``); (nan, nan) if there is none."""
     V = params.V0 if V is None else float(V)
     return _positive_interval(*_load_law(params, name, V), params.N_ref)
+
+
+def domain_loads(params, V: float | None = None, *, allow_mu1: bool = False):
+    """The open load interval (lb) of the validity domain at speed V (in/s,
+    default ``params.V0``): N > 0 and every checked constant > 0 (mu1 left
+    out with ``allow_mu1``), as ``(N_lo, N_hi, lo_name, hi_name)`` with the
+    quantity that sets each end ("N" for N = 0, None for no upper end) --
+    the thresholds a simulation's events watch.  (nan, nan, name, name) when
+    the domain is empty at V."""
+    low, high, low_name, high_name = 0.0, math.inf, "N", None
+    for name in CHECKED_CONSTANTS:
+        if name == "mu1" and allow_mu1:
+            continue
+        a, b = load_interval(params, name, V)
+        if math.isnan(a):
+            return math.nan, math.nan, name, name
+        if a > low:
+            low, low_name = a, name
+        if b < high:
+            high, high_name = b, name
+    if not low < high:
+        return math.nan, math.nan, low_name, high_name
+    return low, high, low_name, high_name
 
 
 def speed_interval(params, name: str, N: float | None = None) -> tuple[float, float]:
