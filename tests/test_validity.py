@@ -15,7 +15,7 @@ import sys
 import numpy as np
 import pytest
 import xarray as xr
-from hypothesis import given, settings
+from hypothesis import event, given, settings
 from hypothesis import strategies as st
 
 from wheelshimmy import Parameters, floquet, validity
@@ -375,6 +375,7 @@ def test_property_linear_analyses_are_refused_or_finite_and_agree(gear, T):
     try:
         params = PAPER.replace(**gear)
     except validity.OutOfDomainError as err:
+        event(f"refused: {err.quantity}")
         assert values[err.quantity] <= 0 and "\n" not in str(err)
         assert all(values[n] > 0 for n in list(values)[:list(values).index(err.quantity)])
         return
@@ -384,8 +385,10 @@ def test_property_linear_analyses_are_refused_or_finite_and_agree(gear, T):
     try:
         mode = shimmy_mode(params, gear["V0"], T)
     except EigenstructureError:
+        event("no shimmy pair")
         assert np.count_nonzero(z.imag > 0) != 1 or np.count_nonzero(z.imag == 0) != 2
     else:
+        event(f"shimmy mode, {mode.instability.name.lower()}")
         assert np.isfinite([mode.E_r, mode.omega_s, mode.E_max]).all()
         assert mode.E_max == pytest.approx(top.real, rel=1e-9, abs=1e-9)
         assert mode.stable == (top.real < 0) or abs(top.real) < 1e-9
@@ -407,8 +410,10 @@ def test_property_normal_load_is_refused_or_inside_the_domain(e1, e3, delta_p, l
     try:
         load = normal_load(params, source)
     except validity.LoadRangeError as err:
+        event(f"refused: {err.quantity}")
         assert err.quantity in ("N", "C", "C1", "K1", "C_L") and "\n" not in str(err)
         return
+    event("inside")
     assert np.isfinite([load.delta_N, load.omega, load.phase]).all()
     assert load.delta_N >= 0 and load.omega > 0
     low, high = PAPER.N0 - load.delta_N, PAPER.N0 + load.delta_N
@@ -433,9 +438,11 @@ def test_property_floquet_exponents_are_refused_or_finite_and_agree(V0, T, ratio
     inside = all(v[n] > 0 for v in ends for n in ("C", "C1", "K1", "C_L"))
     try:
         result = shimmy_exponents(PAPER, V0, T, delta_N, omega)
-    except validity.LoadRangeError:
+    except validity.LoadRangeError as err:
+        event(f"refused: {err.quantity}")
         assert not inside
         return
+    event("computed")
     assert inside
     assert math.isfinite(result.e_max) and result.e_max == max(result.exponents)
     xi = np.abs(np.linalg.eigvals(result.floquet.W)).max()
