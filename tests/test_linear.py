@@ -257,7 +257,8 @@ def test_stability_command(T, verdict):
     eigen_lines = result.stdout.split("eigenvalues of [B] (1/s):\n")[1].splitlines()[:4]
     assert len(eigen_lines) == 4
     last = result.stdout.splitlines()[-1]
-    assert last.startswith(f"verdict: {verdict}") and ("shimmy oscillation" in last) == (verdict == "unstable")
+    assert last.startswith(f"verdict: {verdict}")
+    assert ("shimmy oscillation" in last) == (verdict == "unstable")
 
 
 @pytest.mark.parametrize("args, name", [

@@ -174,24 +174,26 @@ def test_load_dependent_tire_constants_must_be_positive():
     # C = .75e-4 + .33548e-7 (800 - 3100) < 0
     # C = .75e-4 + .33548e-7 (N - 3100) > 0 for N > 3100 - .75e-4/.33548e-7 = 864.397 lb
     _raises(r"^tire constant C = -2.1604e-06 rad/lb \(Eq. 22\) at N0 = 800 lb, V0 = 1000 in/s "
-            r"is out of range: must be > 0; Eq. 22 keeps C > 0 for N0 > 864.397 lb$", N0=800.0)
+            r"is out of range: must be > 0; Eq. 22 keeps C > 0 for N0 > 864.397 lb at every speed$", N0=800.0)
     # C1 = C1fv V0 < 0
     _raises(r"^tire constant C1 = .* N0 = 3100 lb, V0 = 1000", C1fv=-1e-6)
     # K1 = 1615 - 1 (5000 - 3100) < 0
-    _raises(r"^tire constant K1 = .* N0 = 5000 lb.* for N0 < 4715 lb$", K1v=-1.0, N0=5000.0)
+    _raises(r"^tire constant K1 = .* N0 = 5000 lb.* for N0 < 4715 lb at every speed$", K1v=-1.0, N0=5000.0)
     # C_L = 8.9 + 0.02 (N - 3100) < 0 below N = 2655 lb (with CLv = 0.02 for Table 2's 0.0015914)
-    _raises(r"^tire constant C_L = -5.1 lb s/in .* for N0 > 2655 lb$", CLv=0.02, N0=2400.0)
+    _raises(r"^tire constant C_L = -5.1 lb s/in .* for N0 > 2655 lb at every speed$", CLv=0.02, N0=2400.0)
 
 
 def test_mu1_sign_is_checked_at_the_operating_point():
     """mu1 = mu1f + mu1v (N0 - 3100) = 8900 - 12.129 x 800 = -803.2 in lb/rad
     at N0 = 2300 lb: refused, with the load where Eq. 22 makes it > 0."""
     zero = 3100.0 - 0.89e4 / 12.129
-    _raises(rf"^tire constant mu1 = -803.2 in lb/rad .* N0 = 2300 lb.* for N0 > {zero:.6g} lb$", N0=2300.0)
+    _raises(rf"^tire constant mu1 = -803.2 in lb/rad .* N0 = 2300 lb.* "
+            rf"for N0 > {zero:.6g} lb at every speed$", N0=2300.0)
     _raises(r"^tire constant mu1 = -1e\+06", mu1f=-1e6)
     # Table 2 as printed: mu1 = 8.9 in lb/rad at exactly N0 = 3100 lb is valid, 2500 lb is not
     assert Parameters.paper_as_printed().tire_constants().mu1 == 8.9
-    _raises(r"^tire constant mu1 = .* N0 = 2500 lb.* for N0 > 3099.27 lb$", mu1f=8.9, N0=2500.0)
+    _raises(r"^tire constant mu1 = .* N0 = 2500 lb.* for N0 > 3099.27 lb at every speed$",
+            mu1f=8.9, N0=2500.0)
 
 
 def test_replace_validates_and_names_unknown_keys():

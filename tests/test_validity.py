@@ -106,7 +106,8 @@ def test_domain_loads_intersect_every_constant():
     t = TABLE_2
     low, high, low_name, high_name = validity.domain_loads(PAPER, 1000.0)
     assert (low_name, high_name) == ("mu1", "K1")
-    assert low == pytest.approx(3100 - t["mu1f"] / t["mu1v"]) and high == pytest.approx(3100 - t["K1f"] / t["K1v"])
+    assert low == pytest.approx(3100 - t["mu1f"] / t["mu1v"])
+    assert high == pytest.approx(3100 - t["K1f"] / t["K1v"])
     low, _, low_name, _ = validity.domain_loads(PAPER, 1000.0, allow_mu1=True)
     assert low_name == "C1" and low == pytest.approx(
         3100 - t["C1fv"] * 1000 / (t["C1v"] + t["C1vv"] * 1000))

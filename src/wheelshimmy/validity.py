@@ -235,7 +235,7 @@ def valid_range(params, name: str, N: float, V: float, load: str = "N") -> str:
         text += f" and at {load} = {N:.6g} lb " + _interval_text(*speed_interval(params, name, N),
                                                                     "V0", "in/s")
     else:
-        text += " " + _interval_text(low, high, load, "lb")
+        text += " " + _interval_text(low, high, load, "lb") + " at every speed"
     return text
 
 
