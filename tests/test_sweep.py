@@ -76,6 +76,7 @@ def test_floquet_sweep_equals_shimmy_exponents_per_point():
     ds = sweep("floquet", axes, chunk_points=3)
     assert ds["E_max"].dims == ("N0", "delta_N", "omega", "T", "V0")
     assert np.all(ds["liouville_error"].values <= 1e-8)
+    assert np.all(ds["status"].values == 0)
     for index in np.ndindex(ds["E_max"].shape):
         point = {d: float(ds[d].values[i]) for d, i in zip(ds["E_max"].dims, index)}
         steps = int(ds["n_steps"].values[index])
@@ -92,6 +93,7 @@ def test_orbit_sweep_equals_orbit_exponents_per_point():
     ds = sweep("orbit", axes, chunk_points=3)
     assert ds["E_max"].dims == ("e1", "T", "V0")
     assert np.all(ds["liouville_error"].values <= 1e-8)
+    assert np.all(ds["status"].values == 0)
     for index in np.ndindex(ds["E_max"].shape):
         point = {d: float(ds[d].values[i]) for d, i in zip(ds["E_max"].dims, index)}
         ref = orbit_exponents(PAPER.replace(**point))
