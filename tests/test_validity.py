@@ -152,6 +152,20 @@ def _fields(changes):
     return fields
 
 
+def test_analyses_at_a_speed_outside_the_domain_are_refused():
+    """A 5000 lb gear: C1 < 0 below 47.1 in/s (Eq. 22), so [B] at 20 in/s is
+    refused by every analysis that evaluates it there."""
+    from wheelshimmy.forced import wobble_response
+    from wheelshimmy.linear import eigenstability
+
+    heavy = PAPER.replace(N0=5000.0)
+    for analysis in (shimmy_mode, eigenstability, wobble_response):
+        with pytest.raises(validity.OutOfDomainError, match=r"^V0 = 20 in/s .*C1.*V0 > 47.1026 in/s"):
+            analysis(heavy, 20.0, 4.0)
+    with pytest.raises(validity.OutOfDomainError, match="C1"):
+        stability_map(heavy, [20.0, 100.0], [4.0])
+
+
 def test_stability_command_refuses_n0_2300(tmp_path):
     """N0 = 2300 lb: mu1 = 8900 + 12.129 (2300 - 3100) = -803.2 in lb/rad."""
     path = write_params(tmp_path / "p.toml", N0=2300.0)

@@ -52,6 +52,7 @@ from . import simulate as sim
 from .figures import figure, save_csv, write_atomically
 from .generated import full_model, reduced_model
 from .params import Parameters
+from .validity import check_speeds
 
 __all__ = [
     "DEFAULT_BETA",
@@ -114,9 +115,12 @@ def wobble_amplitudes(params: Parameters, V0: float, T: float) -> np.ndarray:
     ``omega_c = V0/R_e`` (Eq. 26), at speed V0 (in/s), trail T (in) and the
     mean load ``params.N0`` (see the module docstring).  Raises
     `UnstableReferenceError` where the homogeneous system has an eigenvalue
-    with a real part >= 0, ValueError for V0 <= 0 or a non-finite T.
+    with a real part >= 0, ValueError for V0 <= 0 or a non-finite T, and
+    `validity.OutOfDomainError` (a ValueError) for a tire constant of
+    Eq. 22 <= 0 at (N0, V0).
     """
     V0, T = _checked_point(V0, T)
+    check_speeds(params, V0, V0, "V0")
     p = params.vector(reduced_model.PARAM_NAMES)
     B = np.empty((4, 4))
     w = np.empty((4, 2))
