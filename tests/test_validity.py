@@ -219,6 +219,26 @@ def test_verdicts_agree_with_the_rightmost_eigenvalue_on_the_paper_plane():
     assert np.all(E_max[(E_r > 0) & pair_rightmost] == E_r[(E_r > 0) & pair_rightmost])
 
 
+def test_claim_points_have_the_shimmy_pair_rightmost():
+    """Where the claims compare a Floquet E_max with the reference case (the
+    points of Figs. 12-14, the resonance curves omega_c = omega_s, 2 omega_s
+    and 10-50 % off them), the reference E_max over all eigenvalues of [B]
+    (LAPACK here) is E_r exactly: the claims are unchanged by deciding with it."""
+    from wheelshimmy.linear import resonance_speed
+
+    points = [(2000.0, 5.0), (1000.0, 6.0), (500.0, 6.5)]
+    for T in np.linspace(0.0, 8.0, 9):
+        second = resonance_speed(PAPER, T, 2)
+        points += [(f * second, T) for f in (0.5, 0.7, 0.9, 1.0, 1.1, 1.3) if 50 <= f * second <= 3000]
+        points.append((resonance_speed(PAPER, T, 1), T))
+    for V0, T in points:
+        z = eigenvalues_of_B(PAPER, V0, T)
+        top = z[np.argmax(z.real)]
+        assert top.imag != 0, (V0, T)
+        mode = shimmy_mode(PAPER, V0, T)
+        assert mode.E_max == mode.E_r
+
+
 # -- section 2: the tire on the ground, the constants in range --------------------------------
 
 def test_normal_load_refuses_a_road_that_lifts_the_tire():

@@ -217,14 +217,16 @@ def floquet_effect(params: Parameters, V0: float, T: float, delta_N: float, rati
                    case: str = "A") -> np.ndarray:
     """E_max - E_r (1/s): the change of the growth rate of the shimmy by a
     load oscillation delta_N (lb) at omega = ratio * omega_s (Eq. 30-31,
-    `floquet.shimmy_exponents`) against the reference case (`linear.shimmy_mode`),
-    at each of ``ratios``; E_max of tire-constant ``case`` (Fig. 14)."""
+    `floquet.shimmy_exponents`) against the reference case (`linear.shimmy_mode`,
+    its E_max over all eigenvalues of [B], which is E_r at the points of
+    Figs. 12-14: tests/test_validity.py), at each of ``ratios``; E_max of
+    tire-constant ``case`` (Fig. 14)."""
     from .floquet import shimmy_exponents
     from .linear import shimmy_mode
 
     mode = shimmy_mode(params, V0, T)
     return np.array([shimmy_exponents(params, V0, T, delta_N, r * mode.omega_s, case).e_max
-                     for r in np.atleast_1d(ratios)]) - mode.E_r
+                     for r in np.atleast_1d(ratios)]) - mode.E_max
 
 
 def peak_floquet_effect(params: Parameters, V0: float, T: float, delta_N: float,
@@ -246,9 +248,11 @@ def unbalanced_on_resonance(params: Parameters, T: float, V0: float | None = Non
                             e1: float = 0.25, e2: float = 0.0) -> tuple[float, float, float]:
     """At trail T (in) and speed V0 (in/s; default on the parametric
     resonance omega_c = 2 omega_s, `linear.resonance_speed` harmonic 2):
-    (V0, E_r of the reference case, E_max of the wheel with static
-    imbalance e1, e2 (in)), the load from `loads.normal_load` (Eq. 29-30,
-    omega = omega_c) and E_max from `floquet.shimmy_exponents` (Eq. 31)."""
+    (V0, E_r of the reference case -- its E_max over all eigenvalues of [B],
+    which is E_r on and near the resonance curve: tests/test_validity.py --,
+    E_max of the wheel with static imbalance e1, e2 (in)), the load from
+    `loads.normal_load` (Eq. 29-30, omega = omega_c) and E_max from
+    `floquet.shimmy_exponents` (Eq. 31)."""
     from .floquet import shimmy_exponents
     from .linear import resonance_speed, shimmy_mode
     from .loads import normal_load
@@ -257,7 +261,7 @@ def unbalanced_on_resonance(params: Parameters, T: float, V0: float | None = Non
         V0 = resonance_speed(params, T, 2)
     load = normal_load(params.replace(V0=V0, T=T, e1=e1, e2=e2), "imbalance")
     e_max = shimmy_exponents(params, V0, T, load.delta_N, load.omega).e_max
-    return float(V0), shimmy_mode(params, V0, T).E_r, float(e_max)
+    return float(V0), shimmy_mode(params, V0, T).E_max, float(e_max)
 
 
 # =============================================================================
