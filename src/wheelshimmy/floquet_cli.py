@@ -13,6 +13,7 @@ from .floquet import CASE_DESCRIPTIONS, CASES, FloquetResult, LiouvilleError, sh
 from .linear import shimmy_mode
 from .loads import normal_load
 from .params import FIELD_INFO, Parameters
+from .validity import mu1_note
 
 LOAD_SOURCES = {"imbalance": ("e1", "e2"), "out_of_round": ("e3",), "road": ("delta_p",)}
 """The sources of `loads.normal_load` and the fields that set their amplitude."""
@@ -73,9 +74,8 @@ def _floquet(args: argparse.Namespace, params: Parameters) -> int:
     try:
         result = shimmy_exponents(params, V0, T, delta_N, omega, args.case or "A",
                                   e_tol=args.e_tol)
-    except (LiouvilleError, RuntimeError) as err:
-        print(f"wheelshimmy: error: {' '.join(str(err).split())}", file=sys.stderr)
-        return 1
+    except (LiouvilleError, RuntimeError, FloatingPointError) as err:
+        return _failed(err)
     if load is not None:
         print(f"load from the irregularities of --params: {described} -> delta_N = {delta_N:.6g} lb "
               f"at omega = {omega:.6g} rad/s (loads.normal_load, Eqs. 28-30; give --delta-N to set "
@@ -87,6 +87,7 @@ def _floquet(args: argparse.Namespace, params: Parameters) -> int:
     print(f"omega = {result.omega:.6g} rad/s (omega/omega_s = {result.omega / mode.omega_s:.6g}), "
           f"period P = {result.period:.6g} s")
     _print_rates(result.floquet, result.e_change, "delta_N = 0", mode)
+    _print_mu1_note(result.mu1_zero, result.N0 - abs(result.delta_N))
     return 0
 
 
@@ -132,6 +133,22 @@ def _load_of_irregularities(args: argparse.Namespace, params: Parameters, V0: fl
     return abs(phasor), loads[0].omega, words
 
 
+def _failed(err: Exception) -> int:
+    """One line on stderr for a computation that failed; status 1.  The
+    library's advice to raise n_steps becomes the option this command has."""
+    message = " ".join(str(err).split()).replace(
+        "; increase n_steps", "; a smaller --e-tol takes more Magnus steps per period")
+    print(f"wheelshimmy: error: {message}", file=sys.stderr)
+    return 1
+
+
+def _print_mu1_note(mu1_zero: float, N_min: float) -> None:
+    """Say so when mu1 (Eq. 22) changes sign on the load cycle (allowed)."""
+    note = mu1_note(mu1_zero, N_min)
+    if note:
+        print(note)
+
+
 def _print_rates(floquet: FloquetResult, change: float, reference: str, mode) -> None:
     """The rates, their checks, the reference case and the verdict."""
     print(f"E_max = {floquet.e_max:.6g} 1/s")
@@ -142,7 +159,7 @@ def _print_rates(floquet: FloquetResult, change: float, reference: str, mode) ->
     print(f"Magnus steps per period = {floquet.n_steps} "
           f"(E_max changed by {change:.2g} 1/s on the last doubling)")
     print(f"reference case ({reference}): E_r = {mode.E_r:.6g} 1/s, "
-          f"omega_s = {mode.omega_s:.6g} rad/s")
+          f"omega_s = {mode.omega_s:.6g} rad/s, E_max = {mode.E_max:.6g} 1/s")
     verdict = ("stable (E_max < 0: the shimmy decays)" if floquet.e_max < 0
                else "unstable (E_max >= 0: the shimmy grows)")
     print(f"verdict: {verdict}")
@@ -160,9 +177,8 @@ def _full_model(args: argparse.Namespace, wheel: Parameters, mode) -> int:
                          "follows from the irregularities e1, e3 of --params)")
     try:
         result = orbit_exponents(wheel, e_tol=args.e_tol)
-    except (LiouvilleError, RuntimeError) as err:
-        print(f"wheelshimmy: error: {' '.join(str(err).split())}", file=sys.stderr)
-        return 1
+    except (LiouvilleError, RuntimeError, FloatingPointError) as err:
+        return _failed(err)
     orbit, floquet = result.orbit, result.floquet
     N = orbit.N[:-1]
     print(f"full model (Eq. 21) along its rolling orbit: e1 = {wheel.e1:g} in, "
@@ -173,4 +189,5 @@ def _full_model(args: argparse.Namespace, wheel: Parameters, mode) -> int:
     print(f"normal load on the orbit: {N.min():.6g} to {N.max():.6g} lb "
           f"(N0 = {wheel.N0:g} lb); F_x holding the spin = {orbit.F_x:.6g} lb")
     _print_rates(floquet, result.change, "Eq. 24, perfect wheel", mode)
+    _print_mu1_note(orbit.mu1_zero, float(N.min()))
     return 0
