@@ -145,7 +145,7 @@ CASES = [
     ("sweep-option-of-other-quantity", GOOD, SWEEP + ("--case", "A"), "--case"),
     ("sweep-e-tol-negative", GOOD, SWEEP[:2] + ("--e-tol", "-1", "--out", "{out}.nc"), "--e-tol"),
     ("sweep-grid-words", GOOD, ("sweep", "shimmy", "--V0", "1:2:x", "--out", "{out}.nc"), "--V0"),
-    ("sweep-speed-negative", GOOD, ("sweep", "shimmy", "--V0", "-100,3000", "--out", "{out}.nc"), "V0 = -100.0"),
+    ("sweep-speed-negative", GOOD, ("sweep", "shimmy", "--V0", "-100,3000", "--out", "{out}.nc"), "V0 = -100 in/s"),
     ("sweep-unknown-quantity", GOOD, ("sweep", "everything", "--out", "{out}.nc"), "everything"),
     ("sweep-load-above-N0", GOOD, ("sweep", "floquet", "--V0", "1000", "--T", "4", "--delta-N", "-5000",
                                    "--omega", "100", "--out", "{out}.nc"), "delta_N"),

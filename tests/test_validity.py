@@ -262,25 +262,29 @@ def test_normal_load_inside_the_domain_and_mu1_reported():
 
 
 def test_rolling_orbit_refuses_an_orbit_that_leaves_the_road():
-    """e1 = 5 in at 2260 in/s: the orbit's load goes down to -442 lb."""
+    """e1 = 5 in at 2260 in/s: the orbit's load would go down to -442 lb.
+    The shooting's runs stop where they leave the domain (the simulation's
+    domain events), so the orbit is refused by the load cycle of Eqs. 28-30,
+    whose lower end (176.7 lb) lies below C = 0 (864.4 lb)."""
     with pytest.raises(validity.LoadRangeError) as info:
         rolling_orbit(PAPER.replace(e1=5.0, V0=2260.0))
     message = str(info.value)
-    assert "normal load N = -441.8" in message and "rolling orbit" in message
-    assert "e1 = 5 in" in message and "\n" not in message
+    assert "imbalance load" in message and "e1" in message and "Eqs. 28-30" in message
+    assert "C = -2.307" in message and "\n" not in message
 
 
 def test_floquet_full_model_refuses_an_orbit_below_the_c1_zero_load(tmp_path):
-    """e1 = 2 in at 2260 in/s: N_min = 1829 lb is below the load where C1
-    vanishes at that speed (2190 lb): the load-cycle refusal, not a
-    Liouville failure."""
+    """e1 = 2 in at 2260 in/s: the orbit's N_min (1829 lb) is below the load
+    where C1 vanishes at that speed (2190 lb); the shooting's runs stop
+    there, and the load cycle of Eqs. 28-30 (down to 1930.7 lb) is refused:
+    the load-cycle refusal, not a Liouville failure."""
     zero = 3100 - TABLE_2["C1fv"] * 2260 / (TABLE_2["C1v"] + TABLE_2["C1vv"] * 2260)
     path = write_params(tmp_path / "p.toml", e1=2.0, V0=2260.0)
     line = refused(run("floquet", "--params", path, "--full-model", cwd=tmp_path),
-                   "tire constant C1 = ", "N = 1829.4", f"for N > {zero:.6g} lb", "rolling orbit")
+                   "tire constant C1 = ", "N = 1930.68", f"for N > {zero:.6g} lb", "Eqs. 28-30")
     assert "Liouville" not in line
     path = write_params(tmp_path / "p.toml", e1=5.0)
-    refused(run("floquet", "--params", path, "--full-model", cwd=tmp_path), "C1", "N = 1514.8")
+    refused(run("floquet", "--params", path, "--full-model", cwd=tmp_path), "C1", "N = 1592.98", "Eqs. 28-30")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["p.toml"]
 
 
@@ -345,8 +349,10 @@ def test_check_speeds_with_one_speed_left_names_the_option(tmp_path):
 # -- section 3: sweeps go on, with a status per point ------------------------------------------
 
 def test_orbit_sweep_marks_points_outside_the_domain(tmp_path):
-    """e1 = 5 in: at 1000 in/s the orbit's load is below the C1 = 0 load, at
-    2000 in/s it lifts off; both NaN with their status, the sweep completes."""
+    """e1 = 5 in: at 1000 and 2000 in/s the orbit's load cycle (Eqs. 28-30;
+    the shooting's runs stop where they leave the domain) reaches below the
+    C1 = 0 and the C = 0 loads: both NaN with their status, the sweep
+    completes."""
     result = run("sweep", "orbit", "--V0", "1000,2000", "--T", 4, "--set", "e1=5", "--out", "o.nc",
                  cwd=tmp_path)
     assert result.returncode == 0, result.stderr
@@ -354,10 +360,9 @@ def test_orbit_sweep_marks_points_outside_the_domain(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["o.nc"]
     ds = xr.load_dataset(tmp_path / "o.nc", engine="scipy")
     assert np.isnan(ds["E_max"].values).all()
-    assert ds["status"].values.ravel().tolist() == [validity.Status.TIRE_CONSTANT,
-                                                    validity.Status.LIFT_OFF]
+    assert ds["status"].values.ravel().tolist() == [validity.Status.TIRE_CONSTANT] * 2
     assert "tire_constant" in ds["status"].attrs["flag_meanings"]
-    assert "1 lift_off, 1 tire_constant" in result.stdout
+    assert "2 tire_constant" in result.stdout
 
 
 def test_shimmy_sweep_outside_the_domain_writes_nothing(tmp_path):

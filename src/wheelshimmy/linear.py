@@ -365,7 +365,11 @@ def _point_stability(B, E_max, instability, E_r, omega_s):
     `Instability` code), written into index 0 of the 1-element outputs;
     returns False (E_r, omega_s NaN) where [B] has not two real eigenvalues
     and a complex pair, E_max then from LAPACK (complex eigvals; a rightmost
-    eigenvalue with |Im| <= 1e-8 max|z| counts as real)."""
+    eigenvalue with |Im| <= 1e-8 max|z| counts as real).  Where [B] is not
+    finite (an overflow at an absurd speed) everything is NaN, code 0."""
+    if not np.isfinite(B).all():
+        E_r[0], omega_s[0], E_max[0], instability[0] = np.nan, np.nan, np.nan, 0
+        return False
     c3, c2, c1, c0 = _characteristic_polynomial(B)
     ok, _, r2, er, om = _quartic_shimmy_roots(c3, c2, c1, c0)
     if ok:
@@ -429,6 +433,11 @@ def stability_map(params: Parameters, V0_grid, T_grid) -> xr.Dataset:
     T_grid = _check_grid("T_grid", T_grid, "in")
     check_speeds(params, float(V0_grid[0]), float(V0_grid[-1]), "V0_grid")
     out = stability_grid(params, V0_grid, T_grid)
+    overflow = ~np.isfinite(out["E_max"])
+    if overflow.any():
+        j, i = np.argwhere(overflow)[0]
+        raise ValueError(f"[B] (Eq. 24) is not finite at V0 = {V0_grid[i]:g} in/s, T = {T_grid[j]:g} in: "
+                         "the speed or trail is beyond what floating point evaluates")
     dims = ("T", "V0")
     return xr.Dataset(
         {"E_r": (dims, out["E_r"], {"units": "1/s", "long_name": "shimmy growth rate E_r",

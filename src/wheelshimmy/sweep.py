@@ -178,7 +178,9 @@ def _shimmy_block(definition: SweepDefinition, params: Parameters, start: int, s
         for name in names[:4]:
             values[name][offset:offset + n] = out[name].ravel()
         values["status"][offset:offset + n] = np.where(
-            out["ok"], validity.Status.OK, validity.Status.EIGENSTRUCTURE).ravel()
+            out["ok"], validity.Status.OK,
+            np.where(np.isfinite(out["E_max"]), validity.Status.EIGENSTRUCTURE,
+                     validity.Status.NOT_FINITE)).ravel()
         offset += n
     return values
 
