@@ -3,7 +3,7 @@
 * regenerate: `python -m derivation.regenerate --out TMPDIR` (PYTHONHASHSEED=0,
   as `make regenerate`), a fresh subprocess, wall time (goal < 120 s);
 * first compile: a fresh subprocess with an empty NUMBA_CACHE_DIR that
-  imports every module of `wheelshimmy.generated` and calls each of its
+  imports every module of `wheelshimmy.generated` (every variant) and calls each of its
   kernels once, i.e. compiles all of them (goal < 60 s);
 * warm-cache import + first call: a fresh subprocess, numba cache warm, that
   imports `full_model` and calls `rhs` once (goal < 2 s); the wall time
@@ -25,8 +25,11 @@ start = time.perf_counter()
 import numba
 import wheelshimmy.generated as package
 times = {}
-for info in sorted(pkgutil.iter_modules(package.__path__), key=lambda m: m.name):
-    module = importlib.import_module(f"wheelshimmy.generated.{info.name}")
+for info in sorted(pkgutil.walk_packages(package.__path__, package.__name__ + "."),
+                   key=lambda m: m.name):
+    if info.ispkg:
+        continue
+    module = importlib.import_module(info.name)
     for name, kernel in sorted(vars(module).items()):
         if not isinstance(kernel, numba.core.registry.CPUDispatcher):
             continue
@@ -45,7 +48,7 @@ for info in sorted(pkgutil.iter_modules(package.__path__), key=lambda m: m.name)
                 args.append(1.0)
         begin = time.perf_counter()
         kernel(*args)
-        times[f"{info.name}.{name}"] = time.perf_counter() - begin
+        times[f"{info.name.removeprefix(package.__name__ + '.')}.{name}"] = time.perf_counter() - begin
 print(json.dumps({"total": time.perf_counter() - start, "kernels": times}))
 """
 

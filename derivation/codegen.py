@@ -51,7 +51,7 @@ def {name}({params}, {out}):
 MODULE_TEMPLATE = """\
 # {banner}.
 # SymPy {sympy_version}; inputs sha256 {inputs_hash}
-{docstring}
+{variant}{docstring}
 import math
 
 import numba
@@ -254,7 +254,10 @@ def _forward_derivatives(replacements, outputs, wrt):
 
     ``replacements`` are the (temporary, expression) pairs of ``_cse`` in
     execution order, ``outputs`` the reduced output expressions, ``wrt`` the
-    variables.  Returns (assignments, derivatives): new temporaries
+    variables.  A temporary that is a condition (CSE hoists the conditions of
+    a Piecewise) has derivative zero: the Piecewise is differentiated branch
+    by branch, which is right away from the switching surfaces.
+    Returns (assignments, derivatives): new temporaries
     ``_d<temp>_<j>`` = d temp / d wrt[j] in execution order (a derivative
     that is zero gets none, one that is a bare symbol is aliased), and for
     each output the list of its derivatives with respect to ``wrt``.
@@ -265,6 +268,9 @@ def _forward_derivatives(replacements, outputs, wrt):
 
     def differentiate(expr):
         expr = sp.sympify(expr)
+        if isinstance(expr, (sp.core.relational.Relational, sp.logic.boolalg.BooleanFunction,
+                             sp.logic.boolalg.BooleanAtom)):
+            return [sp.S.Zero] * len(wrt)     # a condition (of a Piecewise) is locally constant
         free = expr.free_symbols
         inner = sorted((sym for sym in free if sym in deriv), key=sp.default_sort_key)
         row = []
@@ -483,6 +489,8 @@ def _constant(name: str, value) -> str:
         if isinstance(v, (list, tuple)):
             items = [literal(e) for e in v]
             return "(" + ", ".join(items) + ("," if len(items) == 1 else "") + ")"
+        if isinstance(v, dict):
+            return "{" + ", ".join(f"{literal(k)}: {literal(e)}" for k, e in v.items()) + "}"
         if isinstance(v, (bool, int, str)):
             return repr(v)
         if isinstance(v, float):
@@ -497,13 +505,38 @@ def _constant(name: str, value) -> str:
     return text
 
 
-def render_module(module_doc: str, constants: dict, functions: list[str], inputs_hash: str) -> str:
-    """A complete generated module: banner, docstring, imports, constants, kernels."""
+def _variant_line(variant) -> str:
+    """Third banner line naming the variant and its options, or nothing."""
+    if variant is None:
+        return ""
+    name, options = variant
+    return f"# Variant {name}: " + ", ".join(f"{k} = {v}" for k, v in options.items()) + "\n"
+
+
+def render_module(module_doc: str, constants: dict, functions: list[str], inputs_hash: str,
+                  variant=None) -> str:
+    """A complete generated module: banner, docstring, imports, constants, kernels.
+
+    ``variant`` = (name, options dict) adds a banner line naming the model
+    variant and its options."""
     return MODULE_TEMPLATE.format(
         banner=BANNER, sympy_version=sp.__version__, inputs_hash=inputs_hash,
-        docstring="\n".join(_docstring(module_doc)),
+        variant=_variant_line(variant), docstring="\n".join(_docstring(module_doc)),
         constants="".join(_constant(k, v) + "\n" for k, v in constants.items()) + "\n\n" if constants else "",
         functions="\n\n".join(f.rstrip("\n") + "\n" for f in functions))
+
+
+def render_package_init(package_doc: str, constants: dict, imports: list[str], inputs_hash: str,
+                        variant=None) -> str:
+    """A generated package's ``__init__.py``: banner, docstring, ``imports``
+    (lines of code), constants."""
+    head = MODULE_TEMPLATE[:MODULE_TEMPLATE.index("import math")].format(
+        banner=BANNER, sympy_version=sp.__version__, inputs_hash=inputs_hash,
+        variant=_variant_line(variant), docstring="\n".join(_docstring(package_doc)))
+    body = "".join(line + "\n" for line in imports)
+    if constants:
+        body += ("\n" if imports else "") + "".join(_constant(k, v) + "\n" for k, v in constants.items())
+    return head + body
 
 
 def inputs_hash(paths) -> str:

@@ -70,6 +70,8 @@ SYMBOL_DIMENSIONS = {
     "m_f": MASS, "m_w": MASS,
     **{n: INERTIA for n in "I_XXf I_YYf I_ZZf I_XYf I_XXw I_YYw I_ZZw I_psi I_theta".split()},
     "K_s": LB / IN, "K_T": LB / IN, "C_s": LB * S / IN, "C_D": LB * IN * S / RAD,
+    "K_psi": LB * IN / RAD, "C_kappa": LB, "f_r": ONE, "M_b": LB * IN, "kappa": ONE,
+    "mu": ONE, "Delta_dot_0": IN / S,
     "M_t": LB * IN,
     "V0": IN / S, "a": IN / S**2, "g": IN / S**2, "t": S,
     "gamma_dot": RAD / S, "omega_c": RAD / S, "omega_r": RAD / S,

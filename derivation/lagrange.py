@@ -10,7 +10,8 @@ is done from scratch:
   matrices, skew(w_B) = C^T C' with C = N.dcm(B) (no ``ang_vel_in``);
 * the kinetic energy of fork and wheel, T = sum 1/2 m v.v + 1/2 w.I.w with
   the inertia matrices of Eqs. 2 and 3 in the body frames;
-* the potential energy of gravity and the suspension spring, V;
+* the potential energy of gravity, the suspension spring and the steering
+  torsional spring K_psi, V;
 * the mass matrix as the Hessian of T in the generalised speeds, and the
   inertial + conservative part of Lagrange's equations,
   E = d/dt dT/dq' - dT/dq + dV/dq, with the total time derivative taken along
@@ -35,7 +36,7 @@ from sympy.physics.mechanics import LagrangesMethod
 from . import model
 from .linearise import trig_reduce
 from .symbols import (C_D, C_s, F_t, F_x, I_XXf, I_XXw, I_XYf, I_YYf, I_YYw, I_ZZf,
-                      I_ZZw, K_s, M_t, N, Delta, beta, eta, g, m_f, m_w, nu, psi, q, t, theta, u)
+                      I_ZZw, K_psi, K_s, M_t, N, Delta, beta, eta, g, m_f, m_w, nu, psi, q, t, theta, u)
 
 Q = sp.symbols("psi_q eta_q theta_q", real=True)
 U = sp.symbols("psi_u eta_u theta_u", real=True)
@@ -90,10 +91,13 @@ def kinetic_energy(geo=None):
 
 
 def potential_energy(geo=None):
-    """V of gravity (on both mass centres) and the suspension spring."""
+    """V of gravity (on both mass centres), the suspension spring and the
+    steering torsional spring (K_psi psi^2 / 2: psi is the rotation of the
+    fork about the steering axis relative to the sprung mass)."""
     geo = geo or model.geometry()
     height = lambda point: point.pos_from(geo.O).dot(geo.N.y)  # noqa: E731
-    return g * (m_f * height(geo.G_f) + m_w * height(geo.G_w)) + K_s * eta**2 / 2
+    return (g * (m_f * height(geo.G_f) + m_w * height(geo.G_w)) + K_s * eta**2 / 2
+            + K_psi * psi**2 / 2)
 
 
 def _material_velocity(point, body, mass_centre, geo):
@@ -105,17 +109,21 @@ def _material_velocity(point, body, mass_centre, geo):
     return v_G + w.cross(r), w
 
 
-def nonconservative_forces(geo=None):
-    """Generalised forces of ``model.dissipative_and_road_loads`` by virtual
-    power: Q_i = sum F . dv/dU_i + tau . dw/dU_i, with v the velocity of the
+def nonconservative_forces(geo=None, spin="free"):
+    """Generalised forces of ``model.dissipative_and_road_loads`` (and, for
+    spin = rolling, ``model.rolling_loads``) by virtual power:
+    Q_i = sum F . dv/dU_i + tau . dw/dU_i, with v the velocity of the
     material point of the body the load acts on and w that body's angular
     velocity (the loads themselves held fixed); in plain symbols."""
     geo = geo or model.geometry()
     fork = (geo.F, geo.G_f)
     wheel = (geo.W, geo.G_w)
     acts_on = {geo.B: fork, geo.F: fork, geo.CP_w: wheel, geo.W: wheel}
+    loads = model.dissipative_and_road_loads(geo)
+    if spin == "rolling":
+        loads = loads + model.rolling_loads(geo)
     Q_nc = sp.zeros(3, 1)
-    for where, load in model.dissipative_and_road_loads(geo):
+    for where, load in loads:
         body, centre = acts_on[where]
         v, w = _material_velocity(centre if where is body else where, body, centre, geo)
         moving = to_plain(w if where is body else v)

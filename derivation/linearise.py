@@ -18,8 +18,9 @@ from functools import lru_cache
 
 import sympy as sp
 
-from . import model
-from .symbols import (K_T, N0, R0, F_t, F_x, M_t, N, R_e, T, V0, Delta, a, beta, d, delta_p,
+from . import model, variants
+from .symbols import (K_T, N0, R0, F_t, F_x, M_b, M_t, N, R_e, T, V0, Delta, a, beta, d, delta_p,
+                      f_r,
                       e1, e2, e3, eta, g, h, nu, psi, psi_t, t, theta, u,
                       u_eta, u_psi, u_theta, L1, L2)
 
@@ -52,8 +53,8 @@ class Linearised:
 
 
 @lru_cache(maxsize=None)
-def linearised() -> Linearised:
-    eq = model.equations()
+def linearised(spec: variants.ModelSpec = variants.PAPER) -> Linearised:
+    eq = model.equations(spec)
     lo = model.lateral_orders
     M = eq.mass_matrix
     order = lambda i, j: 1 if (i == 0) != (j == 0) else 0
@@ -63,10 +64,10 @@ def linearised() -> Linearised:
                       gamma=lo(eq.gamma, 1), delta=lo(eq.delta, 0))
 
 
-def mirror_symmetry_holds() -> bool:
+def mirror_symmetry_holds(spec: variants.ModelSpec = variants.PAPER) -> bool:
     """The eta and theta equations have no first-order lateral part, the psi
     equation no zeroth-order part (checked on the exact equations)."""
-    eq = model.equations()
+    eq = model.equations(spec)
     lo = model.lateral_orders
     parts = [lo(eq.forcing[0], 0), lo(eq.forcing[1], 1), lo(eq.forcing[2], 1),
              lo(eq.Delta_dot, 0), lo(eq.gamma, 0)]
@@ -126,13 +127,35 @@ def _harmonic(expr, k, trig):
     return _revolution_average(2 * expr * trig(k * theta))
 
 
+ROLLING_STEADY_F_x = -f_r * N - M_b / r
+"""spin = rolling: the longitudinal force of steady rolling, from the balance
+of the wheel's spin (upright, perfect wheel): the slip force holds the
+rolling-resistance torque f_r r N and the brake torque M_b, r F_x = -f_r r N - M_b."""
+
+ROLLING_SPIN_SHIFT = ("steady slip kappa0 = (f_r N + M_b/r)/C_kappa: the rolling wheel spins "
+                      "at -V0 (1 - kappa0)/R_e, [B] keeps theta' = -V0/R_e")
+"""spin = rolling: the term its [B] leaves out (named; its size is kappa0 ~ 1e-3
+relative in the gyroscopic entries at the default C_kappa, f_r)."""
+
+
+def reduced(spec: variants.ModelSpec = variants.PAPER) -> "Reduced":
+    """[B] of Eq. 24 of the variant ``spec``: its contact and lateral-force
+    options act only beyond their thresholds (lift-off, sliding), so only the
+    spin option changes it."""
+    return _reduced(spec.spin)
+
+
 @lru_cache(maxsize=None)
-def reduced() -> Reduced:
+def _reduced(spin) -> Reduced:
     """[B] of Eq. 24 in terms of V0, T, the load N and the Parameters, and the
     first-order wobble forcing of the out-of-true wheel (beta != 0) with
-    theta = -V0 t / R_e (Eq. 23)."""
-    lin = linearised()
+    theta = -V0 t / R_e (Eq. 23).  spin = rolling: the rolling loads, and F_x
+    at its steady value ``ROLLING_STEADY_F_x``."""
+    spec = variants.ModelSpec(spin=spin)
+    lin = linearised(spec)
     steady = {e1: 0, e2: 0, e3: 0, delta_p: 0, a: 0, u_eta: 0, u_theta: -V0 / R_e}
+    if spin == "rolling":
+        steady[F_x] = ROLLING_STEADY_F_x
     tc = model.tire_constants(N, V0)
     F_tire = tc["K1"] * Delta + tc["C_L"] * lin.Delta_dot
     lateral_loads = {F_t: F_tire, M_t: tc["mu1"] * psi_t}

@@ -19,9 +19,16 @@ from the velocity of the geometric contact point, which travels along the road.
 
 ``equations()`` returns Kane's mass matrix and forcing with the loads ``N``,
 ``F_t``, ``M_t`` kept as symbols (the form of the printed Eqs. 12-14) together
-with the kinematic tire relations; ``full_model()`` substitutes the tire laws
-(Eqs. 4, 7, 8, 11, 22) and returns ``U(x) x' = f(x, t)`` (Eq. 21).
+with the kinematic tire relations; ``full_model(spec)`` substitutes the tire
+laws of the variant ``spec`` (``variants.ModelSpec``; the paper's: Eqs. 4, 7,
+8, 11, 22) and returns ``U(x) x' = f(x, t)`` (Eq. 21).
+
+Beyond the paper, every variant has a steering torsional stiffness
+``K_psi`` (in lb/rad, 0 in the paper): the torque ``-K_psi psi F.y`` of the
+sprung mass on the fork, about the steering axis, beside the damper's
+``-C_D psi' F.y``.
 """
+import dataclasses
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -29,10 +36,12 @@ import sympy as sp
 from sympy.physics.mechanics import (KanesMethod, Point, ReferenceFrame,
                                      RigidBody, inertia)
 
+from . import variants
 from .symbols import (C1f, C1fv, C1v, C1vv, C2f, C2v, CLf, CLv, C_D, C_f, C_s,
                       C_v, Delta, F_t, F_x, I_XXf, I_XXw, I_XYf, I_YYf, I_YYw,
-                      I_ZZf, I_ZZw, K1f, K1v, K_T, K_s, L1, L2, M_t, N, N_ref,
-                      R0, V0, a, beta, d, delta_p, e, e1, e2, e3, eta, g, h,
+                      I_ZZf, I_ZZw, K1f, K1v, K_psi, K_T, K_s, L1, L2, M_b, M_t, N, N0,
+                      N_ref, R0, R_e, V0, a, beta, C_kappa, d, delta_p, e, e1, e2, e3,
+                      eta, f_r, g, h, mu,
                       lam, m_f, m_w, mu1f, mu1v, nu, psi, psi_t, q, t, theta,
                       u, u_eta, u_psi, u_theta)
 
@@ -58,6 +67,8 @@ class Geometry:
     CP_w: Point      # material point of the wheel at CP (where the loads act)
     l: object        # unit vector along line L (Fig. 5)
     n: object        # unit vector of the cornering force, n = l x N.y
+    down: object     # unit vector from GC towards the road, in the wheel plane
+    rho: sp.Expr     # distance from GC to the road point (loaded radius, R0 - delta)
     gamma: sp.Expr   # camber angle (Eq. 9, exact)
     delta: sp.Expr   # radial tire deflection (Eq. 5, exact)
     road: sp.Expr    # road height p under the contact point (Eq. 1)
@@ -119,7 +130,7 @@ def geometry() -> Geometry:
     CP_w.v2pt_theory(G_w, N_, W)
 
     return Geometry(N=N_, K=K, F=F, Theta=Th, W=W, O=O, S=S, B=B, G_f=G_f, A=A,
-                    G_w=G_w, GC=GC, CP=CP, CP_w=CP_w, l=l, n=n,
+                    G_w=G_w, GC=GC, CP=CP, CP_w=CP_w, l=l, n=n, down=down, rho=rho,
                     gamma=sp.asin(c), delta=R0 - rho, road=road,
                     speed=V0 + a * t)
 
@@ -134,11 +145,13 @@ def bodies(geo: Geometry):
 
 
 def conservative_loads(geo: Geometry):
-    """Gravity and the suspension spring (they have a potential)."""
+    """Gravity, the suspension spring and the steering torsional spring
+    K_psi (beyond the paper) — they have a potential."""
     return [
         (geo.G_f, -m_f * g * geo.N.y),
         (geo.G_w, -m_w * g * geo.N.y),
         (geo.B, -K_s * eta * geo.F.y),
+        (geo.F, -K_psi * psi * geo.F.y),
     ]
 
 
@@ -153,10 +166,10 @@ def dissipative_and_road_loads(geo: Geometry):
 
 
 def potential_energy(geo: Geometry):
-    """Potential of ``conservative_loads`` (gravity and suspension spring)."""
+    """Potential of ``conservative_loads`` (gravity, suspension and steering springs)."""
     return (m_f * g * geo.G_f.pos_from(geo.O).dot(geo.N.y)
             + m_w * g * geo.G_w.pos_from(geo.O).dot(geo.N.y)
-            + K_s * eta**2 / 2)
+            + K_s * eta**2 / 2 + K_psi * psi**2 / 2)
 
 
 def kinematic_equations():
@@ -180,9 +193,23 @@ def _qdot_to_u(expr):
     return expr.subs({qi.diff(t): ui for qi, ui in zip(q, u)})
 
 
+def equations(spec: variants.ModelSpec = variants.PAPER) -> Equations:
+    """Kane's method for psi, eta, theta with the loads as symbols.
+
+    Only the spin option changes the mechanics (the others change the laws
+    substituted for the load symbols): spin = rolling adds ``rolling_loads``,
+    whose generalised active forces (``generalised_forces``, formed from the
+    partial velocities as Kane's method forms them) are added to the paper's
+    forcing; the mass matrix and every other load are the paper's."""
+    return _equations(spec.spin)
+
+
 @lru_cache(maxsize=None)
-def equations() -> Equations:
-    """Kane's method for psi, eta, theta with the loads as symbols."""
+def _equations(spin) -> Equations:
+    if spin == "rolling":
+        base = _equations("free")
+        extra = generalised_forces(geometry(), rolling_loads(geometry()))
+        return dataclasses.replace(base, forcing=base.forcing + extra)
     geo = geometry()
     kane = KanesMethod(geo.N, q_ind=q, u_ind=u, kd_eqs=kinematic_equations())
     loads = conservative_loads(geo) + dissipative_and_road_loads(geo)
@@ -194,6 +221,53 @@ def equations() -> Equations:
     return Equations(mass_matrix=mass, forcing=forcing,
                      Delta_dot=_slip_kinematics(geo), gamma=_qdot_to_u(geo.gamma),
                      delta=geo.delta, road=geo.road, speed=geo.speed)
+
+
+def rolling_loads(geo: Geometry):
+    """spin = rolling: the loads a rolling wheel adds to the paper's.
+
+    * The brake torque ``M_b`` on the wheel about the axle F.z (> 0 brakes a
+      wheel rolling forward, theta' < 0) and its reaction ``-M_b F.z`` on the fork.
+    * Rolling resistance: the normal load acts a distance f_r rho ahead of the
+      contact point along l (the pressure distribution of a rolling tire is
+      not symmetric), a torque f_r rho N n on the wheel that opposes the
+      spin of a wheel rolling forward.  In steady rolling the slip force
+      balances it, F_x = -f_r N: the rolling resistance -f_r N along l.
+    The longitudinal force F_x at the contact point is the slip law of
+    ``longitudinal_slip`` (``full_model``)."""
+    return [
+        (geo.W, M_b * geo.F.z + f_r * geo.rho * N * geo.n),
+        (geo.F, -M_b * geo.F.z),
+    ]
+
+
+def generalised_forces(geo: Geometry, loads):
+    """Generalised active forces of ``loads`` ((point, force) or (frame,
+    torque)): sum over loads of load . d(velocity)/d(u_i), with the velocity
+    of the point (of the body the point belongs to) or the angular velocity
+    of the frame in N, q' replaced by u (Kane's F_r)."""
+    Q = sp.zeros(3, 1)
+    for where, what in loads:
+        moving = where.ang_vel_in(geo.N) if isinstance(where, ReferenceFrame) else where.vel(geo.N)
+        v = _qdot_to_u(moving.to_matrix(geo.N))
+        f = _qdot_to_u(what.to_matrix(geo.N))
+        for i, ui in enumerate(u):
+            Q[i] += (f.T * v.diff(ui))[0]
+    return Q
+
+
+def longitudinal_slip(geo: Geometry):
+    """spin = rolling: the longitudinal slip kappa (slip ratio, > 0 braking).
+
+    kappa = (v_P . l) / (v_A . l), with P the material point of the wheel at
+    the effective rolling radius R_e below the tire centre GC in the wheel
+    plane (P = GC + R_e down) and v_A the axle's velocity: the speed at which
+    the tread at P slides forward along l over the ground, per unit ground
+    speed.  For the upright wheel kappa = 1 + theta' R_e / V, zero
+    at the free-rolling spin theta' = -V/R_e of Eq. 23.  Valid for forward
+    rolling (v_A . l > 0)."""
+    v_P = geo.GC.vel(geo.N) + geo.W.ang_vel_in(geo.N).cross(R_e * geo.down)
+    return _qdot_to_u(v_P.dot(geo.l)) / _qdot_to_u(geo.A.vel(geo.N).dot(geo.l))
 
 
 def _qdot_to_u_loads(loads):
@@ -239,6 +313,67 @@ def tire_loads(eq: Equations):
     return {N: load, F_t: F_tire, M_t: tc["mu1"] * psi_t}, psi_t_dot
 
 
+def friction_limited_tire_loads(eq: Equations):
+    """lateral_force = friction: the paper's tire whose patch slides when the
+    cornering force reaches the friction limit mu N.
+
+    A single-contact-point transient tire with sliding of the contact point,
+    in the manner of Pacejka (Tire and Vehicle Dynamics, 3rd ed., 2012,
+    Sec. 7.2: the carcass spring and damper carry the force the contact point
+    transmits, and the contact point slides once that force is limited by
+    friction; cf. the brush model with sliding, Sec. 3.2, and Besselink's
+    saturating relaxation, 2000):
+
+    * the force the paper's no-slip patch would carry, F_lin = K1 Delta +
+      C_L Delta'_0 (Eq. 11 with Delta'_0 of Eq. 10, the exact Eq. 18), is
+      limited smoothly by friction: F_t = mu N tanh(F_lin / (mu N)), so
+      |F_t| < mu N at every instant;
+    * the patch slides: Eq. 10 is relaxed by a sliding velocity
+      v_s = (mu N / C_L) (r - tanh r), r = F_lin / (mu N) (odd, smooth,
+      of order r^3), Delta' = Delta'_0 - v_s, which is exactly the rate for
+      which the carcass law (Eq. 11) carries F_t: K1 Delta + C_L Delta' = F_t.
+      So Delta relaxes towards +-mu N / K1 when the force saturates: the
+      tire states stay bounded (|K1 Delta| <= mu N once inside), and psi_t
+      follows Eq. 7 with the limited F_t;
+    * the aligning torque is limited with the same smooth law:
+      M_t = M_max tanh(mu1 psi_t / M_max), M_max = mu N mu1 C, the
+      friction-limited force times the pneumatic trail mu1 C of the paper's
+      tire at small slip (Eqs. 7, 8): |M_t| < mu N mu1 C.
+
+    For |F_t| <= 1e-3 mu N (and |M_t| <= 1e-3 M_max) every law is the
+    paper's to 3.4e-7 relative (tanh r = r (1 - r^2/3 + ...)); all are C^inf
+    while N > 0 and C_L > 0 (the sliding rate is set by the carcass damper).
+    Returns (loads, Delta', psi_t')."""
+    load = K_T * eq.delta
+    tc = tire_constants(load, eq.speed)
+    limit = mu * load
+    F_lin = tc["K1"] * Delta + tc["C_L"] * eq.Delta_dot
+    F_tire = limit * sp.tanh(F_lin / limit)
+    Delta_dot = (F_tire - tc["K1"] * Delta) / tc["C_L"]
+    psi_t_dot = (tc["C"] * F_tire - psi_t + tc["C2"] * eq.gamma) / tc["C1"]
+    M_max = limit * tc["mu1"] * tc["C"]
+    return ({N: load, F_t: F_tire, M_t: M_max * sp.tanh(tc["mu1"] * psi_t / M_max)},
+            Delta_dot, psi_t_dot)
+
+
+def airborne_tire_rates(eq: Equations):
+    """The tire states while the tire is off the ground (contact = unilateral,
+    delta <= 0), where N = F_t = M_t = 0.
+
+    * The patch deflection relaxes with no cornering force: Eq. 11 with
+      F_t = 0, K1 Delta + C_L Delta' = 0, so Delta' = -(K1/C_L) Delta.
+    * The slip angle follows the tire's lag law, Eq. 7 (the relation whose
+      exact form is Eq. 20) with F_t = 0: C1 psi_t' = C2 gamma - psi_t, so it
+      relaxes to the camber part C2 gamma.
+
+    The constants of Eq. 22 are taken at the mean load N0 (and the actual
+    speed): at N = 0 they lie far outside the load range of Table 2 (there
+    C1 < 0 above about 100 in/s), which would make the relaxation unstable.
+    Returns (Delta', psi_t')."""
+    tc = tire_constants(N0, eq.speed)
+    return -tc["K1"] / tc["C_L"] * Delta, (tc["C2"] * eq.gamma - psi_t) / tc["C1"]
+
+
 @dataclass(frozen=True)
 class FullModel:
     """U(x) x' = f(x, t), Eq. 21, with x = (Delta, psi_t, psi, eta, theta,
@@ -248,17 +383,53 @@ class FullModel:
     mass_matrix: sp.Matrix   # 3 x 3
     forcing: sp.Matrix       # 3 x 1
     outputs: dict            # named auxiliary quantities (N, F_t, M_t, ...)
+    events: dict             # named event functions (zero at a phase change); may be empty
+
+
+def _in_contact(contact, airborne, delta):
+    """``contact`` where the tire is compressed (delta > 0), else ``airborne``."""
+    return sp.Piecewise((contact, delta > 0), (airborne, True))
 
 
 @lru_cache(maxsize=None)
-def full_model() -> FullModel:
-    eq = equations()
-    loads, psi_t_dot = tire_loads(eq)
-    explicit = sp.Matrix([eq.Delta_dot, psi_t_dot] + list(u))
+def full_model(spec: variants.ModelSpec = variants.PAPER) -> FullModel:
+    """Eq. 21 of the variant ``spec``.
+
+    contact = unilateral: the phase is set by the sign of the tire deflection
+    delta at the state: in contact (delta > 0) the paper's laws, airborne
+    N = F_t = M_t = 0 and ``airborne_tire_rates``.  So N = K_T max(delta, 0),
+    and the event ``delta`` is zero at lift-off and touchdown; the right-hand
+    side is smooth on each side of it.
+
+    spin = rolling: F_x = -C_kappa kappa (``longitudinal_slip``) instead of
+    the prescribed F_x, with the loads of ``rolling_loads``; outputs add F_x
+    and kappa.
+
+    lateral_force = friction: ``friction_limited_tire_loads``.
+    """
+    eq = equations(spec)
+    if spec.lateral_force == "friction":
+        loads, Delta_dot, psi_t_dot = friction_limited_tire_loads(eq)
+    else:
+        loads, psi_t_dot = tire_loads(eq)
+        Delta_dot = eq.Delta_dot
+    events = {}
+    extra_outputs = {}
+    if spec.spin == "rolling":
+        kappa = longitudinal_slip(geometry())
+        loads[F_x] = -C_kappa * kappa
+        extra_outputs = {"F_x": loads[F_x], "kappa": kappa}
+    if spec.contact == "unilateral":
+        Delta_air, psi_t_air = airborne_tire_rates(eq)
+        loads = {k: _in_contact(v, 0, eq.delta) for k, v in loads.items()}
+        Delta_dot = _in_contact(Delta_dot, Delta_air, eq.delta)
+        psi_t_dot = _in_contact(psi_t_dot, psi_t_air, eq.delta)
+        events["delta"] = eq.delta
+    explicit = sp.Matrix([Delta_dot, psi_t_dot] + list(u))
     outputs = {"N": loads[N], "F_t": loads[F_t], "M_t": loads[M_t],
-               "gamma": eq.gamma, "delta": eq.delta, "road": eq.road}
+               "gamma": eq.gamma, "delta": eq.delta, "road": eq.road, **extra_outputs}
     return FullModel(explicit=explicit, mass_matrix=eq.mass_matrix,
-                     forcing=eq.forcing.subs(loads), outputs=outputs)
+                     forcing=eq.forcing.subs(loads), outputs=outputs, events=events)
 
 
 def lateral_orders(expr, order):

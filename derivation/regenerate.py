@@ -1,10 +1,15 @@
-"""``make regenerate``: derive the model and write ``generated/``.
+"""``make regenerate``: derive every registered variant and write ``generated/``.
 
-Writes ``generated/full_model.py`` (Eq. 21: ``mass_matrix``, ``forcing``,
-``rhs``, ``jacobian``, ``outputs``) and ``generated/reduced_model.py``
-(Eq. 24: ``matrix``, ``matrix_undropped``, ``wobble_forcing``,
-``tire_constants``) and ``generated/loads.py`` (Eqs. 28-30: ``harmonics``,
-``frequencies``).  Output is byte-identical from run to run.
+For each variant of ``variants.REGISTERED`` writes the package
+``generated/<name>/``: ``full_model.py`` (Eq. 21: ``mass_matrix``,
+``forcing``, ``rhs``, ``jacobian``, ``outputs``, and ``event`` where the
+variant has phases), ``reduced_model.py`` (Eq. 24: ``matrix``,
+``matrix_undropped``, ``wobble_forcing``, ``tire_constants``) and
+``loads.py`` (Eqs. 28-30: ``harmonics``, ``frequencies``); every module
+carries ``VARIANT`` and ``OPTIONS`` and a banner line naming them.
+``generated/__init__.py`` lists the variants (``VARIANTS``) and re-exports
+the paper variant's modules, so ``from wheelshimmy.generated import
+full_model`` is the paper's model.  Output is byte-identical from run to run.
 """
 import argparse
 import sys
@@ -13,7 +18,7 @@ from pathlib import Path
 
 import sympy as sp
 
-from . import codegen, linearise, loads, model
+from . import codegen, linearise, loads, model, variants
 from .symbols import ALL_PARAMS, N, STATE_NAMES, T, V0, t, x
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -21,7 +26,10 @@ GENERATED = ROOT / "generated"
 # The derivation sources that determine the generated code (the audit, the
 # paper transcription and the Lagrange cross-check do not).
 INPUTS = sorted(Path(__file__).resolve().parent / name for name in (
-    "symbols.py", "model.py", "linearise.py", "loads.py", "codegen.py", "regenerate.py"))
+    "symbols.py", "variants.py", "model.py", "linearise.py", "loads.py", "codegen.py",
+    "regenerate.py"))
+MODULES = ("full_model", "reduced_model", "loads")
+"""The modules of every variant's package."""
 
 
 def _used(exprs, exclude=()):
@@ -31,10 +39,19 @@ def _used(exprs, exclude=()):
     return [s for s in ALL_PARAMS if s in free and s not in exclude]
 
 
-def full_model_source(inputs_hash):
-    fm = model.full_model()
+def _variant(spec):
+    return spec.name, spec.options()
+
+
+def _variant_constants(spec):
+    return {"VARIANT": spec.name, "OPTIONS": spec.options()}
+
+
+def full_model_source(spec, inputs_hash):
+    fm = model.full_model(spec)
     outputs = list(fm.outputs.values())
-    exprs = list(fm.explicit) + list(fm.mass_matrix) + list(fm.forcing) + outputs
+    events = list(fm.events.values())
+    exprs = list(fm.explicit) + list(fm.mass_matrix) + list(fm.forcing) + outputs + events
     params = _used(exprs)
     functions = codegen.render_linear_solve_functions(
         t=t, x=x, p=params, explicit=fm.explicit, mass_matrix=fm.mass_matrix,
@@ -44,17 +61,28 @@ def full_model_source(inputs_hash):
         "outputs", args, sp.Matrix(outputs),
         "Auxiliary quantities OUTPUT_NAMES at (t, x): normal load N (lb, Eq. 4), "
         "cornering force F_t (lb, Eq. 11), aligning torque M_t (in lb, Eq. 8), "
-        "camber gamma (rad, Eq. 9), tire deflection delta (in, Eq. 5), road height p (in, Eq. 1)."))
-    doc = ("The full 8-state model U(x) x' = f(x, t) of Eq. 21, exact kinematics.\n\n"
+        "camber gamma (rad, Eq. 9), tire deflection delta (in, Eq. 5), road height p (in, Eq. 1)"
+        + ("; longitudinal force F_x = -C_kappa kappa (lb) and slip ratio kappa (1, > 0 braking)."
+           if spec.spin == "rolling" else ".")))
+    if events:
+        functions.append(codegen.render_function(
+            "event", args, sp.Matrix(events),
+            "Event functions EVENT_NAMES at (t, x): each is zero where the model changes "
+            "phase and the right-hand side is smooth on either side of it.  delta (in): "
+            "the tire deflection (Eq. 5); the tire is in contact where delta > 0, so a "
+            "downward zero is a lift-off and an upward one a touchdown."))
+    doc = (f"The full 8-state model U(x) x' = f(x, t) of Eq. 21, exact kinematics; variant "
+           f"{spec.describe()}.\n\n"
            "x = STATE_NAMES (Delta in, psi_t rad, psi rad, eta in, theta rad, psi' rad/s, "
            "eta' in/s, theta' rad/s); p = the Parameters attributes PARAM_NAMES, in order.")
-    constants = {"STATE_NAMES": STATE_NAMES, "PARAM_NAMES": [str(s) for s in params],
-                 "OUTPUT_NAMES": list(fm.outputs)}
-    return codegen.render_module(doc, constants, functions, inputs_hash)
+    constants = {**_variant_constants(spec), "STATE_NAMES": STATE_NAMES,
+                 "PARAM_NAMES": [str(s) for s in params], "OUTPUT_NAMES": list(fm.outputs),
+                 "EVENT_NAMES": list(fm.events)}
+    return codegen.render_module(doc, constants, functions, inputs_hash, _variant(spec))
 
 
-def reduced_model_source(inputs_hash):
-    red = linearise.reduced()
+def reduced_model_source(spec, inputs_hash):
+    red = linearise.reduced(spec)
     tc = model.tire_constants(N, V0)
     exprs = list(red.B) + list(red.B_undropped) + list(red.wobble) + list(tc.values())
     scalars = (V0, T, N)
@@ -71,7 +99,8 @@ def reduced_model_source(inputs_hash):
         codegen.render_function(
             "matrix_undropped", args, red.B_undropped,
             "The lateral block of the linearised model before the terms Eq. 24 drops "
-            "are removed (reference case: perfect wheel, flat road, theta' = -V0/R_e)."),
+            "are removed (reference case: perfect wheel, flat road, theta' = -V0/R_e)."
+            + (f"  Not included: {linearise.ROLLING_SPIN_SHIFT}." if spec.spin == "rolling" else "")),
         codegen.render_function(
             "wobble_forcing", args, red.wobble,
             "Forcing of the out-of-true wheel: y' = B y + beta (out[:, 0] cos(theta) + "
@@ -82,15 +111,18 @@ def reduced_model_source(inputs_hash):
             sp.Matrix(list(tc.values())),
             "Tire constants of Eq. 22 at speed V0 and load N: TIRE_CONSTANT_NAMES."),
     ]
-    doc = ("The reduced lateral model of Eq. 24 and the first-order wobble forcing.\n\n"
+    same = ("the paper's [B] with the rolling loads and F_x = -f_r N - M_b/r of steady rolling"
+            if spec.spin == "rolling" else "below its thresholds, in contact, the paper's [B]")
+    doc = (f"The reduced lateral model of Eq. 24 and the first-order wobble forcing; variant "
+           f"{spec.name} ({same}).\n\n"
            "y = Y_NAMES; p = the Parameters attributes PARAM_NAMES, in order (V0, T "
            "and N are arguments).  Geometry (d, I_psi) is at the mean load N0.")
-    constants = {"Y_NAMES": linearise.Y_NAMES, "PARAM_NAMES": [str(s) for s in params],
-                 "TIRE_CONSTANT_NAMES": list(tc)}
-    return codegen.render_module(doc, constants, functions, inputs_hash)
+    constants = {**_variant_constants(spec), "Y_NAMES": linearise.Y_NAMES,
+                 "PARAM_NAMES": [str(s) for s in params], "TIRE_CONSTANT_NAMES": list(tc)}
+    return codegen.render_module(doc, constants, functions, inputs_hash, _variant(spec))
 
 
-def loads_source(inputs_hash):
+def loads_source(spec, inputs_hash):
     harm = loads.harmonics()
     names = list(harm)
     coefficients = sp.Matrix([[harm[s].N_c, harm[s].N_s] for s in names])
@@ -109,10 +141,42 @@ def loads_source(inputs_hash):
             "Frequency omega (rad/s) of each source in SOURCE_NAMES: omega_c = V0/R_e "
             "(Eq. 26) for the wheel, omega_r = 2 pi V0/lam for the road."),
     ]
-    doc = ("Normal-load oscillations of the irregularities (Eqs. 28-30).\n\n"
+    doc = (f"Normal-load oscillations of the irregularities (Eqs. 28-30); variant {spec.name} "
+           "(the paper's: in contact, F_x = 0 in the balance of the suspension).\n\n"
            "p = the Parameters attributes PARAM_NAMES, in order (V0 is an argument).")
-    constants = {"SOURCE_NAMES": names, "PARAM_NAMES": [str(s) for s in params]}
-    return codegen.render_module(doc, constants, functions, inputs_hash)
+    constants = {**_variant_constants(spec), "SOURCE_NAMES": names,
+                 "PARAM_NAMES": [str(s) for s in params]}
+    return codegen.render_module(doc, constants, functions, inputs_hash, _variant(spec))
+
+
+def variant_sources(spec, inputs_hash):
+    """The files of the package ``generated/<spec.name>/``: path -> text."""
+    makers = {"full_model": full_model_source, "reduced_model": reduced_model_source,
+              "loads": loads_source}
+    sources = {f"{spec.name}/__init__.py": codegen.render_package_init(
+        f"The generated kernels of the model variant {spec.describe()}.",
+        {**_variant_constants(spec), "DESCRIPTION": spec.describe()},
+        [f"from . import {', '.join(MODULES)}  # noqa: F401"],
+        inputs_hash, _variant(spec))}
+    for name in MODULES:
+        sources[f"{spec.name}/{name}.py"] = makers[name](spec, inputs_hash)
+    return sources
+
+
+def package_init_source(inputs_hash):
+    """``generated/__init__.py``: the registered variants and the paper's modules."""
+    names = [spec.name for spec in variants.REGISTERED]
+    return codegen.render_package_init(
+        "Generated model code (see derivation/): one package per model variant, VARIANTS.\n\n"
+        "full_model, reduced_model and loads here are the paper variant's "
+        "(generated/paper/); wheelshimmy.models finds the others.",
+        {"VARIANTS": names, "DEFAULT": variants.PAPER.name},
+        [f"from .{variants.PAPER.name} import {', '.join(MODULES)}  # noqa: F401"], inputs_hash)
+
+
+def _is_generated(path):
+    with path.open(encoding="utf-8") as fh:
+        return fh.readline() == f"# {codegen.BANNER}.\n"
 
 
 def main(argv=None):
@@ -123,17 +187,18 @@ def main(argv=None):
     start = time.perf_counter()
     digest = codegen.inputs_hash(INPUTS)
     out.mkdir(parents=True, exist_ok=True)
-    sources = {
-        "__init__.py": codegen.render_module(
-            "Generated model code (see derivation/).  Import full_model and reduced_model.",
-            {}, [], digest).replace("import math\n\nimport numba\nimport numpy as np  # noqa: F401  (the kernels take numpy arrays)\n", ""),
-        "full_model.py": full_model_source(digest),
-        "reduced_model.py": reduced_model_source(digest),
-        "loads.py": loads_source(digest),
-    }
+    sources = {"__init__.py": package_init_source(digest)}
+    for spec in variants.REGISTERED:
+        began = time.perf_counter()
+        sources.update(variant_sources(spec, digest))
+        print(f"derived {spec.name} in {time.perf_counter() - began:.1f} s")
     for name, text in sources.items():
         changed = codegen.write_if_changed(out / name, text)
         print(f"{'wrote' if changed else 'unchanged'} {out / name}")
+    for path in sorted(out.rglob("*.py")):
+        if path.relative_to(out).as_posix() not in sources and _is_generated(path):
+            path.unlink()
+            print(f"removed {path} (no longer generated)")
     print(f"regenerated in {time.perf_counter() - start:.1f} s")
 
 

@@ -28,6 +28,16 @@ d = sp.Symbol("d", real=True)
 m_w, I_XXw, I_YYw, I_ZZw, R0, R_e = _positive("m_w I_XXw I_YYw I_ZZw R0 R_e")
 # Suspension and steering
 K_s, C_s, C_D, nu = _positive("K_s C_s C_D nu")
+# Beyond the paper (issue 12): steering torsional stiffness about the
+# steering axis (in lb/rad; 0 in the paper)
+K_psi = sp.Symbol("K_psi", nonnegative=True)
+# Rolling wheel (spin = rolling): longitudinal slip stiffness (lb per unit
+# slip), rolling-resistance coefficient, brake torque on the wheel (in lb)
+C_kappa = sp.Symbol("C_kappa", positive=True)
+f_r = sp.Symbol("f_r", nonnegative=True)
+M_b = sp.Symbol("M_b", real=True)
+# Friction-limited tire (lateral_force = friction): friction coefficient
+mu = sp.Symbol("mu", positive=True)
 # Tire (Eqs. 4 and 22, Table 2)
 K_T, C_f, K1f, N_ref = _positive("K_T C_f K1f N_ref")
 (C_v, C1f, C1v, C1fv, C1vv, C2f, C2v, mu1f, mu1v, K1v, CLf, CLv) = _real(
@@ -64,5 +74,6 @@ ALL_PARAMS = [
     K_s, C_s, C_D, nu,
     K_T, C_f, C_v, C1f, C1v, C1fv, C1vv, C2f, C2v, mu1f, mu1v, K1f, K1v, CLf, CLv, N_ref,
     V0, N0, T, beta, e1, e2, e3, delta_p, lam, a, F_x, g,
+    K_psi, C_kappa, f_r, M_b, mu,
     d, h, R_e,
 ]

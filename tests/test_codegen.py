@@ -230,3 +230,50 @@ def test_inputs_hash_and_write_if_changed(tmp_path):
     assert target.stat().st_mtime_ns == mtime
     assert codegen.write_if_changed(target, "z = 2\n") and target.read_text() == "z = 2\n"
     assert [f.name for f in target.parent.iterdir()] == ["gen.py"]
+
+
+def test_piecewise_rhs_and_jacobian_on_both_sides_of_the_switch(tmp_path):
+    """A system whose laws switch on the sign of a state function (as the
+    unilateral contact does): CSE hoists the condition into a temporary,
+    whose derivative is zero, and the Jacobian is the branch's own."""
+    zz, qq, uu = sp.symbols("zz qq uu", real=True)
+    kk, k3, cc = sp.symbols("kk k3 cc", positive=True)
+    gap = qq + sp.sin(zz)
+    explicit = [sp.Piecewise((-zz + qq * gap, gap > 0), (-2 * zz, True)), uu]
+    M = sp.Matrix([[1 + qq**2]])
+    f = [sp.Piecewise((-kk * gap, gap > 0), (-k3 * qq**3, True)) - cc * uu * sp.cos(zz)]
+    functions = codegen.render_linear_solve_functions(
+        t=toy.t, x=[zz, qq, uu], p=[kk, k3, cc], explicit=explicit, mass_matrix=M, forcing=f)
+    path = tmp_path / "switch_generated.py"
+    path.write_text(codegen.render_module("Switching toy.", {}, functions, "0" * 64), encoding="utf-8")
+    module = _import(path, "switch_generated")
+    rhs = sp.Matrix(explicit + [f[0] / M[0, 0]])
+    reference = sp.lambdify([[zz, qq, uu], [kk, k3, cc]], [rhs, rhs.jacobian([zz, qq, uu])])
+    sides = set()
+    for _ in range(40):
+        x, p = RNG.uniform(-1, 1, 3), RNG.uniform(0.5, 2, 3)
+        if abs(x[1] + np.sin(x[0])) < 1e-2:
+            continue
+        sides.add(bool(x[1] + np.sin(x[0]) > 0))
+        expected_rhs, expected_J = (np.asarray(v, float) for v in reference(x, p))
+        _close(_call(module.rhs, 3, 0.0, x, p), expected_rhs.ravel(), 1e-13)
+        _close(_call(module.jacobian, (3, 3), 0.0, x, p), expected_J, 1e-12)
+    assert sides == {True, False}
+
+
+def test_variant_banner_dict_constants_and_package_init():
+    options = {"contact": "unilateral", "spin": "free"}
+    text = codegen.render_module("Doc.", {"OPTIONS": options}, [], "ab" * 32, ("unilateral", options))
+    lines = text.splitlines()
+    assert lines[2] == "# Variant unilateral: contact = unilateral, spin = free"
+    namespace = {}
+    exec(compile(text, "<generated>", "exec"), namespace)
+    assert namespace["OPTIONS"] == options
+    init = codegen.render_package_init("Pkg.", {"VARIANTS": ["paper"]}, ["import math"], "ab" * 32)
+    assert init.splitlines()[:3] == [f"# {codegen.BANNER}.",
+                                     f"# SymPy {sp.__version__}; inputs sha256 {'ab' * 32}",
+                                     '"""Pkg."""']
+    assert "import numba" not in init
+    namespace = {}
+    exec(compile(init, "<init>", "exec"), namespace)
+    assert namespace["VARIANTS"] == ("paper",)

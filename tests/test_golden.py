@@ -1,8 +1,9 @@
 """Golden-file check: the committed generated/ is exactly what derivation/
-produces now.
+produces now, for every registered model variant.
 
 ``python -m derivation.regenerate --out TMPDIR`` (PYTHONHASHSEED=0, as
-``make regenerate``) runs in a subprocess (about two minutes) and every file
+``make regenerate``) runs in a subprocess (a few minutes) and every file
+(``generated/__init__.py`` and each variant's package ``generated/<name>/``)
 must match the committed one byte for byte; the set of files must match too.
 Each committed file's banner must name the SymPy version in use and the
 inputs hash of the current derivation/*.py, so an edit to the derivation
@@ -20,11 +21,11 @@ import pytest
 
 sp = pytest.importorskip("sympy")
 
-from derivation import codegen, regenerate  # noqa: E402
+from derivation import codegen, regenerate, variants  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 GENERATED = ROOT / "generated"
-COMMITTED = sorted(p.name for p in GENERATED.glob("*.py"))
+COMMITTED = sorted(p.relative_to(GENERATED).as_posix() for p in GENERATED.rglob("*.py"))
 BANNER = re.compile(r"^# SymPy (\S+); inputs sha256 ([0-9a-f]{64})$")
 
 
@@ -45,7 +46,7 @@ def _diff(committed: Path, fresh: Path, lines=40):
 
 
 def test_regenerate_writes_the_committed_files(regenerated):
-    assert sorted(p.name for p in regenerated.glob("*.py")) == COMMITTED
+    assert sorted(p.relative_to(regenerated).as_posix() for p in regenerated.rglob("*.py")) == COMMITTED
 
 
 @pytest.mark.parametrize("name", COMMITTED)
@@ -54,6 +55,13 @@ def test_committed_file_is_what_derivation_produces(regenerated, name):
     assert fresh.exists(), f"regenerate no longer writes {name}"
     assert (GENERATED / name).read_bytes() == fresh.read_bytes(), \
         f"generated/{name} is stale; run `make regenerate`:\n" + _diff(GENERATED / name, fresh)
+
+
+def test_every_registered_variant_has_a_package():
+    names = [spec.name for spec in variants.REGISTERED]
+    assert names[0] == "paper" and len(set(names)) == len(names)
+    for name in names:
+        assert {f"{name}/{module}.py" for module in ("__init__",) + regenerate.MODULES} <= set(COMMITTED)
 
 
 @pytest.mark.parametrize("name", COMMITTED)
@@ -67,3 +75,7 @@ def test_banner_names_current_inputs_hash(name):
     assert digest == codegen.inputs_hash(regenerate.INPUTS), (
         f"generated/{name} was made from other derivation/ sources "
         f"({', '.join(p.name for p in regenerate.INPUTS)}); run `make regenerate`")
+    if "/" in name:                     # a variant's module names the variant and its options
+        spec = next(s_ for s_ in variants.REGISTERED if s_.name == name.split("/")[0])
+        assert lines[2] == f"# Variant {spec.name}: " + ", ".join(
+            f"{k} = {v}" for k, v in spec.options().items())

@@ -13,14 +13,14 @@ import pytest
 
 sp = pytest.importorskip("sympy")
 
-from derivation import lagrange, model  # noqa: E402
+from derivation import lagrange, model, variants  # noqa: E402
 from derivation.linearise import trig_reduce  # noqa: E402
 from derivation.symbols import beta, nu, t  # noqa: E402
 
 RNG = np.random.default_rng(20240611)
 ANGLES = (lagrange.Q[0], lagrange.Q[2], beta, nu)
 SIGNED = {"beta", "e1", "e2", "e3", "delta_p", "a", "d", "e", "I_XYf", "h", "F_x", "F_t",
-          "M_t", "N"}
+          "M_t", "N", "M_b"}
 """Parameters and loads drawn with either sign (the rest are positive)."""
 
 
@@ -115,12 +115,16 @@ def test_conservative_equations_agree_at_random_states(lag, kane):
         assert np.abs((M_l @ A - f_l.ravel()) - (M_k @ A - f_k.ravel())).max() <= 1e-12 * scale
 
 
-def test_full_kane_forcing_is_lagrange_plus_virtual_power(lag):
+@pytest.mark.parametrize("spin", ["free", "rolling"])
+def test_full_kane_forcing_is_lagrange_plus_virtual_power(lag, spin):
     """Kane's forcing with all loads (N, F_t, M_t, F_x as free symbols, the
     dampers) = Lagrange's conservative forcing + the generalised forces of
-    the dampers and road loads at the wheel's material contact point."""
-    full = lagrange.to_plain(model.equations().forcing)
-    ours = lag.forcing + lagrange.nonconservative_forces()
+    the dampers and road loads at the wheel's material contact point; for
+    the rolling wheel also of its brake torque (on wheel and fork) and
+    rolling-resistance torque.  The other options of the variants change
+    only the laws substituted for the load symbols, not the mechanics."""
+    full = lagrange.to_plain(model.equations(variants.ModelSpec(spin=spin)).forcing)
+    ours = lag.forcing + lagrange.nonconservative_forces(spin=spin)
     symbols, both = _lambdify(ours, full)
     for Q, U, A, Delta, time in _states(100):
         p = _values(symbols)

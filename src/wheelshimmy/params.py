@@ -148,6 +148,21 @@ class Parameters:
     F_x: float = _longitudinal(0.0, "lb", "design.md (default 0)")
     # constants
     g: float = _constant(386.088, "in/s^2", "standard gravity", POSITIVE)
+    # beyond the paper (issue 12): steering torsional stiffness about the steering axis
+    K_psi: float = _param("beyond the paper", 0.0, "in lb/rad",
+                          "our choice (0: the paper has none)", NONNEGATIVE)
+    C_kappa: float = _param("beyond the paper", 2.48e4, "lb",
+                            "spin = rolling: 0.8 N_ref / 0.1, peak braking friction 0.8 "
+                            "(Sawyer & Kolnick, NASA TR R-20, 1959) reached near slip 0.1 "
+                            "(Williams, RRL LR 50, 1966)", POSITIVE)
+    f_r: float = _param("beyond the paper", 0.02, "1",
+                        "spin = rolling: rolling-resistance coefficient of aircraft tires "
+                        "on dry concrete, as in take-off performance methods", NONNEGATIVE)
+    M_b: float = _param("beyond the paper", 0.0, "in lb",
+                        "spin = rolling: brake torque on the wheel (> 0 brakes); default 0")
+    mu: float = _param("beyond the paper", 0.8, "1",
+                       "lateral_force = friction: mean peak friction coefficient of aircraft "
+                       "tires on dry concrete (Sawyer & Kolnick, NASA TR R-20, 1959)", POSITIVE)
 
     def __post_init__(self) -> None:
         for name, info in FIELD_INFO.items():

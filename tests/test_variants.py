@@ -1,0 +1,511 @@
+"""Model variants (issue 12): the registry, the paper variant against the
+kernels generated before the variants existed, the steering stiffness K_psi,
+and the unilateral contact.
+
+* The paper variant gives the numbers of the pre-variant kernels (commit
+  eb4dfc1, arrays in tests/data/paper_kernels_pre_variants.npz, computed
+  with that code before the derivation changed) to round-off, with K_psi = 0.
+* K_psi enters [B] of Eq. 24 as -K_psi / I_psi in the psi'' row and nowhere
+  else, with I_psi the steering inertia read off the full model's mass
+  matrix; the full model linearised about steady rolling with K_psi > 0 has
+  the eigenvalues of [B]; a fork held at a steer angle psi feels
+  -K_psi psi more steering torque.
+* Unilateral contact: in contact (delta > 0) its kernels are the paper's;
+  airborne, N = F_t = M_t = 0, the fork and wheel move as the paper's model
+  with the road loads switched off (K_T = K1 = C_L = mu1 = 0 in its
+  parameter vector, an independent route through the other kernels), and the
+  tire states follow the documented relaxation law with Eq. 22 at N0.
+"""
+import subprocess
+import sys
+import textwrap
+import tomllib
+from pathlib import Path
+
+import numpy as np
+from scipy import optimize
+import pytest
+
+from wheelshimmy import Parameters, models
+from wheelshimmy.generated import full_model, reduced_model
+
+ROOT = Path(__file__).resolve().parents[1]
+REFERENCE = Path(__file__).parent / "data" / "paper_kernels_pre_variants.npz"
+RNG = np.random.default_rng(20261215)
+PAPER = models.get("paper")
+UNILATERAL = models.get("unilateral")
+STATE = {name: i for i, name in enumerate(full_model.STATE_NAMES)}
+LATERAL = [STATE[n] for n in ("Delta", "psi_t", "psi", "psi_dot")]
+
+
+def _call(function, t, x, p, shape):
+    out = np.full(shape, np.nan)
+    function(t, x, p, out)
+    return out
+
+
+# -- the registry ---------------------------------------------------------------------
+def test_registry_lists_every_generated_variant():
+    assert models.names()[0] == models.DEFAULT == "paper"
+    assert [m.name for m in models.list()] == list(models.names())
+    for model in models.list():
+        for module in (model.full_model, model.reduced_model, model.loads):
+            assert module.VARIANT == model.name
+            assert dict(module.OPTIONS) == dict(model.options)
+        assert model.describe().startswith(f"{model.name}: ")
+        assert all(f"{k} = {v}" in model.describe() for k, v in model.options.items())
+    assert dict(UNILATERAL.options) == {"contact": "unilateral", "lateral_force": "linear",
+                                       "spin": "free"}
+    assert UNILATERAL.event_names == ("delta",) and PAPER.event_names == ()
+
+
+def test_default_import_is_the_paper_variant():
+    assert full_model is PAPER.full_model and reduced_model is PAPER.reduced_model
+    assert models.get() is PAPER
+
+
+def test_unknown_model_is_refused_in_one_line():
+    with pytest.raises(models.UnknownModelError, match=r"^model 'soft' is not a registered "
+                                                       r"variant: one of paper, unilateral, friction, rolling"):
+        models.get("soft")
+
+
+def test_pyproject_packages_every_generated_variant():
+    config = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))
+    packages = config["tool"]["setuptools"]["packages"]
+    assert {f"wheelshimmy.generated.{name}" for name in models.names()} <= set(packages)
+
+
+def test_registry_and_every_variant_run_without_sympy():
+    script = textwrap.dedent("""
+        import sys
+        sys.modules["sympy"] = None
+        import numpy as np
+        from wheelshimmy import Parameters, models
+        P = Parameters.paper()
+        for model in models.list():
+            fm = model.full_model
+            out = np.full(8, np.nan)
+            fm.rhs(0.0, np.array([0, 0, 0, P.eta0, 0, 0, 0, -P.V0 / P.R_e]),
+                   P.vector(fm.PARAM_NAMES), out)
+            assert np.isfinite(out).all(), model.name
+        print("ok")
+    """)
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                          timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "ok"
+
+
+# -- the paper variant is the pre-variant model ----------------------------------------------
+def test_paper_variant_reproduces_the_pre_variant_kernels():
+    ref = np.load(REFERENCE)
+    names = list(ref["param_names"])
+    assert "K_psi" not in names
+
+    def vector(row, module):
+        values = dict(zip(names, row), K_psi=0.0)
+        return np.array([values[n] for n in module.PARAM_NAMES])
+
+    fm, rm, lm = PAPER.full_model, PAPER.reduced_model, PAPER.loads
+    for i, (t, x, row) in enumerate(zip(ref["t"], ref["x"], ref["params"])):
+        p = vector(row, fm)
+        for name, shape in (("rhs", 8), ("jacobian", (8, 8)), ("mass_matrix", (8, 8)),
+                            ("forcing", 8), ("outputs", 6)):
+            new = _call(getattr(fm, name), t, x, p, shape)
+            np.testing.assert_allclose(new, ref[name][i], rtol=1e-12,
+                                       atol=1e-13 * np.abs(ref[name][i]).max(), err_msg=name)
+        q = vector(row, rm)
+        V0, T, N = row[names.index("V0")], row[names.index("T")], ref["N"][i]
+        for name, shape in (("matrix", (4, 4)), ("matrix_undropped", (4, 4)),
+                            ("wobble_forcing", (4, 2))):
+            out = np.full(shape, np.nan)
+            getattr(rm, name)(V0, T, N, q, out)
+            np.testing.assert_allclose(out, ref[name][i], rtol=1e-12,
+                                       atol=1e-13 * np.abs(ref[name][i]).max(), err_msg=name)
+        out = np.full(6, np.nan)
+        rm.tire_constants(V0, N, q, out)
+        np.testing.assert_allclose(out, ref["tire_constants"][i], rtol=1e-13)
+        l_ = vector(row, lm)
+        out = np.full((3, 2), np.nan)
+        lm.harmonics(V0, l_, out)
+        np.testing.assert_allclose(out, ref["harmonics"][i], rtol=1e-12,
+                                   atol=1e-13 * np.abs(ref["harmonics"][i]).max())
+        out = np.full(3, np.nan)
+        lm.frequencies(V0, l_, out)
+        np.testing.assert_allclose(out, ref["frequencies"][i], rtol=1e-14)
+
+
+# -- K_psi ----------------------------------------------------------------------------
+def _steady(params, theta=0.0):
+    return np.array([0, 0, 0, params.eta0, theta, 0, 0, -params.V0 / params.R_e])
+
+
+def _B(function, params, N=None, module=reduced_model):
+    out = np.empty((4, 4))
+    function(params.V0, params.T, params.N0 if N is None else N,
+             params.vector(module.PARAM_NAMES), out)
+    return out
+
+
+def _steering_inertia(params):
+    """I_psi of Eq. 12: the revolution mean of the psi entry of the full
+    model's mass matrix at steady rolling (psi = beta = 0)."""
+    p = params.vector(full_model.PARAM_NAMES)
+    entries = [_call(full_model.mass_matrix, 0.0, _steady(params, th), p, (8, 8))[5, 5]
+               for th in np.linspace(0, 2 * np.pi, 8, endpoint=False)]
+    return np.mean(entries)
+
+
+@pytest.mark.parametrize("V0, T", [(300.0, 2.0), (1000.0, 4.0), (2500.0, 6.0)])
+def test_K_psi_enters_B_as_minus_K_psi_over_I_psi(V0, T):
+    base = Parameters.paper().replace(V0=V0, T=T)
+    stiff = base.replace(K_psi=2.0e5)
+    for N in (2500.0, 3100.0, 3700.0):
+        change = _B(reduced_model.matrix, stiff, N) - _B(reduced_model.matrix, base, N)
+        expected = np.zeros((4, 4))
+        expected[3, 2] = -stiff.K_psi / _steering_inertia(base)
+        np.testing.assert_allclose(change, expected, rtol=1e-12, atol=1e-9)
+
+
+@pytest.mark.parametrize("K_psi", [5.0e4, 4.0e5])
+@pytest.mark.parametrize("V0, T", [(300.0, 2.0), (1000.0, 4.0), (2500.0, 6.0)])
+def test_linear_stability_with_K_psi_matches_the_full_model(K_psi, V0, T):
+    """The full model's Jacobian about steady rolling (lateral block) is
+    [B] before the dropped terms, and its eigenvalues those of [B] to 1 %."""
+    params = Parameters.paper().replace(V0=V0, T=T, K_psi=K_psi)
+    p = params.vector(full_model.PARAM_NAMES)
+    B = _B(reduced_model.matrix, params)
+    J = _call(full_model.jacobian, 0.0, _steady(params, 1.3), p, (8, 8))[np.ix_(LATERAL, LATERAL)]
+    np.testing.assert_allclose(J, _B(reduced_model.matrix_undropped, params), rtol=1e-9,
+                               atol=1e-9 * np.abs(J).max())
+    ours, theirs = np.sort_complex(np.linalg.eigvals(J)), np.sort_complex(np.linalg.eigvals(B))
+    assert np.all(np.abs(ours - theirs) <= 0.01 * np.abs(theirs))
+
+
+def test_K_psi_is_a_restoring_steering_torque():
+    """A fork held at psi (at rest, no tire deflection): the K_psi part of the
+    psi'' row times the steering inertia is -K_psi psi."""
+    base = Parameters.paper().replace(V0=500.0, C_D=20.0)
+    stiff = base.replace(K_psi=3.0e4)
+    for psi in (-0.2, 0.05, 0.3):
+        x = _steady(base, 0.7)
+        x[STATE["psi"]] = psi
+        x[STATE["psi_dot"]] = 1.5
+        f0 = _call(full_model.forcing, 0.0, x, base.vector(full_model.PARAM_NAMES), 8)
+        f1 = _call(full_model.forcing, 0.0, x, stiff.vector(full_model.PARAM_NAMES), 8)
+        np.testing.assert_allclose(f1 - f0, [0, 0, 0, 0, 0, -stiff.K_psi * psi, 0, 0],
+                                   rtol=1e-12, atol=1e-9)
+
+
+# -- unilateral contact --------------------------------------------------------------
+def _random_params():
+    return Parameters.paper().replace(
+        beta=RNG.uniform(-0.05, 0.05), e1=RNG.uniform(-0.2, 0.2), e2=RNG.uniform(-0.2, 0.2),
+        e3=RNG.uniform(-0.2, 0.2), delta_p=RNG.uniform(-0.5, 0.5), lam=RNG.uniform(200, 2000),
+        a=RNG.uniform(-100, 100), F_x=RNG.uniform(-500, 500), e=RNG.uniform(-1, 1),
+        C_D=RNG.uniform(0, 50), K_psi=RNG.uniform(0, 1e5))
+
+
+def _states(lift, count):
+    """(t, x, params) with the suspension extended by ``lift`` (in) from static."""
+    for _ in range(count):
+        params = _random_params()
+        x = np.array([RNG.uniform(-0.5, 0.5), RNG.uniform(-0.1, 0.1), RNG.uniform(-0.5, 0.5),
+                      params.eta0 + RNG.uniform(*lift), RNG.uniform(0, 2 * np.pi),
+                      RNG.normal() * 10, RNG.normal() * 20,
+                      -params.V0 / params.R_e * RNG.uniform(0.8, 1.2)])
+        yield RNG.uniform(0, 5), x, params
+
+
+def _outputs(module, t, x, p):
+    return dict(zip(module.OUTPUT_NAMES, _call(module.outputs, t, x, p, len(module.OUTPUT_NAMES))))
+
+
+def test_unilateral_in_contact_is_the_paper_model():
+    uni, pap = UNILATERAL.full_model, PAPER.full_model
+    assert uni.PARAM_NAMES[:len(pap.PARAM_NAMES)] == pap.PARAM_NAMES or \
+        set(pap.PARAM_NAMES) <= set(uni.PARAM_NAMES)
+    checked = 0
+    for t, x, params in _states((-1.0, 1.0), 300):
+        pu, pp = params.vector(uni.PARAM_NAMES), params.vector(pap.PARAM_NAMES)
+        delta = _call(uni.event, t, x, pu, 1)[0]
+        assert delta == pytest.approx(_outputs(pap, t, x, pp)["delta"], rel=1e-13)
+        if delta <= 0:
+            continue
+        checked += 1
+        for name, shape in (("rhs", 8), ("jacobian", (8, 8)), ("forcing", 8),
+                            ("mass_matrix", (8, 8)), ("outputs", 6)):
+            ours, theirs = _call(getattr(uni, name), t, x, pu, shape), \
+                _call(getattr(pap, name), t, x, pp, shape)
+            np.testing.assert_allclose(ours, theirs, rtol=1e-13,
+                                       atol=1e-13 * np.abs(theirs).max(), err_msg=name)
+    assert checked > 250
+
+
+def test_unilateral_airborne_has_no_road_loads():
+    uni, pap = UNILATERAL.full_model, PAPER.full_model
+    off = [pap.PARAM_NAMES.index(n) for n in ("K_T", "K1f", "K1v", "CLf", "CLv", "mu1f", "mu1v")]
+    for t, x, params in _states((3.5, 6.0), 200):
+        pu = params.vector(uni.PARAM_NAMES)
+        out = _outputs(uni, t, x, pu)
+        assert out["delta"] < 0
+        assert out["N"] == 0 and out["F_t"] == 0 and out["M_t"] == 0
+        # the paper's model with every road load switched off
+        pp = params.vector(pap.PARAM_NAMES)
+        pp[off] = 0.0
+        rhs = _call(uni.rhs, t, x, pu, 8)
+        theirs = _call(pap.rhs, t, x, pp, 8)
+        np.testing.assert_allclose(rhs[2:], theirs[2:], rtol=1e-11,
+                                   atol=1e-12 * np.abs(theirs[2:]).max())
+        # airborne tire law: Eq. 11 and Eq. 7 with F_t = 0, Eq. 22 at N0
+        tc = params.tire_constants(params.N0, params.V0 + params.a * t)
+        assert rhs[0] == pytest.approx(-tc.K1 / tc.C_L * x[0], rel=1e-12)
+        assert rhs[1] == pytest.approx((tc.C2 * out["gamma"] - x[1]) / tc.C1, rel=1e-12)
+
+
+def test_unilateral_normal_load_is_never_negative():
+    uni = UNILATERAL.full_model
+    for t, x, params in _states((-2.0, 6.0), 300):
+        pu = params.vector(uni.PARAM_NAMES)
+        out = _outputs(uni, t, x, pu)
+        assert out["N"] == pytest.approx(params.K_T * max(out["delta"], 0.0), rel=1e-13)
+
+
+@pytest.mark.parametrize("lift", [(-1.0, 1.0), (3.5, 6.0)])
+def test_unilateral_jacobian_matches_central_differences(lift):
+    uni = UNILATERAL.full_model
+    for t, x, params in _states(lift, 30):
+        p = params.vector(uni.PARAM_NAMES)
+        if abs(_call(uni.event, t, x, p, 1)[0]) < 1e-3:
+            continue                                   # too close to the switch
+        J = _call(uni.jacobian, t, x, p, (8, 8))
+        fd = np.empty((8, 8))
+        for j in range(8):
+            h = 1e-6 * max(1.0, abs(x[j]))
+            up, down = x.copy(), x.copy()
+            up[j] += h
+            down[j] -= h
+            fd[:, j] = (_call(uni.rhs, t, up, p, 8) - _call(uni.rhs, t, down, p, 8)) / (2 * h)
+        scale = np.abs(J).max(axis=1, keepdims=True)
+        assert np.all(np.abs(J - fd) <= 1e-6 * scale + 1e-9)
+
+
+# -- rolling wheel ------------------------------------------------------------------
+ROLLING = models.get("rolling")
+
+
+def _rolling_equilibrium(params, theta=0.7):
+    """Steady rolling of the rolling variant: upright, perfect wheel, flat
+    road, constant speed; eta and theta' from eta'' = theta'' = 0."""
+    fm = ROLLING.full_model
+    p = params.vector(fm.PARAM_NAMES)
+
+    def residual(z):
+        x = np.array([0, 0, 0, z[0], theta, 0, 0, z[1]])
+        rhs = _call(fm.rhs, 0.0, x, p, 8)
+        return [rhs[STATE["eta_dot"]] / 1e3, rhs[STATE["theta_dot"]] / 1e3]
+
+    solution = optimize.root(residual, [params.eta0, -params.V0 / params.R_e], tol=1e-13)
+    assert np.abs(solution.fun).max() < 1e-11, solution.message      # eta'', theta'' < 1e-8
+    return np.array([0, 0, 0, solution.x[0], theta, 0, 0, solution.x[1]])
+
+
+@pytest.mark.parametrize("f_r, M_b", [(0.0, 0.0), (0.02, 0.0), (0.02, 1.0e4), (0.0, -5.0e3)])
+def test_rolling_wheel_spins_at_the_ground_speed(f_r, M_b):
+    """The spin balance: the slip force holds the rolling-resistance torque
+    f_r rho N and the brake torque, rho F_x = -f_r rho N - M_b (rho = R0 -
+    delta); the spin is the one whose slip ratio kappa = 1 + theta' R_e/V0
+    gives F_x = -C_kappa kappa; without f_r and M_b it is -V0/R_e (Eq. 23)."""
+    params = Parameters.paper().replace(f_r=f_r, M_b=M_b)
+    fm = ROLLING.full_model
+    x = _rolling_equilibrium(params)
+    out = _outputs(fm, 0.0, x, params.vector(fm.PARAM_NAMES))
+    rho = params.R0 - out["delta"]
+    assert out["F_x"] == pytest.approx(-f_r * out["N"] - M_b / rho, rel=1e-9, abs=1e-9)
+    theta_dot = x[STATE["theta_dot"]]
+    assert out["kappa"] == pytest.approx(1 + theta_dot * params.R_e / params.V0, rel=1e-9, abs=1e-12)
+    assert out["F_x"] == pytest.approx(-params.C_kappa * out["kappa"], rel=1e-12, abs=1e-12)
+    if f_r == 0 and M_b == 0:
+        assert theta_dot == pytest.approx(-params.V0 / params.R_e, rel=1e-12)
+
+
+def _lateral_jacobian(fm, x, params):
+    J = _call(fm.jacobian, 0.0, x, params.vector(fm.PARAM_NAMES), (8, 8))
+    return J[np.ix_(LATERAL, LATERAL)]
+
+
+@pytest.mark.parametrize("M_b", [5.0e3, 2.0e4])
+def test_brake_torque_steers_like_its_contact_force(M_b):
+    """A brake torque is internal to fork and wheel: its only steering moment
+    is that of the contact force F_x it calls up.  So without rolling
+    resistance the rolling model braked by M_b, linearised about its steady
+    braked rolling, is the paper's model with F_x prescribed at that force
+    (-M_b / rho) and the same spin."""
+    params = Parameters.paper().replace(f_r=0.0, M_b=M_b, T=3.0)
+    x = _rolling_equilibrium(params)
+    out = _outputs(ROLLING.full_model, 0.0, x, params.vector(ROLLING.full_model.PARAM_NAMES))
+    paper = params.replace(F_x=out["F_x"])
+    ours, theirs = _lateral_jacobian(ROLLING.full_model, x, params), \
+        _lateral_jacobian(PAPER.full_model, x, paper)
+    np.testing.assert_allclose(ours, theirs, rtol=1e-10, atol=1e-10 * np.abs(theirs).max())
+
+
+def _E_r(B):
+    return np.linalg.eigvals(B).real.max()
+
+
+@pytest.mark.parametrize("V0, T", [(500.0, 2.0), (1000.0, 4.0), (2000.0, 6.0)])
+def test_rolling_B_is_the_braking_study_with_the_force_of_the_torque(V0, T):
+    """[B] of the rolling variant braked by M_b is the paper's [B] with
+    F_x = -f_r N - M_b/r (r = R0 - N0/K_T) plus the steering moment of the
+    rolling-resistance torque (the one term the rolling law adds; zero for
+    f_r = 0).  The braking study's F_x = -M_b/R_e differs by the moment arm
+    (R_e instead of the loaded radius r): the effect on E_r scales by r/R_e."""
+    M_b = 1.0e4
+    base = Parameters.paper().replace(V0=V0, T=T, f_r=0.0)
+    r = base.R0 - base.N0 / base.K_T
+    rolling = _B(ROLLING.reduced_model.matrix, base.replace(M_b=M_b), module=ROLLING.reduced_model)
+    as_force = _B(PAPER.reduced_model.matrix, base.replace(F_x=-M_b / r))
+    np.testing.assert_allclose(rolling, as_force, rtol=1e-12, atol=1e-12 * np.abs(as_force).max())
+    E0 = _E_r(_B(PAPER.reduced_model.matrix, base))
+    effect_study = _E_r(_B(PAPER.reduced_model.matrix, base.replace(F_x=-M_b / base.R_e))) - E0
+    effect_torque = _E_r(rolling) - E0
+    assert effect_torque == pytest.approx(effect_study * base.R_e / r, rel=0.02)
+    # With rolling resistance the torque f_r N r n adds a steering moment: the
+    # axle direction n turns with psi by cos(nu) psi in the horizontal plane,
+    # and the steering axis has the component -sin(nu) along the travel:
+    # -f_r N r sin(nu) cos(nu) psi, a restoring stiffness, in B43 only.
+    f_r = 0.02
+    resisted = _B(ROLLING.reduced_model.matrix, base.replace(M_b=M_b, f_r=f_r),
+                  module=ROLLING.reduced_model)
+    as_force = _B(PAPER.reduced_model.matrix, base.replace(F_x=-f_r * base.N0 - M_b / r))
+    expected = np.zeros((4, 4))
+    expected[3, 2] = -f_r * base.N0 * r * np.sin(base.nu) * np.cos(base.nu) / _steering_inertia(base)
+    np.testing.assert_allclose(resisted - as_force, expected, rtol=1e-9,
+                               atol=1e-12 * np.abs(as_force).max())
+
+
+@pytest.mark.parametrize("M_b", [0.0, 1.0e4])
+@pytest.mark.parametrize("V0, T", [(500.0, 2.0), (1000.0, 4.0), (2000.0, 6.0)])
+def test_rolling_linearisation_reproduces_its_B(V0, T, M_b):
+    """The rolling model (default rolling resistance f_r = 0.02; free and
+    braked) linearised about its own steady rolling at its load N: the
+    eigenvalues of its [B] (before the dropped terms) within 1 %, or within
+    the steady slip kappa0 when braking makes that larger: [B] leaves out
+    the spin shift -V0 kappa0 / R_e and keeps the geometry at N0 (kappa0 =
+    0.25 % free, 3.9 % braked by M_b = 1e4 in lb)."""
+    params = Parameters.paper().replace(V0=V0, T=T, f_r=0.02, M_b=M_b)
+    x = _rolling_equilibrium(params)
+    kappa0 = _outputs(ROLLING.full_model, 0.0, x,
+                      params.vector(ROLLING.full_model.PARAM_NAMES))["kappa"]
+    J = _lateral_jacobian(ROLLING.full_model, x, params)
+    N = _outputs(ROLLING.full_model, 0.0, x, params.vector(ROLLING.full_model.PARAM_NAMES))["N"]
+    B = _B(ROLLING.reduced_model.matrix_undropped, params, N=N, module=ROLLING.reduced_model)
+    ours, theirs = np.sort_complex(np.linalg.eigvals(J)), np.sort_complex(np.linalg.eigvals(B))
+    assert np.all(np.abs(ours - theirs) <= max(0.01, kappa0) * np.abs(theirs))
+
+
+# -- friction-limited tire -----------------------------------------------------------
+FRICTION = models.get("friction")
+
+
+def _friction_cases(count, scale=1.0):
+    """Random states near rolling, the lateral states scaled by ``scale``
+    (large ones saturate the tire)."""
+    for t, x, params in _states((-0.3, 0.3), count):
+        x = x.copy()
+        x[LATERAL] *= scale
+        yield t, x, params
+
+
+def _limits(params, N, t=0.0):
+    tc = params.tire_constants(N, params.V0 + params.a * t)
+    return params.mu * N, abs(params.mu * N * tc.mu1 * tc.C)
+
+
+def test_friction_limits_the_cornering_force_and_aligning_torque():
+    """|F_t| < mu N and |M_t| < mu N mu1 C at every state, and F_t is the
+    paper's force F_lin (the paper's kernel at the same state) limited
+    smoothly, mu N tanh(F_lin / (mu N))."""
+    fr, pap = FRICTION.full_model, PAPER.full_model
+    saturated = 0
+    for scale in (1.0, 5.0, 30.0):
+        for t, x, params in _friction_cases(100, scale):
+            ours = _outputs(fr, t, x, params.vector(fr.PARAM_NAMES))
+            theirs = _outputs(pap, t, x, params.vector(pap.PARAM_NAMES))
+            F_max, M_max = _limits(params, ours["N"], t)
+            assert abs(ours["F_t"]) <= F_max * (1 + 1e-14) and abs(ours["M_t"]) <= M_max * (1 + 1e-12)
+            assert ours["F_t"] == pytest.approx(F_max * np.tanh(theirs["F_t"] / F_max), rel=1e-12)
+            assert ours["M_t"] == pytest.approx(
+                M_max * np.tanh(theirs["M_t"] / M_max), rel=1e-12, abs=1e-12 * M_max)
+            saturated += abs(theirs["F_t"]) > 2 * F_max
+    assert saturated > 50
+
+
+def test_friction_patch_slides_so_the_tire_states_stay_bounded():
+    """The carcass law holds with the limited force (K1 Delta + C_L Delta' =
+    F_t), so a patch deflected beyond mu N / K1 moves back (Delta Delta' < 0),
+    and psi_t relaxes to C F_t + C2 gamma, bounded (Eq. 7)."""
+    fr = FRICTION.full_model
+    outside = 0
+    for t, x, params in _friction_cases(300, 20.0):
+        p = params.vector(fr.PARAM_NAMES)
+        out, rhs = _outputs(fr, t, x, p), _call(fr.rhs, t, x, p, 8)
+        tc = params.tire_constants(out["N"], params.V0 + params.a * t)
+        assert tc.K1 * x[0] + tc.C_L * rhs[0] == pytest.approx(out["F_t"], rel=1e-9,
+                                                              abs=1e-9 * abs(tc.K1 * x[0]))
+        if abs(tc.K1 * x[0]) > params.mu * out["N"]:
+            outside += 1
+            assert x[0] * rhs[0] < 0
+        target = tc.C * out["F_t"] + tc.C2 * out["gamma"]
+        assert (x[1] - target) * rhs[1] * tc.C1 <= 0
+    assert outside > 100
+
+
+def test_friction_reduces_to_the_paper_at_small_force():
+    """Where the paper's |F_t| <= 1e-3 mu N and |M_t| <= 1e-3 mu N mu1 C, the
+    friction-limited kernels are the paper's to 1e-6 relative."""
+    fr, pap = FRICTION.full_model, PAPER.full_model
+    checked = 0
+    for t, x, params in _friction_cases(200):
+        params = params.replace(beta=0.0)        # no lateral forcing at zero lateral state
+        pf, pp = params.vector(fr.PARAM_NAMES), params.vector(pap.PARAM_NAMES)
+        theirs = _outputs(pap, t, x, pp)
+        F_max, M_max = _limits(params, theirs["N"], t)
+        for _ in range(2):          # the forces are linear in the lateral states to first order
+            shrink = 0.9e-3 / max(abs(theirs["F_t"]) / F_max, abs(theirs["M_t"]) / M_max)
+            x[LATERAL] *= min(1.0, shrink)
+            theirs = _outputs(pap, t, x, pp)
+        theirs = _outputs(pap, t, x, pp)
+        ours = _outputs(fr, t, x, pf)
+        assert abs(theirs["F_t"]) <= 1e-3 * F_max and abs(theirs["M_t"]) <= 1e-3 * M_max
+        for name in ("F_t", "M_t"):
+            assert ours[name] == pytest.approx(theirs[name], rel=1e-6, abs=1e-300)
+        rhs_f, rhs_p = _call(fr.rhs, t, x, pf, 8), _call(pap.rhs, t, x, pp, 8)
+        tc = params.tire_constants(theirs["N"], params.V0 + params.a * t)
+        # Delta' to 1e-6 of the force rate scale |F_t| / C_L, the others of their own size
+        assert abs(rhs_f[0] - rhs_p[0]) <= 1e-6 * abs(theirs["F_t"]) / tc.C_L
+        np.testing.assert_allclose(rhs_f[1:], rhs_p[1:], rtol=1e-6,
+                                   atol=1e-6 * np.abs(rhs_p[1:]).max())
+        checked += 1
+    assert checked == 200
+
+
+@pytest.mark.parametrize("scale", [1.0, 8.0])
+def test_friction_jacobian_matches_central_differences(scale):
+    """The law is smooth (C^inf while N > 0): the analytic Jacobian is the
+    derivative of rhs, in the linear and in the sliding range."""
+    fr = FRICTION.full_model
+    for t, x, params in _friction_cases(25, scale):
+        p = params.vector(fr.PARAM_NAMES)
+        J = _call(fr.jacobian, t, x, p, (8, 8))
+        fd = np.empty((8, 8))
+        for j in range(8):
+            h = 1e-6 * max(1.0, abs(x[j]))
+            up, down = x.copy(), x.copy()
+            up[j] += h
+            down[j] -= h
+            fd[:, j] = (_call(fr.rhs, t, up, p, 8) - _call(fr.rhs, t, down, p, 8)) / (2 * h)
+        scale_ = np.abs(J).max(axis=1, keepdims=True)
+        assert np.all(np.abs(J - fd) <= 1e-6 * scale_ + 1e-9)
