@@ -26,10 +26,10 @@ from pathlib import Path
 import sympy as sp
 
 from . import dimensions as dim
-from . import linearise, model, paper
+from . import linearise, model, paper, variants
 from .dimensions import plain, show
 from .symbols import (C1f, C2f, CLf, C_f, F_t, F_x, I_XXf, I_XYf, I_ZZf, K1f,
-                      K_T, M_t, N, N0, N_ref, R0, V0, a, beta, d, delta_p, e1,
+                      K_psi, K_T, M_t, N, N0, N_ref, R0, V0, a, beta, d, delta_p, e1,
                       e2, e3, eta, g, h, lam, mu1f, nu, psi, t)
 
 HERE = Path(__file__).resolve().parent
@@ -322,6 +322,16 @@ def _combine(rows, coeffs):
     return sum(c_ * r_ for c_, r_ in zip(coeffs, rows))
 
 
+BEYOND_PAPER = {K_psi: 0}
+"""Parameters of the model that the paper does not have, at the value that
+gives the paper's model; the comparisons with the print are made there and
+their terms are listed in "Beyond the paper"."""
+
+
+def _paper_only(expr):
+    return expr.subs(BEYOND_PAPER)
+
+
 @lru_cache(maxsize=None)
 def derived_forms():
     """Every derived counterpart, computed once (the slow part)."""
@@ -330,9 +340,11 @@ def derived_forms():
     eq = model.equations()
     out = {}
     # rows of U1 u' - f (Eqs. 12-14): psi row to first order, eta and theta to zeroth
-    out["rows"] = [prepare(lin.residual(0), 1), prepare(lin.residual(1), 0),
-                   prepare(lin.residual(2), 0)]
-    out["rows2"] = _exact_order2_rows()
+    residuals = [prepare(lin.residual(0), 1), prepare(lin.residual(1), 0),
+                 prepare(lin.residual(2), 0)]
+    out["rows_beyond"] = residuals
+    out["rows"] = [_paper_only(r_) for r_ in residuals]
+    out["rows2"] = [_paper_only(r_) for r_ in _exact_order2_rows()]
     out["mass"] = lin.mass_matrix.applyfunc(plain)
     # slip kinematics (Eqs. 10, 18), camber (9), deflection (5), axle height (6)
     out["Delta_dot"] = prepare(lin.Delta_dot, 1)
@@ -350,7 +362,10 @@ def derived_forms():
     out["psi_t_dot_20"] = prepare(psi_t_dot.subs(lin_slip), 1)
     # Eq. 22, 24, 25, 1
     out["tire_constants"] = model.tire_constants(N, V0)
-    out["reduced"] = linearise.reduced()
+    red = linearise.reduced()
+    out["reduced_beyond"] = red
+    out["reduced"] = dataclasses.replace(red, B=red.B.subs(BEYOND_PAPER),
+                                         B_undropped=red.B_undropped.subs(BEYOND_PAPER))
     out["trail"] = _derived_trail()
     out["road"] = geo.road
     out["eq29"] = _eq29_derived(lin)
@@ -1089,11 +1104,17 @@ class Result:
     convention_effect: dict
     derived_dimension_problems: list
     mirror: bool
+    beyond: list = field(default_factory=list)
+
+    @property
+    def beyond_dimension_problems(self):
+        return [(b_.option, b_.quantity) for b_ in self.beyond if not b_.consistent]
 
     @property
     def clean(self):
         return not (self.unexplained or self.stale or self.reading_problems
-                    or self.derived_dimension_problems or not self.mirror)
+                    or self.derived_dimension_problems or not self.mirror
+                    or self.beyond_dimension_problems)
 
     def problems(self):
         """One line per reason the audit fails."""
@@ -1105,6 +1126,8 @@ class Result:
                 for k, m in self.derived_dimension_problems]
         if not self.mirror:
             out.append("the derived equations break the mirror symmetry")
+        out += [f"beyond the paper: {o_}: {q_} has no consistent dimension"
+                for o_, q_ in self.beyond_dimension_problems]
         return out
 
 
@@ -1139,7 +1162,7 @@ def run(errata_path=ERRATA, only=None):
     derived_dim = [(c_.key, m) for c_ in comps for m in c_.derived_dimension_problems]
     return Result(comps, table_rows, zero, dropped_terms(D) if only is None else [], differences,
                   unexplained, stale, errata, readings, check_readings(readings), conventions,
-                  effect, derived_dim, D["mirror"])
+                  effect, derived_dim, D["mirror"], beyond_the_paper(D) if only is None else [])
 
 
 # -- the report ---------------------------------------------------------------------
@@ -1269,6 +1292,7 @@ def render(result):
     _render_dropped(add, result)
     _render_tables(add, result)
     _render_symbol_dimensions(add)
+    _render_beyond(add, result)
     add("## Derivation self-checks")
     add("")
     add(f"- mirror symmetry (odd psi equation and tire relations, even eta and theta "
@@ -1357,6 +1381,160 @@ def _render_dropped(add, result):
     add("|---|---|---|---|---|---|")
     for name, entry, term, size, kept, total in result.dropped:
         add(f"| {name} | {entry} | {_cell(term)} | {size:.4g} | {kept:.4g} | {total:.4g} |")
+    add("")
+
+
+# -- beyond the paper ---------------------------------------------------------------
+@dataclass(frozen=True)
+class Beyond:
+    """One equation of a model option the paper does not have."""
+    option: str        # "common" or "option = value"
+    quantity: str      # what the equation gives
+    equation: str      # its text
+    dimension: str     # the dimension of its terms
+    consistent: bool   # every term has that dimension
+
+
+Y_DIMENSIONS = (dim.IN, dim.RAD, dim.RAD, dim.RAD / dim.S)
+"""Dimensions of the states of [B] (Delta, psi_t, psi, psi')."""
+
+
+def _beyond(option, quantity, lhs, rhs, lhs_dim=None):
+    """``lhs = rhs``, its dimension from ``lhs`` (or ``lhs_dim`` for a name
+    that has none) and whether every term of ``rhs`` has it (Max(a, 0) has
+    the dimension of a)."""
+    d_lhs, p_lhs = (lhs_dim, []) if lhs_dim is not None else dim.dimension(plain(lhs))
+    checked = rhs.replace(lambda e: isinstance(e, sp.Max) and len(e.args) == 2 and 0 in e.args,
+                          lambda e: [a_ for a_ in e.args if a_ != 0][0])
+    d_rhs, p_rhs = (d_lhs, []) if checked == 0 else dim.dimension(plain(checked))
+    ok = d_lhs is not None and d_rhs is not None and d_lhs.same(d_rhs) and not (p_lhs or p_rhs)
+    text = f"{show(lhs)} = {show(rhs)}"
+    return Beyond(option, quantity, text, str(d_lhs) if d_lhs is not None else "?", ok)
+
+
+def beyond_the_paper(D):
+    """The equations of each option beyond the paper, from the derivation:
+    the steering stiffness K_psi (every variant) in Eq. 12 and [B] of Eq. 24,
+    and the laws of each non-paper option value of ``variants.OPTIONS``."""
+    rows = []
+    psi_torque = sp.expand(D["rows"][0] - D["rows_beyond"][0])   # residual: LHS - RHS
+    rows.append(_beyond("common", "steering stiffness torque in Eq. 12 (RHS)",
+                        sp.Symbol("M_K_psi"), psi_torque, dim.LB * dim.IN))
+    red, red_paper = D["reduced_beyond"], D["reduced"]
+    I_psi = sp.Symbol("I_psi")
+    for i, j in ((i, j) for i in range(4) for j in range(4)):
+        extra = sp.cancel(red.B[i, j] - red_paper.B[i, j])
+        if extra != 0:
+            rows.append(_beyond("common", f"[B{i + 1}{j + 1}] of Eq. 24, the K_psi part",
+                                sp.Symbol(f"B{i + 1}{j + 1}_K_psi"),
+                                sp.cancel(extra * red.I_psi) / I_psi,
+                                Y_DIMENSIONS[i] / dim.S / Y_DIMENSIONS[j]))
+    tire = TIRE_SYMBOLS
+    eq_sym = dataclasses.replace(model.equations(), gamma=paper.gamma, delta=paper.delta)
+    original = model.tire_constants
+    model.tire_constants = lambda load, speed: dict(tire)
+    try:
+        Delta_air, psi_t_air = model.airborne_tire_rates(eq_sym)
+    finally:
+        model.tire_constants = original
+    option = "contact = unilateral"
+    rows.append(_beyond(option, "normal load (Eq. 4 with contact loss)", N,
+                        K_T * sp.Max(paper.delta, 0)))
+    rows.append(_beyond(option, "airborne (delta <= 0): cornering force", F_t, sp.S.Zero))
+    rows.append(_beyond(option, "airborne: aligning torque", M_t, sp.S.Zero))
+    rows.append(_beyond(option, "airborne: patch deflection rate (Eq. 11 with F_t = 0, "
+                        "Eq. 22 at N0)", sp.Symbol("Delta_dot"), Delta_air))
+    rows.append(_beyond(option, "airborne: slip-angle rate (Eq. 7 with F_t = 0, Eq. 22 at N0)",
+                        sp.Symbol("psi_t_dot"), psi_t_air))
+    rows.append(_beyond(option, "event: lift-off (downward) and touchdown (upward) zero",
+                        sp.Symbol("event"), paper.delta, dim.IN))
+    spec = variants.ModelSpec(contact="unilateral")
+    assert set(model.full_model(spec).events) == {"delta"}
+    rows += _beyond_friction()
+    rows += _beyond_rolling(red_paper, I_psi)
+    return rows
+
+
+def _beyond_friction():
+    """lateral_force = friction: the limited force and torque and the sliding
+    patch, in the tire symbols of Eqs. 7-11 and the no-slip rate Delta'_0
+    (Eq. 18) as ``Delta_dot_0``."""
+    from .symbols import mu
+    option = "lateral_force = friction"
+    Delta_0 = sp.Symbol("Delta_dot_0")
+    eq_sym = dataclasses.replace(model.equations(), Delta_dot=Delta_0, gamma=paper.gamma,
+                                 delta=paper.delta)
+    original = model.tire_constants
+    model.tire_constants = lambda load, speed: dict(TIRE_SYMBOLS)
+    try:
+        loads, Delta_dot, psi_t_dot = model.friction_limited_tire_loads(eq_sym)
+    finally:
+        model.tire_constants = original
+    in_N = {K_T: N / paper.delta}
+    F_lin = paper.K1 * paper.Delta + paper.C_L * Delta_0
+    v_s = sp.simplify(Delta_0 - Delta_dot).subs(in_N)
+    r_ = F_lin / (mu * N)
+    assert sp.simplify(sp.expand(v_s - mu * N / paper.C_L * (r_ - sp.tanh(r_)))) == 0
+    return [
+        _beyond(option, "cornering force, limited (F_lin: Eq. 11 with the no-slip Delta'_0 of "
+                "Eq. 18)", F_t, loads[F_t].subs(in_N)),
+        _beyond(option, "sliding velocity of the patch, relaxing Eq. 10",
+                sp.Symbol("v_s"), v_s, dim.IN / dim.S),
+        _beyond(option, "patch deflection rate (Eq. 11 carries the limited F_t)",
+                sp.Symbol("Delta_dot"), sp.simplify(Delta_dot.subs(in_N))),
+        _beyond(option, "slip-angle rate (Eq. 7 with the limited F_t)", sp.Symbol("psi_t_dot"),
+                psi_t_dot.subs(in_N)),
+        _beyond(option, "aligning torque, limited (|M_t| < mu N mu1 C)", M_t,
+                loads[M_t].subs(in_N)),
+    ]
+
+
+def _beyond_rolling(red_paper, I_psi):
+    """spin = rolling: the slip law, the loads it adds, and its [B]."""
+    from .symbols import C_kappa, M_b, f_r, u_eta, u_psi
+    option = "spin = rolling"
+    geo = model.geometry()
+    upright = {psi: 0, beta: 0, e3: 0, delta_p: 0, a: 0, u_psi: 0, u_eta: 0, paper.Delta: 0}
+    kappa = sp.simplify(model.longitudinal_slip(geo).subs(upright).subs(t, 0))
+    rows = [
+        _beyond(option, "longitudinal force at the contact point (replaces the prescribed F_x)",
+                F_x, -C_kappa * sp.Symbol("kappa")),
+        _beyond(option, "slip ratio kappa, upright wheel (> 0 braking)", sp.Symbol("kappa"),
+                kappa, dim.ONE),
+        _beyond(option, "rolling-resistance torque on the wheel (N acts f_r rho ahead of CP), "
+                "opposing the spin", sp.Symbol("M_rr"), f_r * N * (R0 - paper.delta),
+                dim.LB * dim.IN),
+        _beyond(option, "brake torque on the wheel about the axle (reaction -M_b on the fork)",
+                sp.Symbol("M_wheel"), M_b, dim.LB * dim.IN),
+        _beyond(option, "[B] of Eq. 24: F_x of steady rolling (spin balance; r = R0 - N0/K_T)",
+                F_x, linearise.ROLLING_STEADY_F_x),
+    ]
+    red = linearise.reduced(variants.ModelSpec(spin="rolling"))
+    with_force = red_paper.B.subs(F_x, linearise.ROLLING_STEADY_F_x.subs(linearise.r, R0 - N0 / K_T))
+    for i, j in ((i, j) for i in range(4) for j in range(4)):
+        extra = sp.cancel(red.B[i, j].subs(BEYOND_PAPER) - with_force[i, j])
+        if extra != 0:
+            rows.append(_beyond(option, f"[B{i + 1}{j + 1}] of Eq. 24, the rolling-resistance "
+                                "torque's part", sp.Symbol(f"B{i + 1}{j + 1}_rr"),
+                                sp.factor_terms(sp.cancel(extra * red.I_psi)) / I_psi,
+                                Y_DIMENSIONS[i] / dim.S / Y_DIMENSIONS[j]))
+    rows.append(Beyond(option, "[B] of Eq. 24 leaves out", linearise.ROLLING_SPIN_SHIFT, "-", True))
+    return rows
+
+
+def _render_beyond(add, result):
+    add("## Beyond the paper")
+    add("")
+    add("Terms and laws of the model that the paper does not have (issue 12), from the "
+        "derivation. The comparisons above are made with them switched off (K_psi = 0, the "
+        "paper's options). Variants: " + "; ".join(s_.describe() for s_ in variants.REGISTERED)
+        + ".")
+    add("")
+    add("| option | quantity | equation | dimension | consistent |")
+    add("|---|---|---|---|---|")
+    for b_ in result.beyond:
+        add(f"| {b_.option} | {b_.quantity} | {_cell(b_.equation)} | {b_.dimension} | "
+            f"{'yes' if b_.consistent else 'NO'} |")
     add("")
 
 

@@ -132,3 +132,23 @@ def test_paper_transcription_keeps_the_printed_errors():
     eq10 = sp.expand(paper.EQUATIONS["10"].rhs)
     assert eq10.coeff(u_psi).subs(V0, 1) == -d
     assert Path(audit.ERRATA).exists()
+
+
+def test_beyond_the_paper_lists_each_option_with_consistent_dimensions(result):
+    rows = {(b_.option, b_.quantity): b_ for b_ in result.beyond}
+    options = {b_.option for b_ in result.beyond}
+    assert {"common", "contact = unilateral"} <= options
+    assert all(b_.consistent for b_ in result.beyond), result.beyond_dimension_problems
+    torque = rows["common", "steering stiffness torque in Eq. 12 (RHS)"]
+    assert torque.equation == "M_K_psi = -K_psi*psi" and torque.dimension == "lb in"
+    assert [q_ for o_, q_ in rows if o_ == "common" and q_.startswith("[B")] == \
+        ["[B43] of Eq. 24, the K_psi part"]
+    assert rows["common", "[B43] of Eq. 24, the K_psi part"].equation == "B43_K_psi = -K_psi/I_psi"
+    assert "Beyond the paper" in audit.render(result)
+
+
+def test_a_dimensionally_wrong_beyond_term_fails_the_audit():
+    from derivation.symbols import K_psi
+    bad = audit._beyond("common", "test", sp.Symbol("M_K_psi"), -K_psi * paper.Delta_d,
+                        audit.dim.LB * audit.dim.IN)
+    assert not bad.consistent
