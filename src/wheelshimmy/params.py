@@ -152,12 +152,13 @@ class Parameters:
     K_psi: float = _param("beyond the paper", 0.0, "in lb/rad",
                           "our choice (0: the paper has none)", NONNEGATIVE)
     C_kappa: float = _param("beyond the paper", 2.48e4, "lb",
-                            "spin = rolling: 0.8 N_ref / 0.1, peak braking friction 0.8 "
-                            "(Sawyer & Kolnick, NASA TR R-20, 1959) reached near slip 0.1 "
-                            "(Williams, RRL LR 50, 1966)", POSITIVE)
+                            "spin = rolling: 0.8 N_ref / 0.1, the slope to the peak braking "
+                            "friction 0.8 (Sawyer & Kolnick, NASA TR R-20, 1959) at a slip of "
+                            "0.1 (peaks below 0.2: Williams, RRL LR 50, 1966)", POSITIVE)
     f_r: float = _param("beyond the paper", 0.02, "1",
-                        "spin = rolling: rolling-resistance coefficient of aircraft tires "
-                        "on dry concrete, as in take-off performance methods", NONNEGATIVE)
+                        "spin = rolling: our choice, the order of the rolling-friction "
+                        "coefficients of take-off estimates on dry hard runways (not measured "
+                        "for this tire)", NONNEGATIVE)
     M_b: float = _param("beyond the paper", 0.0, "in lb",
                         "spin = rolling: brake torque on the wheel (> 0 brakes); default 0")
     mu: float = _param("beyond the paper", 0.8, "1",
