@@ -23,7 +23,7 @@ import tomllib
 from pathlib import Path
 
 import numpy as np
-from scipy import optimize
+from scipy import integrate, optimize
 import pytest
 
 from wheelshimmy import Parameters, models
@@ -509,3 +509,96 @@ def test_friction_jacobian_matches_central_differences(scale):
             fd[:, j] = (_call(fr.rhs, t, up, p, 8) - _call(fr.rhs, t, down, p, 8)) / (2 * h)
         scale_ = np.abs(J).max(axis=1, keepdims=True)
         assert np.all(np.abs(J - fd) <= 1e-6 * scale_ + 1e-9)
+
+
+def test_unilateral_lift_off_where_the_paper_load_crosses_zero():
+    """Large road waves (delta_p = 5 in, lam = 200 in, V0 = 2000 in/s),
+    integrated with SciPy's Radau (an integrator independent of ours) and
+    the generated rhs, jacobian and event kernels: the unilateral model
+    follows the paper's to 1e-9 until the paper's N(t) first reaches zero,
+    lifts off at that instant (its event delta = 0), flies with N = F_t =
+    M_t = 0 and touches down again (upward zero of delta)."""
+    params = Parameters.paper().replace(delta_p=5.0, lam=200.0, V0=2000.0)
+    x0 = np.array([0, 0, 0, params.eta0, 0, 0, 0, -params.V0 / params.R_e])
+
+    def kernels(fm):
+        p = params.vector(fm.PARAM_NAMES)
+        return (lambda t, x: _call(fm.rhs, t, x, p, 8),
+                lambda t, x: _call(fm.jacobian, t, x, p, (8, 8)),
+                lambda t, x: _outputs(fm, t, x, p))
+
+    def event(function, direction):
+        function.terminal, function.direction = True, direction
+        return function
+
+    rhs, jac, outputs = kernels(PAPER.full_model)
+    paper = integrate.solve_ivp(rhs, (0, 0.1), x0, method="Radau", jac=jac, rtol=1e-11,
+                                atol=1e-12, dense_output=True,
+                                events=event(lambda t, x: outputs(t, x)["N"], -1))
+    uni = UNILATERAL.full_model
+    p = params.vector(uni.PARAM_NAMES)
+    rhs, jac, outputs = kernels(uni)
+    delta = lambda t, x: _call(uni.event, t, x, p, 1)[0]  # noqa: E731
+    ground = integrate.solve_ivp(rhs, (0, 0.1), x0, method="Radau", jac=jac, rtol=1e-11,
+                                 atol=1e-12, dense_output=True, events=event(delta, -1))
+    assert paper.status == ground.status == 1                   # both stopped at their event
+    lift_off = ground.t_events[0][0]
+    assert lift_off == pytest.approx(paper.t_events[0][0], abs=1e-9)
+    ts = np.linspace(0, lift_off, 100)
+    assert np.abs(ground.sol(ts) - paper.sol(ts)).max() <= 1e-9 * np.abs(paper.sol(ts)).max()
+    flight = integrate.solve_ivp(rhs, (lift_off, 0.1), ground.y[:, -1], method="Radau", jac=jac,
+                                 rtol=1e-10, atol=1e-12, events=event(delta, 1),
+                                 first_step=1e-6)
+    assert flight.status == 1                                   # touched down again
+    for t, x in zip(flight.t[1:-1], flight.y.T[1:-1]):
+        out = outputs(t, x)
+        assert out["delta"] < 0 and out["N"] == out["F_t"] == out["M_t"] == 0
+
+
+@pytest.mark.parametrize("V_start, V_end, a", [(100.0, 900.0, 200.0), (2200.0, 1000.0, -200.0)])
+def test_rolling_spin_follows_the_ground_speed_on_the_acceleration_paths(V_start, V_end, a):
+    """Take-off and landing paths of ref. [15] (+-200 in/s^2), integrated
+    with SciPy's Radau and the generated kernels, without any calibrated
+    F_x: after 0.1 s the spin stays within 0.5 % of V/R_e (the slip that
+    drives the wheel's spin acceleration and holds the rolling resistance is
+    I_ZZw a / (R_e rho C_kappa) + f_r N / C_kappa ~ 3e-3)."""
+    params = Parameters.paper().replace(V0=V_start, a=a)
+    fm = ROLLING.full_model
+    p = params.vector(fm.PARAM_NAMES)
+    x0 = np.array([0, 0, 0, params.eta0, 0, 0, 0, -V_start / params.R_e])
+    run = integrate.solve_ivp(lambda t, x: _call(fm.rhs, t, x, p, 8), (0, (V_end - V_start) / a),
+                              x0, method="Radau", jac=lambda t, x: _call(fm.jacobian, t, x, p, (8, 8)),
+                              rtol=1e-8, atol=1e-10)
+    assert run.status == 0
+    later = run.t > 0.1
+    spin = -run.y[STATE["theta_dot"], later] * params.R_e / (V_start + a * run.t[later])
+    assert np.abs(spin - 1).max() < 5e-3
+
+
+def test_friction_limited_shimmy_stays_bounded():
+    """V0 = 1000 in/s, T = 4 in, where Eq. 24 is unstable (E_r = +5.5 1/s:
+    a factor 15 per 0.5 s), integrated with SciPy's Radau and the generated
+    kernels: the cornering force saturates at mu N, the patch slides and the
+    shimmy settles into a bounded oscillation (amplitude about 0.7 rad, see
+    the report of issue 12) instead of growing exponentially; |F_t| <= mu N
+    at every sample, and the patch deflection stays within the largest
+    mu N / K1 of the run (it relaxes towards +-mu N(t) / K1 in C_L/K1 ~ 5 ms
+    while sliding, so it may lag a falling load briefly)."""
+    params = Parameters.paper().replace(V0=1000.0, T=4.0)
+    assert _E_r(_B(PAPER.reduced_model.matrix, params)) == pytest.approx(5.5, abs=0.1)
+    fm = FRICTION.full_model
+    p = params.vector(fm.PARAM_NAMES)
+    x0 = np.array([0, 0, 0.01, params.eta0, 0, 0, 0, -params.V0 / params.R_e])
+    run = integrate.solve_ivp(lambda t, x: _call(fm.rhs, t, x, p, 8), (0, 2.0), x0,
+                              method="Radau", jac=lambda t, x: _call(fm.jacobian, t, x, p, (8, 8)),
+                              rtol=1e-7, atol=1e-9, max_step=2e-3)
+    assert run.status == 0
+    psi = run.y[STATE["psi"]]
+    amplitude = [np.abs(psi[(run.t >= t0) & (run.t < t0 + 0.5)]).max() for t0 in (1.0, 1.5)]
+    assert 0.3 < amplitude[1] < 1.2 and amplitude[1] / amplitude[0] < 1.2
+    reach = 0.0
+    for t, x in zip(run.t, run.y.T):
+        out = _outputs(fm, t, x, p)
+        assert abs(out["F_t"]) <= params.mu * out["N"]
+        reach = max(reach, params.mu * out["N"] / params.tire_constants(out["N"], params.V0).K1)
+    assert np.abs(run.y[STATE["Delta"]]).max() <= reach
