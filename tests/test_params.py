@@ -131,7 +131,8 @@ def test_nonnegative_fields(name):
 
 
 def test_example_message():
-    assert _raises("K_s", K_s=-1.0) == "K_s = -1.0 is out of range: must be > 0 (lb/in)"
+    assert _raises("K_s", K_s=-1.0) == ("K_s = -1.0 is out of range: must be > 0 (lb/in); K_s is the "
+                                        f"{FIELD_INFO['K_s'].meaning}")
 
 
 @pytest.mark.parametrize("nu", [0.0, -0.1, math.pi / 2, 2.0])

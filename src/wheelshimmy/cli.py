@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Callable
 
 from .figures import FIGURES, make_figures
-from .params import DERIVED, Parameters, ParameterError
+from .params import UNIT_SYSTEMS, Parameters, ParameterError
 
 PROG = "wheelshimmy"
 
@@ -169,10 +169,18 @@ def _figures(args: argparse.Namespace, params: Parameters) -> int:
 
 # -- params -------------------------------------------------------------------
 
-@command("params", "print the resolved parameters (TOML) and the derived quantities")
+def _params_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--explain", action="store_true",
+                        help="print every parameter's meaning, place in the paper, sign, units "
+                             "(paper and SI), allowed and typical range, source")
+    parser.add_argument("--units", choices=UNIT_SYSTEMS, default="paper",
+                        help="units of the printed parameter file (default: paper; SI writes "
+                             "units = \"SI\")")
+
+
+@command("params", "print the resolved parameters (TOML) and the derived quantities",
+         _params_arguments)
 def _params(args: argparse.Namespace, params: Parameters) -> int:
-    print(params.toml_text(), end="")
-    print("\n# derived (not read from files)")
-    for name, note in DERIVED.items():
-        print(f"# {name} = {getattr(params, name)!r}  ({note})")
+    from .glossary import explain_text, params_text
+    print(explain_text(params) if args.explain else params_text(params, args.units), end="")
     return 0

@@ -42,19 +42,43 @@ WOBBLE = Rule("must satisfy |beta| < pi/2", lambda v: abs(v) < math.pi / 2)
 
 @dataclass(frozen=True)
 class FieldInfo:
-    """Per-field metadata: units, where the value comes from, its group
-    (a heading in TOML files) and its allowed range."""
+    """Per-field metadata, the one source of truth for the parameter
+    tables, the comments of TOML files, the glossary, ``params --explain``
+    and the validation messages.
+
+    ``units`` are the paper units (in, lb, s, rad) the value is held in;
+    ``si_units`` the SI units of the same quantity (pint syntax);
+    ``group`` is a heading in TOML files; ``rule`` the allowed range;
+    ``meaning`` says in a sentence what the quantity is; ``where`` where it
+    appears in the paper's figures and equations; ``sign`` its sign
+    convention (empty only for quantities that have none, such as a mass);
+    ``typical`` an indicative range for aircraft nose gears (our
+    estimate, not from the paper, unless it says otherwise); ``source``
+    where the paper's value comes from.
+    """
 
     units: str
     source: str
     group: str
     rule: Rule
+    meaning: str = ""
+    where: str = ""
+    sign: str = ""
+    si_units: str = ""
+    typical: str = ""
 
 
-def _param(group: str, default: float, units: str, source: str, rule: Rule = ANY):
+REQUIRED_INFO = ("units", "source", "meaning", "where", "si_units", "typical")
+"""The `FieldInfo` entries every field must fill (a test checks them)."""
+
+
+def _param(group: str, default: float, units: str, source: str, rule: Rule = ANY, *,
+           meaning: str = "", where: str = "", sign: str = "", si: str = "",
+           typical: str = ""):
     """A dataclass field with its `FieldInfo` as metadata."""
-    return field(default=default,
-                 metadata={"info": FieldInfo(units, source, group, rule)})
+    info = FieldInfo(units, source, group, rule, meaning=meaning, where=where, sign=sign,
+                     si_units=si, typical=typical)
+    return field(default=default, metadata={"info": info})
 
 
 _fork = partial(_param, "fork")
@@ -65,6 +89,15 @@ _operating = partial(_param, "operating point")
 _irregularity = partial(_param, "irregularities")
 _longitudinal = partial(_param, "longitudinal")
 _constant = partial(_param, "constants")
+
+_FIT = "depends on the tire: fit it from measurements (wheelshimmy fit-tire)"
+_DN = "N - N_ref"
+
+PAPER_NAME = "paper reference case"
+"""The name of `Parameters.paper`."""
+
+PAPER_AS_PRINTED_NAME = "paper as printed (Tables 1 and 2 verbatim)"
+"""The name of `Parameters.paper_as_printed`."""
 
 
 class TireConstants(NamedTuple):
@@ -97,64 +130,249 @@ class Parameters:
     """
 
     # fork (Table 1)
-    m_f: float = _fork(0.07, "lb s^2/in", "Table 1", POSITIVE)
-    I_YYf: float = _fork(0.4, "lb s^2 in", "Table 1", POSITIVE)
-    I_XYf: float = _fork(0.0, "lb s^2 in", "Table 1")
-    L1: float = _fork(15.0, "in", "Table 1", POSITIVE)
-    L2: float = _fork(15.0, "in", "Table 1", POSITIVE)
-    e: float = _fork(0.0, "in", "Table 1")
+    m_f: float = _fork(
+        0.07, "lb s^2/in", "Table 1", POSITIVE, si="kg",
+        meaning="mass of the fork: the steerable lower part of the gear (fork, axle, "
+                "lower strut) that turns with psi and slides with eta",
+        where="Fig. 2; Eqs. 12-14, 29", typical="0.03-0.5 lb s^2/in (5-90 kg)")
+    I_YYf: float = _fork(
+        0.4, "lb s^2 in", "Table 1", POSITIVE, si="kg m^2",
+        meaning="moment of inertia of the fork about its Y_f axis through its mass centre "
+                "(parallel to the steering axis)",
+        where="Eq. 2; I_psi of Eq. 12", typical="0.1-20 lb s^2 in (0.01-2.3 kg m^2)")
+    I_XYf: float = _fork(
+        0.0, "lb s^2 in", "Table 1", si="kg m^2",
+        meaning="product of inertia of the fork in its X_f-Y_f plane (the fork plane)",
+        where="Eq. 2", sign="the X_f Y_f entry of the fork inertia tensor of Eq. 2, "
+                           "X_f forward (perpendicular to the steering axis), Y_f up the axis",
+        typical="0 for a fork symmetric about axes through its mass centre; |I_XYf| < I_YYf")
+    L1: float = _fork(
+        15.0, "in", "Table 1", POSITIVE, si="m",
+        meaning="distance along the steering axis from the top of the fork B down to "
+                "the fork's mass centre",
+        where="Fig. 2; Eq. 6 (L_f = L1 + L2)", typical="5-40 in (0.13-1 m)")
+    L2: float = _fork(
+        15.0, "in", "Table 1", POSITIVE, si="m",
+        meaning="distance along the steering axis from the fork's mass centre down to "
+                "the axle's level (L_f = L1 + L2 is the fork length)",
+        where="Fig. 2; Eq. 6 (L_f = L1 + L2)", typical="5-40 in (0.13-1 m)")
+    e: float = _fork(
+        0.0, "in", "Table 1", si="m",
+        meaning="offset of the fork's mass centre from the steering axis, "
+                "perpendicular to it in the fork plane",
+        where="Fig. 2; Eq. 12", sign="> 0: mass centre ahead of the steering axis (along F.x)",
+        typical="-3 to 3 in (-0.08 to 0.08 m)")
     # wheel (Table 1)
-    m_w: float = _wheel(0.145, "lb s^2/in", "Table 1", POSITIVE)
-    I_XXw: float = _wheel(6.5, "lb s^2 in", "Table 1", POSITIVE)
-    I_YYw: float = _wheel(6.5, "lb s^2 in", "Table 1", POSITIVE)
-    I_ZZw: float = _wheel(11.0, "lb s^2 in", "Table 1", POSITIVE)
-    R0: float = _wheel(13.5, "in", "Table 1", POSITIVE)
+    m_w: float = _wheel(
+        0.145, "lb s^2/in", "Table 1", POSITIVE, si="kg",
+        meaning="mass of the wheel with its tire",
+        where="Fig. 3; Eqs. 12-14, 29", typical="0.05-1 lb s^2/in (9-175 kg)")
+    I_XXw: float = _wheel(
+        6.5, "lb s^2 in", "Table 1", POSITIVE, si="kg m^2",
+        meaning="diametral moment of inertia of wheel and tire about the X_w axis (in the "
+                "wheel plane, through its mass centre)",
+        where="Eq. 3; Eqs. 12, 14", typical="1-100 lb s^2 in (0.1-11 kg m^2)")
+    I_YYw: float = _wheel(
+        6.5, "lb s^2 in", "Table 1", POSITIVE, si="kg m^2",
+        meaning="diametral moment of inertia of wheel and tire about the Y_w axis (in the "
+                "wheel plane, through its mass centre)",
+        where="Eq. 3; Eqs. 12, 14", typical="1-100 lb s^2 in (0.1-11 kg m^2)")
+    I_ZZw: float = _wheel(
+        11.0, "lb s^2 in", "Table 1", POSITIVE, si="kg m^2",
+        meaning="polar moment of inertia of wheel and tire about its spin axis Z_w",
+        where="Eq. 3; I_theta of Eq. 14", typical="2-200 lb s^2 in (0.2-23 kg m^2)")
+    R0: float = _wheel(
+        13.5, "in", "Table 1", POSITIVE, si="m",
+        meaning="unloaded radius of the tire",
+        where="Fig. 6; Eqs. 5, 25", typical="7-25 in (0.18-0.64 m)")
     # suspension and steering (Table 1)
-    K_s: float = _suspension(750.0, "lb/in", "Table 1", POSITIVE)
-    C_s: float = _suspension(45.0, "lb s/in", "Table 1", NONNEGATIVE)
-    C_D: float = _suspension(0.0, "in lb s", "Table 1", NONNEGATIVE)
-    nu: float = _suspension(math.radians(27.0), "rad", "Table 1 (27 deg)", CASTER)
+    K_s: float = _suspension(
+        750.0, "lb/in", "Table 1", POSITIVE, si="N/m",
+        meaning="spring rate of the suspension (shock strut) along the steering axis",
+        where="Fig. 2; Eqs. 13, 29", typical="300-20000 lb/in (50-3500 kN/m)")
+    C_s: float = _suspension(
+        45.0, "lb s/in", "Table 1", NONNEGATIVE, si="N s/m",
+        meaning="viscous damping constant of the suspension along the steering axis",
+        where="Fig. 2; Eq. 13", typical="10-1000 lb s/in (1.8-175 kN s/m)")
+    C_D: float = _suspension(
+        0.0, "in lb s", "Table 1", NONNEGATIVE, si="N m s",
+        meaning="viscous damping constant of the steering (shimmy) damper, torque per "
+                "steering rate psi'",
+        where="Eq. 12; B44 of Eq. 24", typical="0 (none) to 2000 in lb s (0-230 N m s)")
+    nu: float = _suspension(
+        math.radians(27.0), "rad", "Table 1 (27 deg)", CASTER, si="rad",
+        meaning="caster angle: the inclination of the steering axis from the vertical",
+        where="Figs. 2, 4; Eqs. 6, 9, 10, 24, 25",
+        sign="> 0: the top of the steering axis leans back (rotation about N.z)",
+        typical="0.05-0.5 rad (3-30 deg); files may give nu_deg in degrees")
     # tire (Table 2; N_ref is the pivot 3100 lb of Eq. 22).  Units follow
     # Eq. 22 (Table 2 prints "rad." for C_v, which Eq. 22 makes rad/lb^2).
-    K_T: float = _tire(1350.0, "lb/in", "Table 2", POSITIVE)
-    C_f: float = _tire(0.75e-4, "rad/lb", "Table 2", POSITIVE)
-    C_v: float = _tire(0.33548e-7, "rad/lb^2", "Table 2")
-    C1f: float = _tire(0.0, "s/rad", "Table 2")
-    C1v: float = _tire(-0.86021e-7, "s/(rad lb)", "Table 2")
-    C1fv: float = _tire(0.11e-5, "s^2/in", "Table 2")
-    C1vv: float = _tire(0.12473e-8, "s^2/(in lb)", "Table 2")
-    C2f: float = _tire(0.1, "rad", "Table 2")
-    C2v: float = _tire(0.0, "1/lb", "Table 2")
-    mu1f: float = _tire(0.89e4, "in lb/rad", _MU1F_SOURCE)
-    mu1v: float = _tire(12.129, "in/rad", "Table 2")
-    K1f: float = _tire(1615.0, "lb/in", "Table 2", POSITIVE)
-    K1v: float = _tire(-0.10753, "1/in", "Table 2")
-    CLf: float = _tire(8.9, "lb s/in", "Table 2", NONNEGATIVE)
-    CLv: float = _tire(0.15914e-2, "s/in", "Table 2")
-    N_ref: float = _tire(3100.0, "lb", "Eq. 22", POSITIVE)
+    K_T: float = _tire(
+        1350.0, "lb/in", "Table 2 (Smiley [16])", POSITIVE, si="N/m",
+        meaning="vertical spring rate of the tire: normal load per tire deflection, N = K_T delta",
+        where="Fig. 6; Eqs. 4, 25", typical="1000-20000 lb/in (175-3500 kN/m)")
+    C_f: float = _tire(
+        0.75e-4, "rad/lb", "Table 2", POSITIVE, si="rad/N",
+        meaning="cornering compliance C at the load N_ref: slip angle per pound of steady "
+                "cornering force (1/C is the cornering stiffness)",
+        where="Eqs. 7, 20, 22", typical="1e-5 to 2e-4 rad/lb (cornering stiffness "
+                                       "5000-100000 lb/rad)")
+    C_v: float = _tire(
+        0.33548e-7, "rad/lb^2", "Table 2 (printed rad.)", si="rad/N^2",
+        meaning="rate of change of the cornering compliance C with normal load",
+        where="Eq. 22", sign=f"C = C_f + C_v ({_DN})", typical=_FIT)
+    C1f: float = _tire(
+        0.0, "s/rad", "Table 2", si="s/rad",
+        meaning="speed-independent part of the tire time constant C1 at the load N_ref "
+                "(C1 multiplies the slip rate psi_t' in the cornering force)",
+        where="Eqs. 7, 20, 22", sign=f"C1 = C1f + C1v ({_DN}) + (C1fv + C1vv ({_DN})) V0",
+        typical="0-0.01 s/rad; " + _FIT)
+    C1v: float = _tire(
+        -0.86021e-7, "s/(rad lb)", "Table 2", si="s/(rad N)",
+        meaning="rate of change of the speed-independent part of C1 with normal load",
+        where="Eq. 22", sign=f"C1 = C1f + C1v ({_DN}) + ...", typical=_FIT)
+    C1fv: float = _tire(
+        0.11e-5, "s^2/in", "Table 2", si="s^2/m",
+        meaning="rate of change of C1 with speed at the load N_ref (C1fv V0 is the "
+                "speed-dependent part of the time constant)",
+        where="Eq. 22", sign="C1 = ... + (C1fv + C1vv (N - N_ref)) V0", typical=_FIT)
+    C1vv: float = _tire(
+        0.12473e-8, "s^2/(in lb)", "Table 2", si="s^2/(m N)",
+        meaning="rate of change with normal load of the speed coefficient of C1",
+        where="Eq. 22", sign="C1 = ... + (C1fv + C1vv (N - N_ref)) V0", typical=_FIT)
+    C2f: float = _tire(
+        0.1, "rad", "Table 2", si="rad",
+        meaning="camber coefficient C2 at the load N_ref: the slip angle equivalent to a "
+                "unit camber angle gamma in the cornering force",
+        where="Eqs. 7, 9, 20, 22", sign="F_t = (psi_t + C1 psi_t' - C2 gamma)/C (Eq. 7)",
+        typical="0-0.3")
+    C2v: float = _tire(
+        0.0, "1/lb", "Table 2", si="1/N",
+        meaning="rate of change of the camber coefficient C2 with normal load",
+        where="Eq. 22", sign=f"C2 = C2f + C2v ({_DN})", typical=_FIT)
+    mu1f: float = _tire(
+        0.89e4, "in lb/rad", _MU1F_SOURCE, si="N m/rad",
+        meaning="aligning-torque stiffness mu1 at the load N_ref: aligning torque per "
+                "radian of slip angle, M_t = mu1 psi_t",
+        where="Eqs. 8, 22; B42 of Eq. 24", typical="1e3-1e5 in lb/rad (110-11000 N m/rad)")
+    mu1v: float = _tire(
+        12.129, "in/rad", "Table 2", si="m/rad",
+        meaning="rate of change of the aligning-torque stiffness mu1 with normal load",
+        where="Eq. 22", sign=f"mu1 = mu1f + mu1v ({_DN})", typical=_FIT)
+    K1f: float = _tire(
+        1615.0, "lb/in", "Table 2", POSITIVE, si="N/m",
+        meaning="lateral stiffness K1 of the tire at the load N_ref: cornering force per "
+                "lateral deflection Delta of the contact point",
+        where="Eqs. 11, 19, 20, 22", sign="F_t = K1 Delta + C_L Delta' (Eq. 11)",
+        typical="500-10000 lb/in (90-1750 kN/m)")
+    K1v: float = _tire(
+        -0.10753, "1/in", "Table 2", si="1/m",
+        meaning="rate of change of the lateral stiffness K1 with normal load",
+        where="Eq. 22", sign=f"K1 = K1f + K1v ({_DN})", typical=_FIT)
+    CLf: float = _tire(
+        8.9, "lb s/in", "Table 2", NONNEGATIVE, si="N s/m",
+        meaning="lateral damping C_L of the tire at the load N_ref: cornering force per "
+                "lateral deflection rate Delta'",
+        where="Eqs. 11, 19, 22", sign="F_t = K1 Delta + C_L Delta' (Eq. 11)",
+        typical="0-50 lb s/in (0-8.8 kN s/m)")
+    CLv: float = _tire(
+        0.15914e-2, "s/in", "Table 2", si="s/m",
+        meaning="rate of change of the lateral damping C_L with normal load",
+        where="Eq. 22", sign=f"C_L = CLf + CLv ({_DN})", typical=_FIT)
+    N_ref: float = _tire(
+        3100.0, "lb", "Eq. 22 (3100 lb)", POSITIVE, si="N",
+        meaning="the reference load of Eq. 22: the load at which the f-constants "
+                "(C_f, C1f, ...) hold and about which the v-constants vary",
+        where="Eq. 22", typical="the static nose-gear load of the tire data")
     # operating point
-    V0: float = _operating(1000.0, "in/s", "our choice", POSITIVE)
-    N0: float = _operating(3100.0, "lb", "Fig. 9", POSITIVE)
-    T: float = _operating(4.0, "in", "our choice", ANY)
+    V0: float = _operating(
+        1000.0, "in/s", "our choice", POSITIVE, si="m/s",
+        meaning="forward speed of the sprung mass (the aircraft)",
+        where="Fig. 1; Eqs. 10, 18, 22, 24", sign="> 0: travel along N.x",
+        typical="100-3500 in/s (2.5-90 m/s, taxi to take-off)")
+    N0: float = _operating(
+        3100.0, "lb", "Fig. 9", POSITIVE, si="N",
+        meaning="static normal load on the tire (the nose-gear load)",
+        where="Eqs. 24, 25, 29, 30", sign="> 0: the road pushes up on the tire",
+        typical="500-50000 lb (2-220 kN)")
+    T: float = _operating(
+        4.0, "in", "our choice", ANY, si="m",
+        meaning="trail: the horizontal distance from where the steering axis meets the "
+                "ground (P1) back to the point under the axle (P2); d follows from it",
+        where="Fig. 8; Eqs. 24, 25",
+        sign="> 0: the ground point under the axle is behind the steering axis (stabilising)",
+        typical="0-10 in (0-0.25 m)")
     # irregularities (zero: the reference case)
-    beta: float = _irregularity(0.0, "rad", "Fig. 3", WOBBLE)
-    e1: float = _irregularity(0.0, "in", "Eq. 28")
-    e2: float = _irregularity(0.0, "in", "Eq. 28")
-    e3: float = _irregularity(0.0, "in", "Eq. 5")
-    delta_p: float = _irregularity(0.0, "in", "Eq. 28")
-    lam: float = _irregularity(1000.0, "in", "our choice (road wavelength)", POSITIVE)
+    beta: float = _irregularity(
+        0.0, "rad", "Fig. 3", WOBBLE, si="rad",
+        meaning="wobble: the built-in tilt of the wheel centre plane from the fork plane",
+        where="Fig. 3; Eqs. 9, 10, 12, 14; Fig. 10",
+        sign="rotation of the wheel about its X axis (W from Theta, design.md)",
+        typical="0-0.01 rad (0-0.6 deg)")
+    e1: float = _irregularity(
+        0.0, "in", "Eq. 28", si="m",
+        meaning="static imbalance: offset of the wheel's mass centre from the axle along "
+                "the wheel's X_w axis",
+        where="Fig. 3; Eqs. 12-14, 28; Fig. 15",
+        sign="along +W.x (the paper's e1 points the other way: errata imbalance-sign)",
+        typical="0-0.3 in (0-8 mm)")
+    e2: float = _irregularity(
+        0.0, "in", "Eq. 28", si="m",
+        meaning="static imbalance: offset of the wheel's mass centre from the axle along "
+                "the wheel's Y_w axis",
+        where="Fig. 3; Eqs. 12-14, 28",
+        sign="along +W.y (the paper's e2 points the other way: errata imbalance-sign)",
+        typical="0-0.3 in (0-8 mm)")
+    e3: float = _irregularity(
+        0.0, "in", "Eq. 5", si="m",
+        meaning="out-of-round tire: offset of the tire's geometric centre GC from the axle",
+        where="Figs. 3, 6; Eqs. 5, 28",
+        sign="GC = A + e3 (-cos(nu) W.x + sin(nu) W.y) (design.md)",
+        typical="0-0.1 in (0-2.5 mm)")
+    delta_p: float = _irregularity(
+        0.0, "in", "Eq. 28", si="m",
+        meaning="amplitude of the sinusoidal road profile p = delta_p cos(2 pi x/lam)",
+        where="Eqs. 1, 6, 28", sign="p > 0: road above the reference plane",
+        typical="0-2 in (0-50 mm)")
+    lam: float = _irregularity(
+        1000.0, "in", "our choice (road wavelength)", POSITIVE, si="m",
+        meaning="wavelength of the road profile (the paper's Eq. 1 writes 2 pi lambda for it)",
+        where="Eqs. 1, 28", typical="100-10000 in (2.5-250 m)")
     # longitudinal
-    a: float = _longitudinal(0.0, "in/s^2", "design.md (default 0)")
-    F_x: float = _longitudinal(0.0, "lb", "design.md (default 0)")
+    a: float = _longitudinal(
+        0.0, "in/s^2", "design.md (default 0)", si="m/s^2",
+        meaning="constant acceleration of the sprung mass along the road (ref. [15])",
+        where="Section 3, acceleration and braking", sign="> 0: speeding up along N.x",
+        typical="-200 to 200 in/s^2 (about +-0.5 g)")
+    F_x: float = _longitudinal(
+        0.0, "lb", "design.md (default 0)", si="N",
+        meaning="constant longitudinal (braking or traction) force on the tire at the "
+                "contact point (ref. [15])",
+        where="Section 3, acceleration and braking",
+        sign="< 0 braking, > 0 traction (along the line L)",
+        typical="0 for an unbraked nose wheel; |F_x| < 0.5 N0")
     # constants
-    g: float = _constant(386.088, "in/s^2", "standard gravity", POSITIVE)
+    g: float = _constant(
+        386.088, "in/s^2", "standard gravity", POSITIVE, si="m/s^2",
+        meaning="acceleration of gravity", where="Eqs. 12-14",
+        sign="acts along -N.y", typical="386.088 in/s^2 (9.80665 m/s^2)")
+    name: str = field(default="", compare=False)
+    """The name of the parameter set, for labels: a file's ``name`` key,
+    else its stem; `PAPER_NAME` for `paper` ('' when built in Python)."""
+    tire_source: str = field(default="", compare=False)
+    """Where the tire constants come from, for labels: "Table 2" for the
+    paper's sets, else the file they were read from (``mine.toml [tire]``)."""
 
     def __post_init__(self) -> None:
         for name, info in FIELD_INFO.items():
             value = _as_real(name, getattr(self, name), info.units)
             object.__setattr__(self, name, value)
         for name, info in FIELD_INFO.items():
-            _check_rule(name, getattr(self, name), info.rule, info.units)
+            _check_rule(name, getattr(self, name), info)
+        for name in ("name", "tire_source"):
+            if not isinstance(getattr(self, name), str):
+                raise ParameterError(
+                    f"{name} = {getattr(self, name)!r} has the wrong type: expected a string")
         self._check_tire_not_flattened()
         self._check_tire_constants()
 
@@ -228,18 +446,45 @@ class Parameters:
         for every N below 3099.3 lb, i.e. an aligning torque that turns the
         wheel away from the slip: an exponent lost in the copy, like the
         neighbouring ".75 x 10^-4" entries.  `paper_as_printed` keeps 8.9.
+        Named `PAPER_NAME`.
         """
-        return cls()
+        return cls(name=PAPER_NAME, tire_source="Table 2")
 
     @classmethod
     def paper_as_printed(cls) -> Parameters:
         """Tables 1 and 2 exactly as printed, including mu1f = 8.9 in lb/rad."""
-        return cls(mu1f=8.9)
+        return cls(mu1f=8.9, name=PAPER_AS_PRINTED_NAME, tire_source="Table 2 as printed")
 
-    def replace(self, **changes: float) -> Parameters:
-        """A copy with some fields changed, validated like a new instance."""
+    @property
+    def is_paper(self) -> bool:
+        """True for the paper's parameter sets (named `PAPER_NAME` or
+        `PAPER_AS_PRINTED_NAME`): only their outputs say "reference case"
+        and "Table 2"."""
+        return self.name in (PAPER_NAME, PAPER_AS_PRINTED_NAME)
+
+    @property
+    def label(self) -> str:
+        """The name for titles and headers ("unnamed parameter set" if none)."""
+        return self.name or "unnamed parameter set"
+
+    @property
+    def tire_label(self) -> str:
+        """Where the tire constants come from, for titles and headers."""
+        return self.tire_source or f"the tire constants of {self.label}"
+
+    @property
+    def perfect_case(self) -> str:
+        """The words for the perfect wheel on a flat road at constant load:
+        the paper's "reference case" for the paper's sets, else a
+        description (a user's gear is not the paper's reference case)."""
+        return "reference case" if self.is_paper else "perfect wheel, flat road"
+
+    def replace(self, **changes) -> Parameters:
+        """A copy with some fields changed, validated like a new instance.
+
+        The name and tire source are kept unless given (``name=...``)."""
         for name in changes:
-            if name not in FIELD_INFO:
+            if name not in FIELD_INFO and name not in ("name", "tire_source"):
                 raise ParameterError(f"unknown parameter {name!r}: not a field of Parameters")
         return dataclasses.replace(self, **changes)
 
@@ -257,42 +502,74 @@ class Parameters:
         """Read and validate a parameter file.
 
         Keys are exactly the field names, all required; ``nu`` may be given
-        instead as ``nu_deg`` (degrees), exactly one of the two.  Any problem
-        raises `ParameterError` with a one-line message naming the file and
-        the field.
+        instead as ``nu_deg`` (degrees), exactly one of the two.  The tire
+        constants may sit in a ``[tire]`` table (as `fit-tire` writes it).
+        Any value may be a quantity with units, a string such as
+        ``"131 kN/m"`` (converted with pint, see `wheelshimmy.units`);
+        plain numbers are in paper units, or in SI units (``si_units`` of
+        `FIELD_INFO`) when the file says ``units = "SI"``.  An optional
+        ``name`` names the set (default: the file stem).  Any problem raises
+        `ParameterError` with a one-line message naming the file and the
+        field.
         """
         path = Path(path)
         table = _read_toml(path)
         try:
-            return cls(**_fields_from_table(table))
+            args = _fields_from_table(table)
+            args.setdefault("name", path.stem)
+            tire = " [tire]" if isinstance(table.get("tire"), dict) else ""
+            return cls(**args, tire_source=f"{path.name}{tire}")
         except ParameterError as err:
             raise ParameterError(f"{path}: {err}") from None
 
-    def to_toml(self, path: str | Path, *, nu_deg: bool = False, header: str = "") -> None:
-        """Write a parameter file that `from_toml` reads back exactly.
+    def to_toml(self, path: str | Path, *, nu_deg: bool = False, header: str = "",
+                units: str = "paper") -> None:
+        """Write a parameter file that `from_toml` reads back.
 
-        Floats are written with repr.  With ``nu_deg=True`` the caster angle
-        is written in degrees, allowed only when that reads back exactly.
+        In paper units (the default) it reads back exactly: floats are
+        written with repr.  With ``nu_deg=True`` the caster angle is written
+        in degrees, allowed only when that reads back exactly.  With
+        ``units="SI"`` the file says ``units = "SI"`` and holds SI values
+        (pint's conversion; they read back to about 1e-15 relative).
         ``header`` lines are written as leading comments.
         """
-        Path(path).write_text(self.toml_text(nu_deg=nu_deg, header=header), encoding="utf-8")
+        Path(path).write_text(self.toml_text(nu_deg=nu_deg, header=header, units=units),
+                              encoding="utf-8")
 
-    def toml_text(self, *, nu_deg: bool = False, header: str = "") -> str:
-        """The text `to_toml` writes, with units and sources as comments."""
+    def toml_text(self, *, nu_deg: bool = False, header: str = "", units: str = "paper") -> str:
+        """The text `to_toml` writes: each field with its meaning, units,
+        source and allowed range as comments (from `FIELD_INFO`)."""
+        if units not in UNIT_SYSTEMS:
+            raise ParameterError(f"units = {units!r} is not one of {', '.join(map(repr, UNIT_SYSTEMS))}")
+        si = units == "SI"
         lines = [f"# {line}".rstrip() for line in header.splitlines()]
         lines += [""] if lines else []
-        lines += ["# wheelshimmy parameters, paper units (in, lb, s, rad).",
-                  "# Every key is required; nu may be given instead as nu_deg (degrees)."]
+        system = "SI units (m, kg, s, N, rad)" if si else "paper units (in, lb, s, rad)"
+        lines += [f"# wheelshimmy parameters, {system}.",
+                  "# Every key is required; nu may be given instead as nu_deg (degrees).",
+                  '# Any value may be a quantity with units instead, e.g. K_s = "131 kN/m".',
+                  "# The meaning of every field: wheelshimmy params --explain."]
+        if si:
+            lines += ['units = "SI"']
+        if self.name and not self.is_paper:
+            lines += [f"name = {_toml_string(self.name)}"]
+        else:
+            lines += ['# name = "my gear"     # names the set in outputs (default: the file stem)']
         group = None
         for name, info in FIELD_INFO.items():
             if info.group != group:
                 group = info.group
-                lines += ["", f"# {group}"]
-            key, value, units, rule = name, getattr(self, name), info.units, info.rule
+                lines += ["", f"# -- {group}"]
+            key, value, info_used = name, getattr(self, name), info
             if name == "nu" and nu_deg:
-                key, value, units, rule = "nu_deg", self._nu_in_degrees(), "deg", CASTER_DEG
+                key, value, info_used = "nu_deg", self._nu_in_degrees(), _NU_DEG
+            elif si:
+                from .units import paper_to_si
+                value = paper_to_si(name, value, info)
+            shown = info_used.si_units if si else info_used.units
             assignment = f"{key} = {value!r}"
-            lines.append(f"{assignment:<26} # {units}; {info.source}; {rule.text}")
+            lines.append(f"# {name}: {info.meaning}")
+            lines.append(f"{assignment:<26} # {shown}; {info.source}; {info_used.rule.text}")
         return "\n".join(lines) + "\n"
 
     def _nu_in_degrees(self) -> float:
@@ -322,17 +599,35 @@ class Parameters:
 
 
 FIELD_INFO: dict[str, FieldInfo] = {
-    f.name: f.metadata["info"] for f in dataclasses.fields(Parameters)}
+    f.name: f.metadata["info"] for f in dataclasses.fields(Parameters) if "info" in f.metadata}
 """Metadata of every field of `Parameters`, in field order."""
 
-DERIVED: dict[str, str] = {
-    "L_f": "in; L1 + L2",
-    "d": "in; Eq. 25 solved for d",
-    "R_e": "in; R0 - N0/(3 K_T), our choice",
-    "eta0": "in; static suspension deflection",
-    "h": "in; static balance with tire load N0",
+@dataclass(frozen=True)
+class DerivedInfo:
+    """Metadata of a derived quantity (a property of `Parameters`)."""
+
+    units: str
+    si_units: str
+    meaning: str
+    where: str
+    formula: str
+
+
+DERIVED: dict[str, DerivedInfo] = {
+    "L_f": DerivedInfo("in", "m", "length of the fork, from the top B to the axle's level",
+                       "Fig. 2; Eq. 6", "L1 + L2"),
+    "d": DerivedInfo("in", "m", "axle offset: distance of the axle A from the steering axis, "
+                     "perpendicular to it in the fork plane (> 0: ahead of the axis)",
+                     "Fig. 2; Eqs. 6, 12, 25", "Eq. 25 solved for d: (R0 - N0/K_T) sin(nu) - T cos(nu)"),
+    "R_e": DerivedInfo("in", "m", "effective rolling radius of the tire: theta' = -V0/R_e",
+                       "Eqs. 23, 26", "R0 - N0/(3 K_T), our choice (not printed in the paper)"),
+    "eta0": DerivedInfo("in", "m", "static compression of the suspension under the load N0",
+                        "Eqs. 6, 13", "(N0 - (m_f + m_w) g) cos(nu)/K_s"),
+    "h": DerivedInfo("in", "m", "height of the sprung-mass point S above the road for which "
+                     "the static tire load is N0", "Fig. 6; Eqs. 6, 29",
+                     "R0 - N0/K_T + (L_f - eta0) cos(nu) - d sin(nu)"),
 }
-"""The derived quantities (properties) of `Parameters`: name -> units; meaning."""
+"""The derived quantities (properties) of `Parameters`, with their metadata."""
 
 
 def _as_real(name: str, value, units: str) -> float:
@@ -347,9 +642,12 @@ def _as_real(name: str, value, units: str) -> float:
     return value
 
 
-def _check_rule(name: str, value: float, rule: Rule, units: str) -> None:
-    if not rule.test(value):
-        raise ParameterError(f"{name} = {value!r} is out of range: {rule.text} ({units})")
+def _check_rule(name: str, value: float, info: FieldInfo) -> None:
+    """A ParameterError naming the field, its range and its meaning unless
+    ``info.rule`` holds for ``value``."""
+    if not info.rule.test(value):
+        raise ParameterError(f"{name} = {value!r} is out of range: {info.rule.text} ({info.units}); "
+                             f"{name} is the {info.meaning}")
 
 
 def _read_toml(path: Path) -> dict:
@@ -366,10 +664,36 @@ def _read_toml(path: Path) -> dict:
         raise ParameterError(f"{path}: invalid TOML: not UTF-8 text") from None
 
 
-def _fields_from_table(table: dict) -> dict[str, float]:
+UNIT_SYSTEMS = ("paper", "SI")
+"""Values of a file's ``units`` key: the units of its plain numbers."""
+
+
+def _fields_from_table(table: dict) -> dict:
     """The constructor arguments of a parsed TOML table: every field exactly
-    once, ``nu_deg`` converted to ``nu``."""
+    once, ``nu_deg`` converted to ``nu``, values with units (strings such
+    as "131 kN/m") and plain numbers of a ``units = "SI"`` file converted to
+    paper units, ``[tire]`` flattened, ``name`` kept."""
     table = dict(table)
+    system = table.pop("units", "paper")
+    if system not in UNIT_SYSTEMS:
+        raise ParameterError(f"units = {system!r} is not one of {', '.join(map(repr, UNIT_SYSTEMS))} "
+                             "(the units of plain numbers; values with units may be given in any)")
+    args = {}
+    if "name" in table:
+        args["name"] = table.pop("name")
+        if not isinstance(args["name"], str) or not args["name"].strip():
+            raise ParameterError(f"name = {args['name']!r} has the wrong type: expected a non-empty string")
+    tire = table.pop("tire", None)
+    if tire is not None:
+        if not isinstance(tire, dict):
+            raise ParameterError(f"tire = {tire!r} has the wrong type: expected the table [tire]")
+        for key, value in tire.items():
+            if key not in FIELD_INFO or not FIELD_INFO[key].group.startswith("tire"):
+                raise ParameterError(f"[tire] {key!r} is not a tire constant "
+                                     f"(those are {', '.join(_tire_fields())})")
+            if key in table:
+                raise ParameterError(f"{key} is given twice: at the top and in [tire]")
+            table[key] = value
     for key in table:
         if key not in FIELD_INFO and key != "nu_deg":
             raise ParameterError(f"unknown parameter {key!r}")
@@ -381,11 +705,42 @@ def _fields_from_table(table: dict) -> dict[str, float]:
         if name not in table:
             alternative = " (or nu_deg)" if name == "nu" else ""
             raise ParameterError(
-                f"missing parameter {name!r}{alternative} ({info.units}, {info.source})")
-    return table
+                f"missing parameter {name!r}{alternative} ({info.units}, {info.source}): "
+                f"the {info.meaning}")
+        args[name] = _value_in_paper_units(name, table[name], info, system)
+    return args
+
+
+def _toml_string(text: str) -> str:
+    """``text`` as a TOML basic string."""
+    return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def _tire_fields() -> list[str]:
+    return [name for name, info in FIELD_INFO.items() if info.group.startswith("tire")]
+
+
+def _value_in_paper_units(name: str, value, info: FieldInfo, system: str):
+    """A file's value in paper units: a quantity string converted by pint
+    (`units.to_paper`), a plain number of an SI file from ``info.si_units``."""
+    if isinstance(value, str):
+        from .units import to_paper
+        return to_paper(name, value, info.units)
+    if system == "SI" and not isinstance(value, bool) and isinstance(value, numbers.Real):
+        from .units import si_to_paper
+        return si_to_paper(name, value, info)
+    return value
 
 
 def _nu_from_degrees(value) -> float:
+    if isinstance(value, str):
+        from .units import to_paper
+        value = to_paper("nu_deg", value, "deg")
     degrees = _as_real("nu_deg", value, "deg")
-    _check_rule("nu_deg", degrees, CASTER_DEG, "deg")
+    _check_rule("nu_deg", degrees, _NU_DEG)
     return math.radians(degrees)
+
+
+_NU_DEG = FieldInfo("deg", "Table 1 (27 deg)", FIELD_INFO["nu"].group, CASTER_DEG,
+                    meaning=FIELD_INFO["nu"].meaning, si_units="deg")
+"""The caster angle in degrees, as files may give it (``nu_deg``)."""
