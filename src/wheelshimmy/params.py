@@ -254,7 +254,9 @@ class Parameters:
         0.89e4, "in lb/rad", _MU1F_SOURCE, si="N m/rad",
         meaning="aligning-torque stiffness mu1 at the load N_ref: aligning torque per "
                 "radian of slip angle, M_t = mu1 psi_t",
-        where="Eqs. 8, 22; B42 of Eq. 24", typical="1e3-1e5 in lb/rad (110-11000 N m/rad)")
+        where="Eqs. 8, 22; B42 of Eq. 24",
+        sign="M_t = mu1 psi_t (Eq. 8); mu1 > 0: the torque turns the wheel towards its "
+             "direction of travel", typical="1e3-1e5 in lb/rad (110-11000 N m/rad)")
     mu1v: float = _tire(
         12.129, "in/rad", "Table 2", si="m/rad",
         meaning="rate of change of the aligning-torque stiffness mu1 with normal load",
