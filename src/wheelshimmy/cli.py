@@ -34,6 +34,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "wheelshimmy.figures_longitudinal",
     "wheelshimmy.report",
     "wheelshimmy.check",
+    "wheelshimmy.tire_fit_cli",
 )
 """Modules that register further commands with `command` (or figures with
 `figures.figure`)."""

@@ -525,7 +525,7 @@ class Parameters:
             raise ParameterError(f"{path}: {err}") from None
 
     def to_toml(self, path: str | Path, *, nu_deg: bool = False, header: str = "",
-                units: str = "paper") -> None:
+                units: str = "paper", tire_table: bool = False) -> None:
         """Write a parameter file that `from_toml` reads back.
 
         In paper units (the default) it reads back exactly: floats are
@@ -533,14 +533,18 @@ class Parameters:
         in degrees, allowed only when that reads back exactly.  With
         ``units="SI"`` the file says ``units = "SI"`` and holds SI values
         (pint's conversion; they read back to about 1e-15 relative).
-        ``header`` lines are written as leading comments.
+        ``header`` lines are written as leading comments.  With
+        ``tire_table=True`` the tire constants go into a ``[tire]`` table at
+        the end.
         """
-        Path(path).write_text(self.toml_text(nu_deg=nu_deg, header=header, units=units),
-                              encoding="utf-8")
+        Path(path).write_text(self.toml_text(nu_deg=nu_deg, header=header, units=units,
+                                             tire_table=tire_table), encoding="utf-8")
 
-    def toml_text(self, *, nu_deg: bool = False, header: str = "", units: str = "paper") -> str:
-        """The text `to_toml` writes: each field with its meaning, units,
-        source and allowed range as comments (from `FIELD_INFO`)."""
+    def toml_text(self, *, nu_deg: bool = False, header: str = "", units: str = "paper",
+                  tire_table: bool = False) -> str:
+        """The text `to_toml` writes: each field with its meaning, units and
+        allowed range as comments (from `FIELD_INFO`), and for the paper's
+        sets the source of each value."""
         if units not in UNIT_SYSTEMS:
             raise ParameterError(f"units = {units!r} is not one of {', '.join(map(repr, UNIT_SYSTEMS))}")
         si = units == "SI"
@@ -557,11 +561,13 @@ class Parameters:
             lines += [f"name = {_toml_string(self.name)}"]
         else:
             lines += ['# name = "my gear"     # names the set in outputs (default: the file stem)']
+        tire = [name for name in FIELD_INFO if tire_table and FIELD_INFO[name].group.startswith("tire")]
         group = None
-        for name, info in FIELD_INFO.items():
+        for name in [name for name in FIELD_INFO if name not in tire] + tire:
+            info = FIELD_INFO[name]
             if info.group != group:
                 group = info.group
-                lines += ["", f"# -- {group}"]
+                lines += ["", f"# -- {group}"] + (["[tire]"] if name in tire else [])
             key, value, info_used = name, getattr(self, name), info
             if name == "nu" and nu_deg:
                 key, value, info_used = "nu_deg", self._nu_in_degrees(), _NU_DEG
@@ -571,7 +577,9 @@ class Parameters:
             shown = info_used.si_units if si else info_used.units
             assignment = f"{key} = {value!r}"
             lines.append(f"# {name}: {info.meaning}")
-            lines.append(f"{assignment:<26} # {shown}; {info.source}; {info_used.rule.text}")
+            # the source of the paper's value, only in the paper's own sets
+            source = f"{info.source}; " if self.is_paper else ""
+            lines.append(f"{assignment:<26} # {shown}; {source}{info_used.rule.text}")
         return "\n".join(lines) + "\n"
 
     def _nu_in_degrees(self) -> float:
