@@ -56,7 +56,10 @@ def params_text(params: Parameters, units: str = "paper") -> str:
     """The output of ``wheelshimmy params``: a parameter file of ``params``
     (paper or SI units) followed by the derived quantities as comments."""
     header = f"parameter set: {params.label}\ntire: {params.tire_label}"
-    lines = [params.toml_text(header=header, units=units), "# derived (not read from files)"]
+    # Without the paper's name: a copy edited into a user's gear must not
+    # call itself the paper's reference case.
+    unnamed = params.replace(name="") if params.is_paper else params
+    lines = [unnamed.toml_text(header=header, units=units), "# derived (not read from files)"]
     for name, derived in DERIVED.items():
         lines.append(f"# {name} = {getattr(params, name)!r} {derived.units}: {derived.meaning} "
                      f"({derived.formula})")

@@ -557,7 +557,7 @@ class Parameters:
                   "# The meaning of every field: wheelshimmy params --explain."]
         if si:
             lines += ['units = "SI"']
-        if self.name and not self.is_paper:
+        if self.name:
             lines += [f"name = {_toml_string(self.name)}"]
         else:
             lines += ['# name = "my gear"     # names the set in outputs (default: the file stem)']
