@@ -98,6 +98,8 @@ class DesignCheck:
     resonances: list
     margin: Margin
     damper: Damper
+    parameter_set: str = ""      # `Parameters.header`: the set's name and its tire
+    case: str = "reference case"  # `Parameters.perfect_case`: the words for the perfect wheel
 
     def to_json(self) -> str:
         """The check as a JSON document."""
@@ -282,13 +284,17 @@ def design_check(params: Parameters, speed_range: tuple[float, float] = (0.0, 30
     return DesignCheck(T=T, N0=params.N0, R_e=params.R_e, speed_range=tuple(map(float, speed_range)),
                        speeds_evaluated=(window[0], window[1], int(speeds.size)), C_D=params.C_D,
                        resonances=resonances, margin=stability_margin(params, speeds, T),
-                       damper=smallest_damper(params, speeds, T, margin))
+                       damper=smallest_damper(params, speeds, T, margin),
+                       parameter_set=params.header, case=params.perfect_case)
 
 
 def format_check(result: DesignCheck) -> str:
     """The check as a table for the terminal."""
     low, high, n = result.speeds_evaluated
-    lines = [f"design check: reference case (perfect wheel, flat road, [B] of Eq. 24), "
+    case = ("reference case (perfect wheel, flat road, [B] of Eq. 24)" if result.case == "reference case"
+            else "perfect wheel, flat road ([B] of Eq. 24)")
+    lines = [f"design check, {result.parameter_set}",
+             f"{case}, "
              f"N0 = {result.N0:g} lb, trail T = {result.T:g} in, C_D = {result.C_D:g} in lb s",
              f"speeds {result.speed_range[0]:g}-{result.speed_range[1]:g} in/s: {n} points from "
              f"{low:g} to {high:g} in/s" + (" (V0 = 0 excluded: [B] is singular there)"

@@ -4,9 +4,13 @@
 ``"9"``) to a function ``(params, out_dir) -> list of written paths``.
 Modules that draw figures register them with `figure`; the command line
 (``wheelshimmy reproduce``, ``wheelshimmy figures --only 9,10``) runs them.
+Every PNG and CSV a registered figure writes names the parameter set it was
+made from (`Parameters.header`).
 """
 from __future__ import annotations
 
+import contextvars
+import functools
 import os
 from pathlib import Path
 from typing import Callable
@@ -19,14 +23,27 @@ FigureFunction = Callable[[Parameters, Path], list[Path]]
 
 FIGURES: dict[str, FigureFunction] = {}
 
+_PARAMETER_SET = contextvars.ContextVar("parameter_set", default="")
+"""`Parameters.header` of the figure being made ('' outside one)."""
+
 
 def figure(key: str) -> Callable[[FigureFunction], FigureFunction]:
-    """Decorator: register ``function`` as the maker of figure ``key``."""
+    """Decorator: register ``function`` as the maker of figure ``key``; its
+    PNGs and CSVs are stamped with the parameter set's name and tire."""
     def register(function: FigureFunction) -> FigureFunction:
         if key in FIGURES:
             raise ValueError(f"figure {key!r} is registered twice")
-        FIGURES[key] = function
-        return function
+
+        @functools.wraps(function)
+        def labelled(params: Parameters, out_dir: Path) -> list[Path]:
+            token = _PARAMETER_SET.set(params.header)
+            try:
+                return function(params, out_dir)
+            finally:
+                _PARAMETER_SET.reset(token)
+
+        FIGURES[key] = labelled
+        return labelled
     return register
 
 
@@ -57,6 +74,8 @@ def save_png(fig, path: Path, dpi: int = 150) -> Path:
     """Write a matplotlib figure as PNG, atomically, and close it."""
     import matplotlib.pyplot as plt
 
+    if _PARAMETER_SET.get():
+        fig.text(0.003, 0.997, _PARAMETER_SET.get(), ha="left", va="top", fontsize=7, color="0.35")
     try:
         return write_atomically(path, lambda tmp: fig.savefig(tmp, format="png", dpi=dpi))
     finally:
@@ -69,6 +88,8 @@ def save_csv(path: Path, header: str, columns, data: np.ndarray | None = None) -
     if data is None:
         data = np.column_stack([np.ravel(v) for v in columns.values()])
         columns = list(columns)
+    if _PARAMETER_SET.get():
+        header = f"{header}\n{_PARAMETER_SET.get()}"
     comments = "".join(f"# {line}\n" for line in header.splitlines())
     return write_atomically(path, lambda tmp: np.savetxt(
         tmp, data, delimiter=",", fmt="%.10g", header=comments + ",".join(columns), comments=""))

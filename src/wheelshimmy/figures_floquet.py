@@ -388,7 +388,7 @@ def fig13(params: Parameters, out_dir: Path) -> list[Path]:
             r"($\omega = 2\,\omega_s$, case A)",
             f"Eq. 24 with $N(t) = N_0 + \\delta_N \\cos\\omega t$, Floquet (Eq. 31); "
             f"$N_0$ = {params.N0:g} lb; range of $\\delta_N/N_0$ our choice "
-            f"($\\mu_1$ of Table 2 changes sign at 0.237)")
+            + _mu1_sign_change(params))
     n = d["delta_ratio"].size
     rep = lambda key: np.repeat(d[key], n)  # noqa: E731
     header = (f"Fig. 13: E_max (Eq. 31) at omega = {d['ratio']!r} omega_s, N0 = {params.N0!r} lb, "
@@ -443,6 +443,15 @@ def fig14(params: Parameters, out_dir: Path) -> list[Path]:
             save_csv(out_dir / "fig14_tire_cases.csv", header, columns)]
 
 
+def _mu1_sign_change(params: Parameters) -> str:
+    """Where mu1 of Eq. 22 changes sign as N = N0 (1 - delta_N/N0) falls,
+    as a note for Fig. 13 ('' when it does not fall with N)."""
+    if not params.mu1v > 0:
+        return ""
+    ratio = (params.mu1f + params.mu1v * (params.N0 - params.N_ref)) / (params.mu1v * params.N0)
+    return f"($\\mu_1$ of Eq. 22 changes sign at {ratio:.3g})"
+
+
 def _diagram(ax, d, first, second, trails) -> list:
     """Shade the reference (E_r) and unbalanced-wheel (E_max) regions; the legend handles."""
     from matplotlib.lines import Line2D
@@ -463,7 +472,7 @@ def _diagram(ax, d, first, second, trails) -> list:
     ax.set_xlabel("forward speed $V_0$ (in/s)")
     ax.set_ylabel("trail $T$ (in)")
     return [Patch(color="#cfe3f5", label="stable"),
-            Patch(color="#f7d0c8", label="unstable, reference case ($E_r > 0$)"),
+            Patch(color="#f7d0c8", label="unstable without the imbalance ($E_r > 0$)"),
             Patch(color="#d62728", label="unstable only with the imbalance ($E_{max} > 0$)"),
             Line2D([], [], color="black", lw=1.8, label="$E_r = 0$ (reference, Fig. 9)"),
             Line2D([], [], color="#8b0000", lw=1.0, label="$E_{max} = 0$ (unbalanced wheel)"),
@@ -496,7 +505,7 @@ def fig15(params: Parameters, out_dir: Path) -> list[Path]:
                  "Floquet theory")
     header = (f"Fig. 15: unbalanced wheel e1 = 0.25 in, e2 = 0: omega = omega_c = V0/R_e "
               f"(R_e = {params.R_e!r} in), delta_N from loads.normal_load (Eq. 29-30), E_max by "
-              f"Floquet (Eq. 31) of Eq. 24; E_r of the reference case (Eq. 24, N0 = {params.N0!r} lb)\n"
+              f"Floquet (Eq. 31) of Eq. 24; E_r of the {params.perfect_case} (Eq. 24, N0 = {params.N0!r} lb)\n"
               "rows: the full diagram, then the zoom (column 'zoom' = 1)\n"
               "columns: zoom, V0 (in/s), T (in), E_r (1/s), E_max (1/s), delta_N (lb), "
               "omega (rad/s), Liouville error, Magnus steps")
@@ -524,13 +533,13 @@ def fig16(params: Parameters, out_dir: Path) -> list[Path]:
     for axis, shift, shift_full, shift_sim in ((ax, 0.0, 0.0, 0.0),
                                                (gap, d["E_r"], E_r_full, d["E_r_at_sim"])):
         axis.plot(d["T"], d["E_r"] - shift, color="tab:blue", lw=1.8,
-                  label="reference case, $E_r$ (Eq. 24)")
+                  label=f"{params.perfect_case}, $E_r$ (Eq. 24)")
         axis.plot(d["T"], d["E_max"] - shift, color="tab:red", lw=1.8,
                   label="unbalanced wheel, $E_{max}$ (Floquet, Eq. 24)")
         axis.plot(d["T_full"], d["E_max_full"] - shift_full, color="tab:red", lw=1.5, ls="--",
                   label="unbalanced wheel, $E_{max}$ (Floquet, full model along its rolling orbit)")
         axis.plot(d["T_sim"], d["rate_reference_sim"] - shift_sim, "o", mfc="none",
-                  mec="tab:blue", ms=8, mew=1.6, label="reference case, simulation (full model)")
+                  mec="tab:blue", ms=8, mew=1.6, label=f"{params.perfect_case}, simulation (full model)")
         axis.plot(d["T_sim"], d["rate_unbalanced_sim"] - shift_sim, "s", mfc="none",
                   mec="tab:red", ms=8, mew=1.6, label="unbalanced wheel, simulation (full model)")
     ax.set_xlim(d["T"][0], d["T"][-1])
@@ -563,7 +572,7 @@ def fig16(params: Parameters, out_dir: Path) -> list[Path]:
     sim_header = ("Fig. 16 simulation points (full model, simulate.simulate_batch; growth_rate of psi)\n"
                   "columns: T (in), V0 (in/s), E_r (1/s), E_max Floquet of Eq. 24 (1/s), E_max "
                   "Floquet of the full model (1/s), F_x applied (lb), rate of the unbalanced wheel "
-                  "(1/s), rate of the reference case (1/s)")
+                  f"(1/s), rate of the {params.perfect_case} (1/s)")
     sim_columns = {k: d[v] for k, v in (("T_in", "T_sim"), ("V0_in_per_s", "V0_sim"),
                                         ("E_r_per_s", "E_r_at_sim"), ("E_max_per_s", "E_max_at_sim"),
                                         ("E_max_full_per_s", "E_max_full_at_sim"),
@@ -584,7 +593,7 @@ def fig17(params: Parameters, out_dir: Path) -> list[Path]:
     fig, (ax, zoom) = _subplots(1, 2, figsize=(13.0, 5.4), width_ratios=(3, 2))
     resonance = d["resonance"][2]
     for a in (ax, zoom):
-        a.plot(d["V0"], d["E_r"], color="tab:blue", lw=1.8, label="reference case, $E_r$")
+        a.plot(d["V0"], d["E_r"], color="tab:blue", lw=1.8, label=f"{params.perfect_case}, $E_r$")
         a.plot(d["V0"], d["E_max"], color="tab:red", lw=1.4,
                label="unbalanced wheel ($e_1$ = 0.25 in), $E_{max}$ (Floquet, Eq. 24)")
         a.plot(d["V0_full"], d["E_max_full"], color="tab:red", lw=1.4, ls="--",

@@ -74,7 +74,7 @@ def _new_figure():
 
 
 def _note(params: Parameters) -> str:
-    return (f"reference case, [B] of Eq. 24, $N_0$ = {params.N0:g} lb; "
+    return (f"{params.perfect_case}, [B] of Eq. 24, $N_0$ = {params.N0:g} lb; "
             f"plotted ranges $V_0$ in [{V0_RANGE[0]:g}, {V0_RANGE[1]:g}] in/s, "
             f"$T$ in [{T_RANGE[0]:g}, {T_RANGE[1]:g}] in (our choice)")
 
@@ -88,7 +88,7 @@ def stability_diagram(params: Parameters, out_dir: Path) -> list[Path]:
     handles = _stability_diagram(ax, ds, contours=True)
     ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=9,
               borderaxespad=0.0)
-    ax.set_title("Fig. 9  Stability diagram, reference case")
+    ax.set_title(f"Fig. 9  Stability diagram, {params.perfect_case}")
     fig.text(0.5, 0.005, _note(params), ha="center", va="bottom", fontsize=7.5)
     fig.get_layout_engine().set(h_pad=0.25)
     V0, T = np.meshgrid(ds["V0"].values, ds["T"].values)

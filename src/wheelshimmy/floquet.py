@@ -968,7 +968,7 @@ those of Table 2 in every case; for another N0 the zeroed coefficients also
 move the mean constants, exactly as the paper's lists imply."""
 
 CASE_DESCRIPTIONS: dict[str, str] = {
-    "A": "tire constants of Table 2",
+    "A": "tire constants as given (Eq. 22)",
     "B": "tire constants independent of N",
     "C": "only C varies with N",
     "D": "only C1 varies with N",

@@ -68,18 +68,20 @@ def _floquet(args: argparse.Namespace, params: Parameters) -> int:
     except (LiouvilleError, RuntimeError) as err:
         print(f"wheelshimmy: error: {' '.join(str(err).split())}", file=sys.stderr)
         return 1
+    print(params.header)
     print(f"Eq. 24 with N(t) = N0 + delta_N cos(omega t), case {result.case} "
           f"({CASE_DESCRIPTIONS[result.case]})")
     print(f"V0 = {result.V0:g} in/s, T = {result.T:g} in, N0 = {result.N0:g} lb, "
           f"delta_N = {result.delta_N:g} lb (delta_N/N0 = {result.delta_N / result.N0:.4g})")
     print(f"omega = {result.omega:.6g} rad/s (omega/omega_s = {result.omega / mode.omega_s:.6g}), "
           f"period P = {result.period:.6g} s")
-    _print_rates(result.floquet, result.e_change, "delta_N = 0", mode)
+    _print_rates(result.floquet, result.e_change, "delta_N = 0", mode, params.perfect_case)
     return 0
 
 
-def _print_rates(floquet: FloquetResult, change: float, reference: str, mode) -> None:
-    """The rates, their checks, the reference case and the verdict."""
+def _print_rates(floquet: FloquetResult, change: float, reference: str, mode, case: str) -> None:
+    """The rates, their checks, the perfect wheel's rate (``case``: the
+    words for it, `Parameters.perfect_case`) and the verdict."""
     print(f"E_max = {floquet.e_max:.6g} 1/s")
     print("E_i (1/s): " + ", ".join(_format_rate(e) for e in floquet.exponents))
     print(f"  (rates below {floquet.exponent_floor:.4g} 1/s are round-off of "
@@ -87,7 +89,7 @@ def _print_rates(floquet: FloquetResult, change: float, reference: str, mode) ->
     print(f"Liouville error = {floquet.liouville_error:.3g} (relative; tolerance 1e-8)")
     print(f"Magnus steps per period = {floquet.n_steps} "
           f"(E_max changed by {change:.2g} 1/s on the last doubling)")
-    print(f"reference case ({reference}): E_r = {mode.E_r:.6g} 1/s, "
+    print(f"{case} ({reference}): E_r = {mode.E_r:.6g} 1/s, "
           f"omega_s = {mode.omega_s:.6g} rad/s")
     verdict = ("stable (E_max < 0: the shimmy decays)" if floquet.e_max < 0
                else "unstable (E_max >= 0: the shimmy grows)")
@@ -111,6 +113,7 @@ def _full_model(args: argparse.Namespace, wheel: Parameters, mode) -> int:
         return 1
     orbit, floquet = result.orbit, result.floquet
     N = orbit.N[:-1]
+    print(wheel.header)
     print(f"full model (Eq. 21) along its rolling orbit: e1 = {wheel.e1:g} in, "
           f"e3 = {wheel.e3:g} in")
     print(f"V0 = {wheel.V0:g} in/s, T = {wheel.T:g} in, period P = {orbit.period:.6g} s "
@@ -118,5 +121,5 @@ def _full_model(args: argparse.Namespace, wheel: Parameters, mode) -> int:
           f"{2.0 * math.pi / orbit.period / mode.omega_s:.6g} omega_s)")
     print(f"normal load on the orbit: {N.min():.6g} to {N.max():.6g} lb "
           f"(N0 = {wheel.N0:g} lb); F_x holding the spin = {orbit.F_x:.6g} lb")
-    _print_rates(floquet, result.change, "Eq. 24, perfect wheel", mode)
+    _print_rates(floquet, result.change, "Eq. 24, perfect wheel", mode, wheel.perfect_case)
     return 0

@@ -125,7 +125,7 @@ def wobble_amplitudes(params: Parameters, V0: float, T: float) -> np.ndarray:
     growth = np.linalg.eigvals(B).real.max()
     if not growth < 0:
         raise UnstableReferenceError(
-            f"V0 = {V0!r} in/s, T = {T!r} in: the reference case is unstable there (largest "
+            f"V0 = {V0!r} in/s, T = {T!r} in: the {params.perfect_case} is unstable there (largest "
             f"real part of the eigenvalues {growth:.4g} 1/s >= 0), so there is no steady "
             "wobble shimmy (the homogeneous Eq. 24 must be stable)")
     omega_c = V0 / params.R_e

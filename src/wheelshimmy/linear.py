@@ -335,7 +335,8 @@ def stability_map(params: Parameters, V0_grid, T_grid) -> xr.Dataset:
                                             "description": "imaginary part of the complex eigenvalue pair of [B], Eq. 24"})},
         coords={"T": ("T", T_grid, {"units": "in", "long_name": "trail T (Eq. 25)"}),
                 "V0": ("V0", V0_grid, {"units": "in/s", "long_name": "forward speed V0"})},
-        attrs={"N0": params.N0, "N0_units": "lb", "model": "reference case, [B] of Eq. 24"})
+        attrs={"N0": params.N0, "N0_units": "lb", "model": f"{params.perfect_case}, [B] of Eq. 24",
+               "parameter_set": params.header})
 
 
 # -- resonance: Eqs. 26-27 --------------------------------------------------------

@@ -25,7 +25,8 @@ def _stability(args: argparse.Namespace, params: Parameters) -> int:
         mode = shimmy_mode(params, V0, T)
     except ValueError as err:
         raise UsageError(str(err)) from None
-    print(f"reference case at V0 = {mode.V0:g} in/s, T = {mode.T:g} in, N0 = {params.N0:g} lb")
+    print(params.header)
+    print(f"{params.perfect_case} at V0 = {mode.V0:g} in/s, T = {mode.T:g} in, N0 = {params.N0:g} lb")
     print(f"E_r     = {mode.E_r:.6g} 1/s")
     print(f"omega_s = {mode.omega_s:.6g} rad/s")
     print("eigenvalues of [B] (1/s):")

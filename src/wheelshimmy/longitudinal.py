@@ -689,8 +689,8 @@ BOUNDARY_SPEEDS = (400.0, 900.0, 1500.0, 3000.0)
 def acceleration_report(params: Parameters, runs: list[AccelerationRun]) -> str:
     """Markdown: the acceleration part of "Results of ref. [15] reproduced"."""
     lines = ["### Constant acceleration (full model, Eq. 21, sprung-mass speed V0 + a t)", "",
-             "Simulated growth rate of psi over 0.2 s windows against E_r of the reference "
-             "case (Fig. 9, [B] of Eq. 24 at N0) at the instantaneous speed; tolerance per "
+             "Simulated growth rate of psi over 0.2 s windows against E_r of the "
+             f"{params.perfect_case} (Fig. 9, [B] of Eq. 24 at N0) at the instantaneous speed; tolerance per "
              "window = |d lambda/dt|/omega_s (adiabatic/WKB scale) + |E_r(N0 + delta_N) - "
              "E_r(N0)| (load shift by the d'Alembert force on fork and wheel) + "
              f"{ESTIMATOR_FLOOR} 1/s (estimator and the terms [B] drops).", ""]

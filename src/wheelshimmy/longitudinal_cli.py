@@ -55,7 +55,7 @@ def _longitudinal(args: argparse.Namespace, params: Parameters) -> int:
     if any(given) and not all(given):
         missing = [f"--{n.replace('_', '-')}" for n, g in zip(_PATH_OPTIONS, given) if not g]
         raise UsageError(f"a custom path needs --T, --V-start, --V-end and --a: missing {', '.join(missing)}")
-    sections = [REPORT_TITLE, ""]
+    sections = [REPORT_TITLE, params.header, ""]
     try:
         if args.only != "braking":
             if all(given):

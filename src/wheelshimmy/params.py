@@ -481,6 +481,11 @@ class Parameters:
         description (a user's gear is not the paper's reference case)."""
         return "reference case" if self.is_paper else "perfect wheel, flat road"
 
+    @property
+    def header(self) -> str:
+        """The line that names the set and its tire in outputs."""
+        return f"parameter set: {self.label}; tire: {self.tire_label}"
+
     def replace(self, **changes) -> Parameters:
         """A copy with some fields changed, validated like a new instance.
 

@@ -325,10 +325,11 @@ def our_choices(params: Parameters) -> list[str]:
         f"static deflection below R0) = {params.R_e:.6g} in; the paper uses R_e (Eq. 23, 26) but "
         "prints no value.",
         f"Gravity g = {params.g:g} in/s^2 (standard gravity in paper units).",
-        f"mu1f = {params.mu1f:g} in lb/rad: Table 2 prints 8.9, which with mu1v = 12.129 in/rad makes "
-        "the aligning-torque stiffness mu1 = mu1f + mu1v (N - 3100) negative for every N below "
-        "3099.3 lb; we read 0.89e4 (an exponent lost in the copy, like the neighbouring entries). "
-        "`parameters/paper-as-printed.toml` keeps 8.9.",
+        (f"mu1f = {params.mu1f:g} in lb/rad: Table 2 prints 8.9, which with mu1v = 12.129 in/rad makes "
+         "the aligning-torque stiffness mu1 = mu1f + mu1v (N - 3100) negative for every N below "
+         "3099.3 lb; we read 0.89e4 (an exponent lost in the copy, like the neighbouring entries). "
+         "`parameters/paper-as-printed.toml` keeps 8.9." if params.is_paper else
+         f"Tire constants (Eq. 22): {params.tire_label}, mu1f = {params.mu1f:g} in lb/rad."),
         f"N_ref = {params.N_ref:g} lb, the pivot load of Eq. 22; the operating point's V0 = "
         f"{params.V0:g} in/s and T = {params.T:g} in and the road wavelength lam = {params.lam:g} in "
         "are defaults of ours (each figure sets its own V0 and T).",
@@ -432,7 +433,12 @@ def build_report(params: Parameters, params_source: str, out_dir: Path, figure_r
     deviations = [c for c in results if c.status == "FAIL" and not c.spec.expected]
 
     doc.heading(1, "wheelshimmy: reproduction report")
-    doc.text(f"Paper: \"{PAPER_TITLE}\". Parameters: {params_source}. Paper units: in, lb, s, rad.")
+    doc.text(f"Paper: \"{PAPER_TITLE}\". Parameters: {params_source}; {params.header}. "
+             "Paper units: in, lb, s, rad.")
+    if not params.is_paper:
+        doc.text(f"The captions, claims and errata below quote the paper, whose gear and tire "
+                 f"(Tables 1 and 2) are not those of {params.label}; the figures and numbers are "
+                 f"computed from {params.label}.")
     made = [k for k in keys if k in runs and runs[k].error is None]
     summary = [f"Figures made: {len(made)} ({', '.join(made) or 'none'})."]
     missing = [k for k in keys if k not in runs and k not in skipped]

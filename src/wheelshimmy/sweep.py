@@ -216,7 +216,7 @@ def _orbit_block(definition: SweepDefinition, params: Parameters, start: int, st
 
 QUANTITIES: dict[str, Quantity] = {
     "shimmy": Quantity(
-        "shimmy", "shimmy mode of [B] (Eq. 24) at the mean load N0, the reference case",
+        "shimmy", "shimmy mode of [B] (Eq. 24) at the mean load N0 (perfect wheel, flat road)",
         ("T", "V0"),
         {"E_r": (np.float64, {"units": "1/s", "long_name": "shimmy growth rate E_r",
                               "description": "real part of the complex eigenvalue pair of [B], "
