@@ -3,15 +3,22 @@
 PY := .venv/bin/python
 STAMP := .venv/.installed
 
-.PHONY: test figures regenerate audit bench clean
+.PHONY: test docs figures regenerate audit bench clean
 
 $(STAMP): pyproject.toml
 	python3 -m venv .venv
-	$(PY) -m pip install -e '.[derive,plots,dev]'
+	$(PY) -m pip install -e '.[derive,plots,dev,docs]'
 	touch $@
 
 test: $(STAMP)
 	$(PY) -m pytest -q
+	$(MAKE) docs
+
+# HTML documentation in build/docs (warnings are errors; the notebooks run
+# in their quick mode, WHEELSHIMMY_QUICK=1).
+docs: $(STAMP)
+	WHEELSHIMMY_QUICK=1 $(PY) -m sphinx -W --keep-going -q -b html docs build/docs
+	$(PY) docs/check_built.py build/docs
 
 figures: $(STAMP)
 	$(PY) -m wheelshimmy reproduce --out figures
@@ -27,5 +34,5 @@ bench: $(STAMP)
 
 # Removes build and run outputs; keeps .venv (delete it by hand to rebuild).
 clean:
-	rm -rf build figures .pytest_cache *.egg-info src/*.egg-info
+	rm -rf build docs/_generated figures .pytest_cache *.egg-info src/*.egg-info
 	find . -path ./.venv -prune -o \( -name __pycache__ -o -name '*.nbi' -o -name '*.nbc' \) -print0 | xargs -0 rm -rf
