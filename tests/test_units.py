@@ -65,7 +65,7 @@ def test_quantities_in_any_units(tmp_path):
 
 
 def test_tire_table_and_name(tmp_path):
-    lines = Parameters.paper().toml_text().splitlines()
+    lines = Parameters.paper().replace(name="").toml_text().splitlines()
     tire = [line for line in lines if line.split(" =")[0] in {
         n for n, i in FIELD_INFO.items() if i.group.startswith("tire")}]
     rest = [line for line in lines if line not in tire]
@@ -85,10 +85,13 @@ def test_stability_and_check_agree(tmp_path, capsys):
     for path in (paper_file, si_file):
         assert main(["stability", "--params", str(path), "--V0", "1500", "--T", "3"]) == 0
         outputs.append(capsys.readouterr().out)
-    assert outputs[0] == outputs[1]
+    assert outputs[0].startswith("parameter set: gear; tire: p.toml\n")
+    assert outputs[1].startswith("parameter set: gear; tire: p_si.toml\n")
+    assert outputs[0].split("\n", 1)[1] == outputs[1].split("\n", 1)[1]
     a = design_check(Parameters.from_toml(paper_file))
     b = design_check(Parameters.from_toml(si_file))
-    assert format_check(a) == format_check(b)
+    text_a, text_b = format_check(a), format_check(b)
+    assert text_a.replace("tire: p.toml", "tire: p_si.toml") == text_b
     _same_numbers(json.loads(a.to_json()), json.loads(b.to_json()))
 
 
@@ -116,6 +119,7 @@ def test_params_units_si_writes_an_si_file(tmp_path, capsys):
 
 
 GOOD = Parameters.paper().toml_text(nu_deg=True)
+assert 'name = "paper reference case"' in GOOD
 
 
 def _set(key, value):
@@ -141,7 +145,7 @@ UNIT_ERRORS = [
     ("si-out-of-range", 'units = "SI"\n' + _set("K_s", "-5.0"), "K_s = "),
     ("not-finite", _set("L2", '"1e999 m"'), "L2 = '1e999 m' is not a finite quantity"),
     ("tire-table-stray-key", GOOD + "[tire]\nK_s = 750.0\n", "[tire] 'K_s' is not a tire constant"),
-    ("name-not-a-string", "name = 3\n" + GOOD, "name = 3 has the wrong type"),
+    ("name-not-a-string", GOOD.replace('name = "paper reference case"', "name = 3"), "name = 3 has the wrong type"),
 ]
 
 

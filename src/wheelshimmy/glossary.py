@@ -10,7 +10,7 @@ from itertools import groupby
 
 from .params import DERIVED, FIELD_INFO, Parameters
 
-_WIDTH = 96
+_WIDTH = 88
 
 
 def _si_value(name: str, value: float, info) -> str:
@@ -37,7 +37,9 @@ def explain_text(params: Parameters) -> str:
         details.append(f"Paper: {info.where}.")
         if info.sign:
             details.append(f"Sign: {info.sign}.")
-        details.append(f"Allowed: {info.rule.text}. Typical: {info.typical}. Source: {info.source}.")
+        paper = getattr(Parameters.paper(), name)
+        details.append(f"Allowed: {info.rule.text}. Typical: {info.typical}. "
+                       f"Paper's value: {paper!r} {info.units} ({info.source}).")
         for detail in details:
             lines += textwrap.wrap(detail, _WIDTH, initial_indent="      ",
                                    subsequent_indent="        ")

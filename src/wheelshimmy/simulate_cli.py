@@ -27,7 +27,7 @@ def _arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--beta", type=float, metavar="RAD",
                         help="wheel wobble beta (rad; default: beta of the parameters)")
     parser.add_argument("--max-psi", type=float, default=0.5, metavar="RAD",
-                        help="stop when |psi| exceeds this (rad, default 0.5: shimmy divergence)")
+                        help="stop when abs(psi) exceeds this (rad, default 0.5: shimmy divergence)")
     parser.add_argument("--dt", type=float, default=1e-3, metavar="S",
                         help="spacing of the output samples (s, default 0.001)")
     parser.add_argument("--out", type=Path, default=Path("simulation.csv"), metavar="FILE.csv",
