@@ -78,20 +78,21 @@ def test_tire_table_and_name(tmp_path):
 
 
 def test_stability_and_check_agree(tmp_path, capsys):
-    gear = Parameters.paper().replace(name="gear")        # the same name in both outputs
-    paper_file = _write(tmp_path, gear.toml_text(), "p.toml")
-    si_file = _write(tmp_path, gear.toml_text(units="SI"), "p_si.toml")
+    gear = Parameters.paper().replace(name="gear")
+    (tmp_path / "paper").mkdir()
+    (tmp_path / "si").mkdir()
+    # the same name in both labels, "tire: gear.toml"
+    paper_file = _write(tmp_path / "paper", gear.toml_text())
+    si_file = _write(tmp_path / "si", gear.toml_text(units="SI"))
     outputs = []
     for path in (paper_file, si_file):
         assert main(["stability", "--params", str(path), "--V0", "1500", "--T", "3"]) == 0
         outputs.append(capsys.readouterr().out)
-    assert outputs[0].startswith("parameter set: gear; tire: p.toml\n")
-    assert outputs[1].startswith("parameter set: gear; tire: p_si.toml\n")
-    assert outputs[0].split("\n", 1)[1] == outputs[1].split("\n", 1)[1]
+    assert outputs[0].startswith("parameter set: gear; tire: gear.toml\n")
+    assert outputs[0] == outputs[1]
     a = design_check(Parameters.from_toml(paper_file))
     b = design_check(Parameters.from_toml(si_file))
-    text_a, text_b = format_check(a), format_check(b)
-    assert text_a.replace("tire: p.toml", "tire: p_si.toml") == text_b
+    assert format_check(a) == format_check(b)
     _same_numbers(json.loads(a.to_json()), json.loads(b.to_json()))
 
 
