@@ -740,11 +740,17 @@ def _value_in_paper_units(name: str, value, info: FieldInfo, system: str):
     (`units.to_paper`), a plain number of an SI file from ``info.si_units``."""
     if isinstance(value, str):
         from .units import to_paper
-        return to_paper(name, value, info.units)
-    if system == "SI" and not isinstance(value, bool) and isinstance(value, numbers.Real):
+        converted = to_paper(name, value, info.units)
+    elif system == "SI" and not isinstance(value, bool) and isinstance(value, numbers.Real):
         from .units import si_to_paper
-        return si_to_paper(name, value, info)
-    return value
+        converted = si_to_paper(name, value, info)
+        value = f"{value!r} {info.si_units}"
+    else:
+        return value
+    if not info.rule.test(converted):          # name the value as the file gives it
+        raise ParameterError(f"{name} = {value!r} (= {converted!r} {info.units}) is out of range: "
+                             f"{info.rule.text}; {name} is the {info.meaning}")
+    return converted
 
 
 def _nu_from_degrees(value) -> float:
