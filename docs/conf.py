@@ -22,7 +22,9 @@ ROOT = DOCS.parent
 GENERATED = DOCS / "_generated"
 sys.path.insert(0, str(ROOT))           # derivation/ for the walk-through
 os.environ.setdefault("WHEELSHIMMY_QUICK", "1")   # the notebooks' coarse grids
-os.environ.setdefault("MPLBACKEND", "Agg")
+# The notebooks' kernels draw their figures inline (an Agg MPLBACKEND from the
+# environment would drop them from the pages).
+os.environ["MPLBACKEND"] = "module://matplotlib_inline.backend_inline"
 
 import wheelshimmy  # noqa: E402
 import wheelshimmy.generated  # noqa: E402
@@ -174,7 +176,8 @@ def _rst_problems(text: str) -> bool:
             "report_level": 2, "halt_level": 5, "warning_stream": io.StringIO()})
     finally:
         roles.role, directives.directive, roles._roles, directives._directives = saved
-    return any(node["level"] >= 2 for node in doctree.findall(nodes.system_message))
+    return (any(node["level"] >= 2 for node in doctree.findall(nodes.system_message))
+            or any(True for _ in doctree.findall(nodes.problematic)))
 
 
 def _docstring_as_rst_or_text(app, what, name, obj, options, lines) -> None:

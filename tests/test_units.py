@@ -5,6 +5,7 @@ command line (status 2, one line naming the field)."""
 import json
 import math
 import re
+from pathlib import Path
 
 import pytest
 
@@ -13,6 +14,7 @@ from wheelshimmy.check import design_check, format_check
 from wheelshimmy.cli import main
 from wheelshimmy.params import FIELD_INFO, ParameterError
 
+PAPER_FILE = Path(__file__).resolve().parents[1] / "parameters" / "paper.toml"
 INCH = 0.0254                 # m, exact by definition (1959)
 LBF = 0.45359237 * 9.80665    # N, exact: the pound (kg) times standard gravity
 
@@ -170,3 +172,17 @@ def test_si_units_have_the_dimension_of_the_paper_units():
     for name, info in FIELD_INFO.items():
         assert ureg.Unit(info.si_units).dimensionality == ureg.Unit(pint_units(info.units)).dimensionality, name
         assert math.isfinite(ureg.Quantity(1.0, info.si_units).to(pint_units(info.units)).magnitude)
+
+
+def test_pint_is_loaded_only_for_files_with_units(tmp_path):
+    """Paper-unit files keep the runtime imports of design.md (numpy,
+    scipy, numba); pint comes in with the first quantity."""
+    import subprocess
+    import sys
+    si = _write(tmp_path, Parameters.paper().toml_text(units="SI"), "si.toml")
+    code = ("import sys; from wheelshimmy import Parameters; "
+            "Parameters.from_toml(sys.argv[1]); print('pint' in sys.modules)")
+    for path, loaded in ((PAPER_FILE, "False"), (si, "True")):
+        result = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True,
+                                text=True, timeout=120)
+        assert result.stdout.strip() == loaded, (path, result.stderr)
