@@ -21,6 +21,7 @@ DOCS = Path(__file__).resolve().parent
 ROOT = DOCS.parent
 GENERATED = DOCS / "_generated"
 sys.path.insert(0, str(ROOT))           # derivation/ for the walk-through
+sys.path.insert(0, str(DOCS))           # cli_parser for the command-line reference
 os.environ.setdefault("WHEELSHIMMY_QUICK", "1")   # the notebooks' coarse grids
 # The notebooks' kernels draw their figures inline (an Agg MPLBACKEND from the
 # environment would drop them from the pages).
@@ -49,7 +50,7 @@ autodoc_default_options = {"members": True, "undoc-members": False, "show-inheri
 autodoc_typehints = "none"
 napoleon_numpy_docstring = True
 napoleon_google_docstring = False
-exclude_patterns = ["_build", "**/.ipynb_checkpoints", "conf.py", "check_built.py"]
+exclude_patterns = ["_build", "**/.ipynb_checkpoints", "conf.py", "check_built.py", "cli_parser.py"]
 myst_enable_extensions = ["dollarmath"]
 myst_heading_anchors = 3
 nb_custom_formats = {".py": ["jupytext.reads", {"fmt": "py:percent"}]}
@@ -63,11 +64,11 @@ suppress_warnings = ["myst.header"]   # AUDIT.md is a generated file with its ow
 def _public_modules() -> list[str]:
     """Every module of the package (and of wheelshimmy.generated), except
     ``__main__``: the API reference lists each."""
-    names = []
+    names = set()
     for package in (wheelshimmy, wheelshimmy.generated):
-        for info in pkgutil.iter_modules(package.__path__, package.__name__ + "."):
+        for info in pkgutil.walk_packages(package.__path__, package.__name__ + "."):
             if not info.name.endswith("__main__") and not info.name.split(".")[-1].startswith("_"):
-                names.append(info.name)
+                names.add(info.name)
     return sorted(names)
 
 

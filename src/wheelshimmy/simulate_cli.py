@@ -1,5 +1,15 @@
 """The ``wheelshimmy simulate`` command: one run of the full model (Eq. 21),
-written as a CSV of the trajectory (and optionally a plot)."""
+written as a CSV of the trajectory (and optionally a plot).
+
+Exit status (`EXIT_STATUS_HELP`): 0 the run reached ``--t-end``, or stopped
+because the shimmy diverged (``|psi| > --max-psi``: a result, the trajectory
+is written); 3 the motion left the model's validity domain (the normal load
+N or a tire constant of Eq. 22 reached zero): one line says which quantity,
+when and its value, and the trajectory up to that instant is written (CSV,
+and the plot if asked); 1 the integration itself failed (the message says
+why; what was computed is written); 2 bad input (nothing written).
+A speed far above any aircraft's (`cli.PLAUSIBLE`) gets a one-line warning on stderr.
+"""
 from __future__ import annotations
 
 import argparse
@@ -8,14 +18,27 @@ from pathlib import Path
 
 import numpy as np
 
-from .cli import UsageError, command
+from .cli import UsageError, command, number, output_file
 from .figures import write_atomically
 from .generated import full_model
 from .params import Parameters
 from .simulate import STATE_NAMES, growth_rate, simulate, steady_rolling
 
+EXIT_LEFT_DOMAIN = 3
+"""Exit status of a run that stopped where the motion leaves the validity domain."""
+EXIT_FAILED = 1
+"""Exit status of a run whose integration failed."""
+EXIT_STATUS_HELP = (
+    "exit status: 0 reached --t-end, or the shimmy diverged (|psi| > --max-psi); "
+    f"{EXIT_LEFT_DOMAIN} stopped where the motion leaves the model's validity domain (the "
+    "normal load N or a tire constant C, C1, K1, C_L, mu1 of Eq. 22 reached zero: one line "
+    "names it; the trajectory up to that instant is written); "
+    f"{EXIT_FAILED} the integration failed (the trajectory computed so far is written); "
+    "2 bad input (nothing written).")
+
 
 def _arguments(parser: argparse.ArgumentParser) -> None:
+    parser.epilog = EXIT_STATUS_HELP
     parser.add_argument("--t-end", type=float, required=True, metavar="S",
                         help="simulated time (s, > 0)")
     parser.add_argument("--V0", type=float, metavar="IN_PER_S",
@@ -27,29 +50,33 @@ def _arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--beta", type=float, metavar="RAD",
                         help="wheel wobble beta (rad; default: beta of the parameters)")
     parser.add_argument("--max-psi", type=float, default=0.5, metavar="RAD",
-                        help="stop when abs(psi) exceeds this (rad, default 0.5: shimmy divergence)")
+                        help="stop when |psi| exceeds this (rad, default 0.5: shimmy divergence)")
     parser.add_argument("--dt", type=float, default=1e-3, metavar="S",
                         help="spacing of the output samples (s, default 0.001)")
-    parser.add_argument("--out", type=Path, default=Path("simulation.csv"), metavar="FILE.csv",
+    parser.add_argument("--out", default="simulation.csv", metavar="FILE.csv",
                         help="trajectory CSV to write (default: simulation.csv)")
-    parser.add_argument("--plot", type=Path, metavar="FILE.png",
+    parser.add_argument("--plot", metavar="FILE.png",
                         help="also plot psi(t), the cornering force and the normal load")
 
 
 def _finite_positive(name: str, value: float) -> float:
     if not (math.isfinite(value) and value > 0):
-        raise UsageError(f"{name} = {value!r} is out of range: must be a finite number > 0")
+        raise UsageError(f"{name} = {number(value)} is out of range: must be a finite number > 0")
     return value
 
 
 @command("simulate", "simulate the full model (Eq. 21) from steady rolling with psi = psi0 "
          "and write the trajectory as CSV", _arguments)
 def _simulate(args: argparse.Namespace, params: Parameters) -> int:
+    out = output_file("--out", args.out)
+    plot = None if args.plot is None else output_file("--plot", args.plot)
+    if plot is not None:
+        _require_matplotlib()
     t_end = _finite_positive("--t-end", args.t_end)
     dt = _finite_positive("--dt", args.dt)
     max_psi = _finite_positive("--max-psi", args.max_psi)
     if not math.isfinite(args.psi0):
-        raise UsageError(f"--psi0 = {args.psi0!r} is not finite")
+        raise UsageError(f"--psi0 = {number(args.psi0)} is not finite")
     changes = {name: value for name, value in
                (("V0", args.V0), ("T", args.T), ("beta", args.beta)) if value is not None}
     params = params.replace(**changes)
@@ -68,7 +95,7 @@ def _simulate(args: argparse.Namespace, params: Parameters) -> int:
               "eta_dot in/s; N lb; F_t lb; M_t in lb; gamma rad; delta in; road in\n")
     data = np.column_stack([result.t, result.x, outputs])
     comments = "".join(f"# {line}\n" for line in header.splitlines())
-    write_atomically(args.out, lambda tmp: np.savetxt(
+    write_atomically(out, lambda tmp: np.savetxt(
         tmp, data, delimiter=",", fmt="%.12g", header=comments + ",".join(columns), comments=""))
     print(params.header)
     print(result.message)
@@ -79,18 +106,25 @@ def _simulate(args: argparse.Namespace, params: Parameters) -> int:
                   f"frequency {fit.frequency:.6g} rad/s")
         except ValueError:
             pass
-    print(args.out)
-    if args.plot is not None:
-        _plot(result, outputs, args.plot)
-        print(args.plot)
-    return 0 if result.status >= 0 else 1
+    print(out)
+    if plot is not None:
+        _plot(result, outputs, plot)
+        print(plot)
+    if result.left_domain:
+        return EXIT_LEFT_DOMAIN
+    return 0 if result.status >= 0 else EXIT_FAILED
+
+
+def _require_matplotlib() -> None:
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        raise UsageError("--plot needs matplotlib (pip install 'wheelshimmy[plots]')") from None
 
 
 def _plot(result, outputs, path: Path) -> None:
-    try:
-        import matplotlib
-    except ImportError:
-        raise UsageError("--plot needs matplotlib (pip install 'wheelshimmy[plots]')") from None
+    import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
