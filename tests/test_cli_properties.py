@@ -11,7 +11,6 @@ The command lines run in this process (`cli.main`) in a fresh temporary
 folder each, on cheap commands and tiny grids.
 """
 import contextlib
-import dataclasses
 import io
 import math
 import os
@@ -48,7 +47,7 @@ def _field_value(name: str):
 
 @st.composite
 def parameter_sets(draw):
-    names = [f.name for f in dataclasses.fields(Parameters)]
+    names = list(FIELD_INFO)                          # the labels (name, tire_source) aside
     values = {name: draw(_field_value(name)) for name in names}
     for name in ("V0", "N0", "T"):                    # the operating point: plausible gears
         values[name] = draw({"V0": st.floats(1.0, 4000.0), "N0": st.floats(2000.0, 5000.0),
@@ -66,8 +65,8 @@ def test_valid_parameter_sets_round_trip_through_toml_exactly(params):
         path = Path(folder) / "p.toml"
         params.to_toml(path)
         back = Parameters.from_toml(path)
-    for field in dataclasses.fields(Parameters):                  # bit for bit, -0.0 included
-        assert repr(getattr(back, field.name)) == repr(getattr(params, field.name)), field.name
+    for name in FIELD_INFO:                                       # bit for bit, -0.0 included
+        assert repr(getattr(back, name)) == repr(getattr(params, name)), name
     assert back == params
 
 

@@ -367,7 +367,8 @@ def test_cli_simulate_stops_at_the_boundary_with_status_3_and_keeps_the_partial_
                cwd=tmp_path)
     assert proc.returncode == 3, proc.stderr
     assert "Traceback" not in proc.stderr
-    lines = proc.stdout.splitlines()
+    header, *lines = proc.stdout.splitlines()
+    assert header.startswith("parameter set: ")
     assert lines[0].startswith("stopped where the motion leaves the model's validity domain")
     assert "mu1" in lines[0] and "Newton" not in proc.stdout
     data = np.loadtxt(tmp_path / "r.csv", delimiter=",", comments="#", skiprows=4)
@@ -382,7 +383,7 @@ def test_cli_simulate_absurd_speed_warns_and_stops(tmp_path):
     assert "Traceback" not in proc.stderr
     warning, = proc.stderr.splitlines()
     assert "--V0 = 1e+09 in/s" in warning and "0-4000 in/s" in warning
-    assert "validity domain" in proc.stdout.splitlines()[0]
+    assert "validity domain" in proc.stdout.splitlines()[1]      # below the parameter set's line
 
 
 def test_cli_simulate_help_documents_the_exit_status(tmp_path):

@@ -88,7 +88,7 @@ def _simulate(args: argparse.Namespace, params: Parameters) -> int:
         raise UsageError(str(err)) from None
     outputs = result.all_outputs()
     columns = ["t_s", *STATE_NAMES, *full_model.OUTPUT_NAMES]
-    header = (f"wheelshimmy simulate: {params.header}\nfull model (Eq. 21), V0 = {params.V0!r} in/s, "
+    header = (f"wheelshimmy simulate: {params.header}; full model (Eq. 21), V0 = {params.V0!r} in/s, "
               f"T = {params.T!r} in, N0 = {params.N0!r} lb, beta = {params.beta!r} rad, "
               f"psi0 = {args.psi0!r} rad\n{result.message}\n"
               "units: t s; Delta in; psi_t, psi, theta rad; eta in; psi_dot, theta_dot rad/s; "
