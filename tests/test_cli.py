@@ -169,7 +169,8 @@ def test_unused_values_of_the_file_are_named_in_one_note(capsys):
     status, out, err = main("stability", "--params", PARAMETERS / "unbalanced.toml", "--V0", "1500",
                             capsys=capsys)
     assert status == 0
-    assert out == paper_out                       # [B] does not read e1: the same numbers
+    # [B] does not read e1: the same numbers (below the lines naming the set)
+    assert out.splitlines()[2:] == paper_out.splitlines()[2:]
     lines = err.splitlines()
     assert len(lines) == 1 and lines[0].startswith("wheelshimmy: note: stability")
     assert "e1 = 0.25 in" in lines[0] and "not used" in lines[0]
@@ -193,13 +194,15 @@ def test_floquet_derives_the_load_from_the_file(capsys):
     status, derived, err = main("floquet", "--params", PARAMETERS / "unbalanced.toml", "--V0", "2000",
                                 "--T", "5", capsys=capsys)
     assert status == 0, err
-    first, *rest = derived.splitlines()
+    header, first, *rest = derived.splitlines()
+    assert header == "parameter set: unbalanced; tire: unbalanced.toml"
     assert first.startswith("load from the irregularities of --params: e1 = 0.25 in")
     assert f"delta_N = {load.delta_N:.6g} lb" in first
-    status, by_hand, _ = main("floquet", "--V0", "2000", "--T", "5", "--delta-N", repr(load.delta_N),
-                              "--omega", repr(load.omega), capsys=capsys)
+    status, by_hand, _ = main("floquet", "--params", PARAMETERS / "unbalanced.toml", "--V0", "2000",
+                              "--T", "5", "--delta-N", repr(load.delta_N), "--omega", repr(load.omega),
+                              capsys=capsys)
     assert status == 0
-    assert rest == by_hand.splitlines()
+    assert [header, *rest] == by_hand.splitlines()
     assert err == ""                             # everything in the file is used
 
 
@@ -230,7 +233,7 @@ def test_plausibility_table_holds_the_shipped_gears():
 def test_an_implausible_speed_is_warned_about_after_the_output(capsys):
     status, out, err = main("stability", "--V0", "1e9", capsys=capsys)
     assert status == 0
-    assert out.startswith("reference case at V0 = 1e+09 in/s")
+    assert out.splitlines()[1].startswith("reference case at V0 = 1e+09 in/s")
     (line,) = err.splitlines()
     assert line.startswith("wheelshimmy: warning: --V0 = 1e+09 in/s")
     assert "0-4000 in/s" in line and "100 m/s" in line

@@ -134,7 +134,8 @@ def test_nonnegative_fields(name):
 
 
 def test_example_message():
-    assert _raises("K_s", K_s=-1.0) == "K_s = -1.0 is out of range: must be > 0 (lb/in)"
+    assert _raises("K_s", K_s=-1.0) == ("K_s = -1.0 is out of range: must be > 0 (lb/in); K_s is the "
+                                        f"{FIELD_INFO['K_s'].meaning}")
 
 
 @pytest.mark.parametrize("nu", [0.0, -0.1, math.pi / 2, 2.0])
@@ -325,6 +326,15 @@ def test_toml_table_is_an_unknown_key(tmp_path):
 def test_toml_missing_key(tmp_path, name):
     lines = [line for line in _paper_lines() if not line.startswith(f"{name} ")]
     assert f"missing parameter '{name}'" in _toml_error(_write(tmp_path, lines))
+
+
+def test_toml_without_the_fields_beyond_the_paper_is_the_papers_model(tmp_path):
+    """A file written for the paper's model (before K_psi and the variants'
+    laws existed) reads with their defaults: K_psi = 0, the paper's model."""
+    beyond = ("K_psi", "C_kappa", "f_r", "M_b", "mu")
+    lines = [line for line in _paper_lines() if not line.startswith(beyond)]
+    params = Parameters.from_toml(_write(tmp_path, lines))
+    assert params == Parameters.paper() and params.K_psi == 0.0
 
 
 def test_toml_missing_caster_angle(tmp_path):

@@ -35,7 +35,7 @@ from pathlib import Path
 from typing import Callable
 
 from .figures import FIGURES, make_figures
-from .params import DERIVED, FIELD_INFO, Parameters, ParameterError
+from .params import FIELD_INFO, UNIT_SYSTEMS, Parameters, ParameterError
 
 PROG = "wheelshimmy"
 
@@ -51,6 +51,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "wheelshimmy.figures_longitudinal",
     "wheelshimmy.report",
     "wheelshimmy.check",
+    "wheelshimmy.tire_fit_cli",
 )
 """Modules that register further commands with `command` (or figures with
 `figures.figure`)."""
@@ -408,10 +409,18 @@ def _figures(args: argparse.Namespace, params: Parameters) -> int:
 
 # -- params -------------------------------------------------------------------
 
-@command("params", "print the resolved parameters (TOML) and the derived quantities")
+def _params_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--explain", action="store_true",
+                        help="print every parameter's meaning, place in the paper, sign, units "
+                             "(paper and SI), allowed and typical range, source")
+    parser.add_argument("--units", choices=UNIT_SYSTEMS, default="paper",
+                        help="units of the printed parameter file (default: paper; SI writes "
+                             "units = \"SI\")")
+
+
+@command("params", "print the resolved parameters (TOML) and the derived quantities",
+         _params_arguments)
 def _params(args: argparse.Namespace, params: Parameters) -> int:
-    print(params.toml_text(), end="")
-    print("\n# derived (not read from files)")
-    for name, meaning in DERIVED.items():
-        print(f"# {name} = {number(getattr(params, name))}  ({meaning})")
+    from .glossary import explain_text, params_text
+    print(explain_text(params) if args.explain else params_text(params, args.units), end="")
     return 0

@@ -76,6 +76,7 @@ def _floquet(args: argparse.Namespace, params: Parameters) -> int:
                                   e_tol=args.e_tol)
     except (LiouvilleError, RuntimeError, FloatingPointError) as err:
         return _failed(err)
+    print(params.header)
     if load is not None:
         print(f"load from the irregularities of --params: {described} -> delta_N = {delta_N:.6g} lb "
               f"at omega = {omega:.6g} rad/s (loads.normal_load, Eqs. 28-30; give --delta-N to set "
@@ -86,7 +87,7 @@ def _floquet(args: argparse.Namespace, params: Parameters) -> int:
           f"delta_N = {result.delta_N:g} lb (delta_N/N0 = {result.delta_N / result.N0:.4g})")
     print(f"omega = {result.omega:.6g} rad/s (omega/omega_s = {result.omega / mode.omega_s:.6g}), "
           f"period P = {result.period:.6g} s")
-    _print_rates(result.floquet, result.e_change, "delta_N = 0", mode)
+    _print_rates(result.floquet, result.e_change, "delta_N = 0", mode, params.perfect_case)
     _print_mu1_note(result.mu1_zero, result.N0 - abs(result.delta_N))
     return 0
 
@@ -149,8 +150,9 @@ def _print_mu1_note(mu1_zero: float, N_min: float) -> None:
         print(note)
 
 
-def _print_rates(floquet: FloquetResult, change: float, reference: str, mode) -> None:
-    """The rates, their checks, the reference case and the verdict."""
+def _print_rates(floquet: FloquetResult, change: float, reference: str, mode, case: str) -> None:
+    """The rates, their checks, the perfect wheel's rates (``case``: the
+    words for it, `Parameters.perfect_case`) and the verdict."""
     print(f"E_max = {floquet.e_max:.6g} 1/s")
     print("E_i (1/s): " + ", ".join(_format_rate(e) for e in floquet.exponents))
     print(f"  (rates below {floquet.exponent_floor:.4g} 1/s are round-off of "
@@ -158,7 +160,7 @@ def _print_rates(floquet: FloquetResult, change: float, reference: str, mode) ->
     print(f"Liouville error = {floquet.liouville_error:.3g} (relative; tolerance 1e-8)")
     print(f"Magnus steps per period = {floquet.n_steps} "
           f"(E_max changed by {change:.2g} 1/s on the last doubling)")
-    print(f"reference case ({reference}): E_r = {mode.E_r:.6g} 1/s, "
+    print(f"{case} ({reference}): E_r = {mode.E_r:.6g} 1/s, "
           f"omega_s = {mode.omega_s:.6g} rad/s, E_max = {mode.E_max:.6g} 1/s")
     verdict = ("stable (E_max < 0: the shimmy decays)" if floquet.e_max < 0
                else "unstable (E_max >= 0: the shimmy grows)")
@@ -181,6 +183,7 @@ def _full_model(args: argparse.Namespace, wheel: Parameters, mode) -> int:
         return _failed(err)
     orbit, floquet = result.orbit, result.floquet
     N = orbit.N[:-1]
+    print(wheel.header)
     print(f"full model (Eq. 21) along its rolling orbit: e1 = {wheel.e1:g} in, "
           f"e3 = {wheel.e3:g} in")
     print(f"V0 = {wheel.V0:g} in/s, T = {wheel.T:g} in, period P = {orbit.period:.6g} s "
@@ -188,6 +191,6 @@ def _full_model(args: argparse.Namespace, wheel: Parameters, mode) -> int:
           f"{2.0 * math.pi / orbit.period / mode.omega_s:.6g} omega_s)")
     print(f"normal load on the orbit: {N.min():.6g} to {N.max():.6g} lb "
           f"(N0 = {wheel.N0:g} lb); F_x holding the spin = {orbit.F_x:.6g} lb")
-    _print_rates(floquet, result.change, "Eq. 24, perfect wheel", mode)
+    _print_rates(floquet, result.change, "Eq. 24, perfect wheel", mode, wheel.perfect_case)
     _print_mu1_note(orbit.mu1_zero, float(N.min()))
     return 0

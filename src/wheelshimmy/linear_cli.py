@@ -34,7 +34,8 @@ def _stability(args: argparse.Namespace, params: Parameters) -> int:
         if any(message.startswith(f"{name} = ") for name in typed):
             message = f"--{message}"              # the option the user typed
         raise UsageError(message) from None
-    print(f"reference case at V0 = {result.V0:g} in/s, T = {result.T:g} in, N0 = {params.N0:g} lb")
+    print(params.header)
+    print(f"{params.perfect_case} at V0 = {result.V0:g} in/s, T = {result.T:g} in, N0 = {params.N0:g} lb")
     if mode is None:
         print("shimmy mode: none ([B] has not two real eigenvalues and one complex pair)")
         eigenvalues = np.sort_complex(result.eigenvalues)

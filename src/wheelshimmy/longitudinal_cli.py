@@ -72,7 +72,7 @@ def _longitudinal(args: argparse.Namespace, params: Parameters) -> int:
         raise UsageError(f"a custom path needs --T, --V-start, --V-end and --a: missing {', '.join(missing)}")
     if not (math.isfinite(args.window) and args.window > 0):
         raise UsageError(f"--window = {args.window!r} is out of range: must be a finite time > 0 s")
-    sections = [REPORT_TITLE, ""]
+    sections = [REPORT_TITLE, params.header, ""]
     try:
         if args.only != "braking":
             if all(given):
