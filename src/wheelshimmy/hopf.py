@@ -1,0 +1,348 @@
+"""Equilibria and Hopf points of the full model (Eq. 21): where steady rolling
+loses stability, the first Lyapunov coefficient there, and the exact
+stability boundary in the (V0, T) plane (issue 13, section 1).
+
+The autonomous model and the wheel's spin
+-----------------------------------------
+The full model's state is ``x = [Delta, psi_t, psi, eta, theta, psi',
+eta', theta']`` (design.md).  For the perfect wheel on a flat road at
+constant speed (``beta = e1 = e2 = e3 = delta_p = 0``, ``a = 0``) the
+generated ``rhs`` and ``jacobian`` do not depend on the wheel angle
+``theta`` (checked numerically on every model this module is given, see
+`RollingSystem`), so ``theta`` is cyclic and is dropped.  The spin rate
+``theta'`` is then a neutral direction: steady rolling is an equilibrium
+for every spin rate (the Jacobian has a zero eigenvalue in ``theta'``,
+Newton on the 7 remaining states is singular).  It is *not* an exactly
+conserved quantity: off steady rolling the aligning torque ``M_t`` has a
+component along the tilted axle and changes the spin at second order in
+the shimmy amplitude (``theta'' = O(psi psi_t)``), and no longitudinal slip
+law (``F_x`` is a prescribed force) restores it.  We hold it at
+``theta' = -V0/R_e`` (Eq. 23, the rolling condition the paper itself imposes
+to obtain Eq. 24), as a parameter: the wheel rolls without longitudinal
+slip at the imposed speed.  That leaves the 6-state autonomous system
+``[Delta, psi_t, psi, eta, psi', eta']`` with the corresponding rows and
+columns of the generated Jacobian.  At the linear level this is exact: by
+the mirror symmetry z -> -z the lateral states decouple from ``theta'`` at
+steady rolling, so the Hopf points and the stability boundary are those of
+the full 8-state linearisation; the choice matters only for the nonlinear
+terms (l1, the cycles), where it is the paper's rolling condition.
+
+Parameters
+----------
+Any numeric field of `Parameters` can be free (``V0``, ``T``, ``C_D``,
+``N0``, ``K_psi``, ``mu``...): the generated kernels take the flat vector
+``Parameters.vector(PARAM_NAMES)``, so a field such as ``T`` or ``N0`` acts
+through the derived ``d`` (Eq. 25), ``h``, ``R_e`` and the tire constants
+(Eq. 22).  Internally each free field is scaled by a reference value (its
+value in the given parameters) so that the continuation steps are
+comparable in V0 (in/s) and T (in).  Every parameter value is validated
+(`Parameters.replace`); a value outside the validity domain (design.md:
+C, C1, K1, C_L, mu1 > 0 at the load N0) stops the computation with a
+message naming the quantity and the value.
+
+Numbers (paper model; computed by tests/test_hopf.py, machine shared)
+---------------------------------------------------------------------
+* Steady rolling is ``[0, 0, 0, eta0, 0, 0]`` to round-off (load N0).
+* Hopf points: the defining system of `numerics.equilibria` converges to
+  ~1e-13 relative in the parameter; the bisection of the largest real part
+  of the eigenvalues of the Jacobian block agrees to < 1e-9.
+* The full model's stability boundary is the E_r = 0 contour of
+  ``reduced_model.matrix_undropped`` (the lateral block of the linearisation,
+  from the derivation) to ~1e-10 in T; against Fig. 9's [B] (Eq. 24) it
+  differs only by the gravity steering moment the paper drops
+  (``derivation/linearise.py`` ``DROPPED``): see `stability_boundary`.
+* l1 from the finite differences of the analytic Jacobian
+  (`numerics.system`) to ~1e-7 relative (two step sizes agree to that).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from types import ModuleType
+
+import numpy as np
+
+from .generated import full_model as _paper_full_model
+from .numerics import equilibria
+from .numerics.system import System
+from .params import FIELD_INFO, Parameters
+
+CYCLIC = "theta"
+"""The wheel angle, cyclic for the perfect wheel on a flat road: dropped."""
+SPIN = "theta_dot"
+"""The spin rate, held at -V0/R_e (Eq. 23) as a parameter."""
+AUTONOMY = ("beta", "e1", "e2", "e3", "delta_p", "a", "F_x")
+"""Fields that must be 0 for steady rolling to exist: the wobble, the
+imbalance, the out-of-round tire and the road make the model depend on theta
+or t; a constant acceleration makes the speed vary; a longitudinal force F_x
+spins the held wheel up or down."""
+
+
+def _kernels(model) -> ModuleType:
+    """The generated full-model module of ``model`` (a module, or a registry
+    ``Model`` with a ``full_model`` attribute; None: the paper's)."""
+    if model is None:
+        return _paper_full_model
+    return getattr(model, "full_model", model)
+
+
+class RollingSystem:
+    """The autonomous system of steady rolling with free fields ``names``.
+
+    ``system`` is the `numerics.System` ``u' = f(u, s)`` on the states
+    ``states`` (the model's STATE_NAMES without ``theta`` and ``theta_dot``)
+    in the scaled parameters ``s = values / scale``; ``s0`` the scaled
+    values in ``params``.  ``f`` and ``jac`` are the generated ``rhs`` and
+    ``jacobian`` rows and columns of those states, evaluated with
+    ``theta = 0`` and ``theta' = -V0/R_e``.  With ``time_scale`` (s) the
+    time is measured in units of ``time_scale`` (``f`` and ``jac`` are
+    multiplied by it): frequencies then come out in units of
+    ``1/time_scale``, so that a continuation that includes the frequency
+    among its unknowns steps evenly (l1 does not depend on it).
+
+    Raises ValueError if a field of `AUTONOMY` is non-zero or free, a name
+    is not a field of Parameters, or the model's kernels depend on theta.
+    """
+
+    def __init__(self, params: Parameters, names, model=None, time_scale: float = 1.0):
+        self.params, self.names, self.time_scale = params, tuple(names), float(time_scale)
+        self.kernels = _kernels(model)
+        for name in self.names:
+            if name not in FIELD_INFO:
+                raise ValueError(f"{name!r} is not a field of Parameters")
+            if name in AUTONOMY:
+                raise ValueError(f"{name} cannot be free: steady rolling needs {name} = 0")
+        for name in AUTONOMY:
+            if getattr(params, name) != 0:
+                raise ValueError(f"{name} = {getattr(params, name)!r} is out of range: steady "
+                                 f"rolling of the perfect wheel on a flat road needs {name} = 0")
+        full = self.kernels.STATE_NAMES
+        self.states = tuple(s for s in full if s not in (CYCLIC, SPIN))
+        self._keep = np.array([full.index(s) for s in self.states])
+        self._n_full = len(full)
+        self._theta = full.index(CYCLIC) if CYCLIC in full else None
+        self._spin = full.index(SPIN) if SPIN in full else None
+        self.scale = np.array([abs(getattr(params, n)) or 1.0 for n in self.names])
+        self.s0 = np.array([getattr(params, n) for n in self.names]) / self.scale
+        self._cache: dict[bytes, tuple[Parameters, np.ndarray]] = {}
+        self.system = System(f=self._f, jac=self._jac)
+        self._check_cyclic()
+
+    # -- parameters ---------------------------------------------------------
+
+    def parameters(self, s) -> Parameters:
+        """The validated Parameters at scaled values ``s``."""
+        return self._at(s)[0]
+
+    def _at(self, s) -> tuple[Parameters, np.ndarray]:
+        s = np.asarray(s, dtype=float)
+        key = s.tobytes()
+        hit = self._cache.get(key)
+        if hit is None:
+            if len(self._cache) > 256:
+                self._cache.clear()
+            values = dict(zip(self.names, (float(v) for v in s * self.scale)))
+            par = self.params.replace(**values)
+            tc = par.tire_constants()
+            for quantity in ("C_L", "mu1"):
+                if not getattr(tc, quantity) > 0:
+                    raise ValueError(
+                        f"tire constant {quantity} = {getattr(tc, quantity)!r} (Eq. 22) at "
+                        f"N0 = {par.N0!r} lb is out of range at {values}: must be > 0")
+            hit = self._cache[key] = (par, par.vector(self.kernels.PARAM_NAMES))
+        return hit
+
+    def full_state(self, u, s, theta: float = 0.0) -> np.ndarray:
+        """The model's state vector for reduced state ``u`` at scaled ``s``:
+        ``theta`` as given, ``theta' = -V0/R_e`` (Eq. 23)."""
+        par = self._at(s)[0]
+        x = np.zeros(self._n_full)
+        x[self._keep] = u
+        if self._theta is not None:
+            x[self._theta] = theta
+        if self._spin is not None:
+            x[self._spin] = -par.V0 / par.R_e
+        return x
+
+    # -- the vector field ------------------------------------------------------
+
+    def _f(self, u, s):
+        out = np.empty(self._n_full)
+        self.kernels.rhs(0.0, self.full_state(u, s), self._at(s)[1], out)
+        return self.time_scale * out[self._keep]
+
+    def _jac(self, u, s):
+        out = np.empty((self._n_full, self._n_full))
+        self.kernels.jacobian(0.0, self.full_state(u, s), self._at(s)[1], out)
+        return self.time_scale * out[np.ix_(self._keep, self._keep)]
+
+    def _check_cyclic(self):
+        """Refuse a model whose kernels depend on theta at these parameters."""
+        if self._theta is None:
+            return
+        rng = np.random.default_rng(13)
+        u = self.rolling_guess() + rng.uniform(-0.1, 0.1, len(self.states))
+        p = self._at(self.s0)[1]
+        values = []
+        for theta in (0.0, 2.0):
+            x = self.full_state(u, self.s0, theta)
+            f, J = np.empty(self._n_full), np.empty((self._n_full, self._n_full))
+            self.kernels.rhs(0.0, x, p, f)
+            self.kernels.jacobian(0.0, x, p, J)
+            values.append(np.concatenate([f, J.ravel()]))
+        if np.abs(values[1] - values[0]).max() > 1e-11 * np.abs(values[0]).max():
+            raise ValueError(f"model {self.kernels.__name__} depends on the wheel angle theta "
+                             "at these parameters: no steady rolling equilibrium")
+
+    def rolling_guess(self) -> np.ndarray:
+        """Straight rolling at the static suspension deflection: ``eta = eta0``."""
+        u = np.zeros(len(self.states))
+        if "eta" in self.states:
+            u[self.states.index("eta")] = self.params.eta0
+        return u
+
+
+def steady_rolling(params: Parameters, model=None) -> np.ndarray:
+    """The steady rolling equilibrium of the full model at ``params``, on
+    the reduced states `RollingSystem.states` (Delta in, psi_t rad, psi rad,
+    eta in, psi' rad/s, eta' in/s), by Newton on the generated rhs with its
+    analytic Jacobian from straight rolling at ``eta0``."""
+    rs = RollingSystem(params, (), model)
+    return equilibria.equilibrium(rs.system, rs.rolling_guess(), rs.s0)
+
+
+@dataclass(frozen=True)
+class ShimmyHopf:
+    """A Hopf point of steady rolling in the field ``name`` (value ``value``,
+    the field's units) with the other fields as in ``params``.
+
+    ``omega`` (rad/s) the shimmy frequency there; ``dE_r`` = d Re(lambda) /
+    d value (1/s per unit of the field); ``l1`` the first Lyapunov
+    coefficient in the scaled coordinates of `numerics.equilibria`
+    (normalisation ``<q, q> = 1`` over the reduced states: only its sign is
+    invariant); ``psi_coefficient`` (rad per sqrt(unit)) the normal-form law
+    of the steer amplitude, ``max |psi| ~ psi_coefficient sqrt(|value' -
+    value|)`` on the side ``cycle_side`` (+1: above ``value``, -1: below) —
+    this number does not depend on the normalisation.  ``point`` is the
+    `numerics.equilibria.HopfPoint` in the scaled parameter (``system``).
+    """
+
+    name: str
+    value: float
+    params: Parameters
+    omega: float
+    dE_r: float
+    l1: float
+    psi_coefficient: float
+    cycle_side: int
+    x: np.ndarray
+    point: equilibria.HopfPoint
+    system: RollingSystem
+
+    @property
+    def supercritical(self) -> bool:
+        """l1 < 0: the cycles are stable and exist where rolling is unstable."""
+        return self.l1 < 0
+
+    def psi_amplitude(self, value: float) -> float:
+        """The normal-form steer amplitude max |psi| (rad) at ``value``."""
+        s = value / self.system.scale[self.point.k]
+        return float(self.point.amplitude(s)[self.system.states.index("psi")])
+
+
+def _shimmy_hopf(rs: RollingSystem, h: equilibria.HopfPoint) -> ShimmyHopf:
+    scale = rs.scale[h.k]
+    rho2_per_unit = -h.dmu / (h.omega * h.l1) / scale
+    psi = rs.states.index("psi")
+    return ShimmyHopf(
+        name=rs.names[h.k], value=float(h.parameter * scale), params=rs.parameters(h.p),
+        omega=h.omega / rs.time_scale, dE_r=h.dmu / scale / rs.time_scale, l1=h.l1,
+        psi_coefficient=float(2 * abs(h.q[psi]) * math.sqrt(abs(rho2_per_unit))),
+        cycle_side=int(np.sign(rho2_per_unit)), x=h.x, point=h, system=rs)
+
+
+def hopf_points(params: Parameters, name: str, values, model=None) -> list[ShimmyHopf]:
+    """The Hopf points of steady rolling as the field ``name`` runs over
+    the increasing grid ``values`` (the other fields as in ``params``).
+
+    The equilibrium is followed along the grid; a change in the number of
+    unstable complex eigenvalues brackets a crossing, which is refined by
+    Newton on the defining system (`numerics.equilibria.hopf_points`;
+    crossings closer than one grid interval are missed).  Each point carries
+    l1 and the normal-form amplitude law (`ShimmyHopf`).
+    """
+    rs = RollingSystem(params, (name,), model)
+    grid = np.asarray(values, dtype=float) / rs.scale[0]
+    x0 = equilibria.equilibrium(rs.system, rs.rolling_guess(), grid[:1])
+    return [_shimmy_hopf(rs, h) for h in equilibria.hopf_points(rs.system, x0, grid[:1], 0, grid)]
+
+
+def hopf_point(params: Parameters, name: str, guess: float, model=None) -> ShimmyHopf:
+    """The Hopf point nearest (in the Newton sense) to ``name = guess``."""
+    rs = RollingSystem(params.replace(**{name: guess}), (name,), model)
+    x0 = equilibria.equilibrium(rs.system, rs.rolling_guess(), rs.s0)
+    return _shimmy_hopf(rs, equilibria.hopf_point(rs.system, x0, rs.s0, 0))
+
+
+def stability_boundary(params: Parameters, V0_range=(50.0, 3000.0), T_range=(0.0, 8.0),
+                       T_start: float = 4.0, ds_max: float = 0.05, model=None):
+    """The full model's exact stability boundary in the (V0, T) plane: the
+    Hopf curve of steady rolling, as an ``xarray.Dataset`` over ``point``
+    (ordered along the curve) with ``V0`` (in/s), ``T`` (in), ``omega``
+    (rad/s), ``l1`` and the equilibrium ``x``.
+
+    Started from the lowest-speed Hopf point in V0 at trail ``T_start`` (a
+    scan of ``V0_range``), it is continued in (V0, T) by pseudo-arclength on
+    the defining system (`numerics.equilibria.hopf_curve`) in both
+    directions until it leaves the box ``V0_range x T_range``, with V0 and T
+    scaled by their values in ``params`` (V0) and ``T_start``, time by the
+    shimmy period at the start, and steps up to ``ds_max`` in those units.
+    Generalised Hopf (Bautin) points, where l1 changes sign, are located on
+    the way and listed in the attribute ``bautin_V0_T``.  This is the curve
+    of Fig. 9's E_r = 0 contour for the full model; it differs from [B]'s
+    (Eq. 24) by the gravity steering moment Eq. 24 drops
+    (tests/test_hopf.py measures the difference).
+    """
+    import xarray as xr
+
+    base = params.replace(T=T_start)
+    found = hopf_points(base, "V0", np.linspace(V0_range[0], V0_range[1], 60), model)
+    if not found:
+        raise ValueError(f"no Hopf point for V0 in {V0_range} at T = {T_start!r} in: "
+                         "steady rolling does not change stability there")
+    start = found[0]
+    rs = RollingSystem(base, ("V0", "T"), model, time_scale=1.0 / start.omega)
+    h = equilibria.hopf_point(rs.system, start.x,
+                              np.array([start.value / rs.scale[0], rs.s0[1]]), 0)
+    bounds = (tuple(np.asarray(V0_range) / rs.scale[0]), tuple(np.asarray(T_range) / rs.scale[1]))
+    # hopf_curve also computes each point's transversality, which it does not
+    # use; there the parameter derivative of the equilibrium has lateral
+    # entries ~1e-170 (zero up to round-off) whose squares underflow, so
+    # numerics.system's difference step divides by a zero norm (nan in that
+    # unused number only).  l1 is checked below.
+    with np.errstate(divide="ignore", invalid="ignore"):
+        pieces = [equilibria.hopf_curve(rs.system, h, 1, bounds, ds=ds_max / 4, ds_max=ds_max,
+                                        max_points=5000, direction=direction)
+                  for direction in (-1.0, 1.0)]
+    for c in pieces:
+        if not np.all(np.isfinite(c.l1)):
+            raise ValueError("stability_boundary: l1 is not finite along the Hopf curve")
+
+    def table(c):
+        return np.column_stack([c.p1 * rs.scale[0], c.p2 * rs.scale[1], c.omega / rs.time_scale,
+                                c.l1, c.x])
+
+    data = np.vstack([table(pieces[0])[::-1], table(pieces[1])[1:]])
+    bautin = [(float(b.p[0] * rs.scale[0]), float(b.p[1] * rs.scale[1]))
+              for c in pieces for b in c.bautin]
+    return xr.Dataset(
+        {"T": ("point", data[:, 1], {"units": "in", "long_name": "trail T (Eq. 25)"}),
+         "omega": ("point", data[:, 2], {"units": "rad/s", "long_name": "shimmy frequency"}),
+         "l1": ("point", data[:, 3], {"long_name": "first Lyapunov coefficient",
+                                      "normalisation": "Kuznetsov <q,q>=1 over the states"}),
+         "x": (("point", "state"), data[:, 4:], {"long_name": "steady rolling equilibrium"})},
+        coords={"V0": ("point", data[:, 0], {"units": "in/s", "long_name": "forward speed V0"}),
+                "state": ("state", list(rs.states))},
+        attrs={"model": rs.kernels.__name__, "spin": "theta' = -V0/R_e held (Eq. 23)",
+               "stop_reasons": "; ".join(c.stop_reason for c in pieces),
+               "bautin_V0_T": str(bautin)})
