@@ -276,3 +276,26 @@ def test_subcritical_hopf_by_simulation(points):
         assert run.diverged == grows
         if not grows:
             assert np.abs(run.state("psi")[-100:]).max() < 0.5 * factor * A
+
+
+# -- the cycles born at the Hopf points ---------------------------------------------------
+
+@pytest.mark.parametrize("name, which", [("V0", 0), ("V0", 1), ("T", 0)])
+def test_cycle_branch_direction_and_amplitude_law(points, name, which):
+    """Shooting on the 6-state system: at 1 % from the Hopf point the cycle
+    exists on the side l1 and dE_r/dp predict (the side where rolling is
+    stable: subcritical), is unstable (one multiplier outside the unit
+    circle, the trivial one at 1 to 1e-8), and its steer amplitude is the
+    normal form's psi_coefficient sqrt|p - p_H| within 5 %; continued a few
+    steps the branch keeps to that side with growing amplitude."""
+    h = points[name][which]
+    steps = 4 if name == "T" else 2
+    branch = hopf.cycle_branch(h, max_points=steps, ds=0.005)
+    first = branch.parameter[0]
+    assert (first - h.value) / h.value == pytest.approx(0.01 * h.cycle_side, rel=0.2)
+    assert np.sign(first - h.value) == -np.sign(h.dE_r)     # rolling stable there
+    assert branch.amplitude[0] == pytest.approx(h.psi_coefficient * np.sqrt(abs(first - h.value)),
+                                                rel=0.05)
+    assert np.all(branch.unstable == 1) and np.all(branch.trivial_error < 1e-8)
+    assert np.all(np.sign(branch.parameter - h.value) == h.cycle_side)
+    assert np.all(np.diff(branch.amplitude) > 0)
