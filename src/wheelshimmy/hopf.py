@@ -40,24 +40,37 @@ comparable in V0 (in/s) and T (in).  Every parameter value is validated
 C, C1, K1, C_L, mu1 > 0 at the load N0) stops the computation with a
 message naming the quantity and the value.
 
-Numbers (paper model; computed by tests/test_hopf.py, machine shared)
+Numbers (paper model; measured by tests/test_hopf.py, shared machine)
 ---------------------------------------------------------------------
-* Steady rolling is ``[0, 0, 0, eta0, 0, 0]`` to round-off (load N0).
-* Hopf points: the defining system of `numerics.equilibria` converges to
-  ~1e-13 relative in the parameter; the bisection of the largest real part
-  of the eigenvalues of the Jacobian block agrees to < 1e-9.
-* The full model's stability boundary is the E_r = 0 contour of
-  ``reduced_model.matrix_undropped`` (the lateral block of the linearisation,
-  from the derivation) to ~1e-10 in T; against Fig. 9's [B] (Eq. 24) it
-  differs only by the gravity steering moment the paper drops
-  (``derivation/linearise.py`` ``DROPPED``): see `stability_boundary`.
-* l1 from the finite differences of the analytic Jacobian
-  (`numerics.system`) to ~1e-7 relative (two step sizes agree to that).
+* Steady rolling is ``[0, 0, 0, eta0, 0, 0]`` to 1e-12 (load N0).
+* Hopf points (defining system of `numerics.equilibria`): V0 = 118.1728 and
+  2345.153 in/s at T = 4 in (omega 59.09, 84.60 rad/s), T = 5.50757 in at
+  V0 = 1000 in/s, C_D = 93.807 in lb s and N0 = 4284.0 lb at (1000 in/s,
+  4 in).  The bisection of the largest real part of the eigenvalues of the
+  generated Jacobian agrees to ~1e-14 relative; so does the E_r = 0 of
+  ``reduced_model.matrix_undropped`` (the lateral block of the
+  linearisation, from the derivation).  Fig. 9's [B] (Eq. 24) differs only
+  by the gravity steering moment the paper drops (``derivation/linearise.py``
+  ``DROPPED``): +0.17 % at 118 in/s, -0.013 % at 2345 in/s, -1.8e-5 relative at
+  T = 5.51 in; along the whole boundary (`stability_boundary`) at most
+  2.8e-3 in in T (at V0 = 50 in/s), each time within 5 % of the first-order
+  shift that term predicts.
+* l1 > 0 at every Hopf point of the paper's model (subcritical: unstable
+  cycles where rolling is stable; confirmed by simulation of the 8-state
+  model).  The tire law is linear, so l1 comes from the exact kinematics.
+  From the differences of the analytic Jacobian (`numerics.system`) it
+  agrees with third differences of the rhs to ~1e-8 relative (those
+  converge as h^2 towards it).  The steer amplitude of the unstable cycle
+  follows ``psi_coefficient sqrt|p - p_H|`` (0.529 rad/sqrt(in) in T at
+  V0 = 1000 in/s) within 0.7 % at 1 % distance (shooting, `cycle_branch`).
+* Holding theta': along that cycle (0.12 rad at T = 1.01 T_H) the free
+  8-state model spins down by 0.17 % of V0/R_e per shimmy period, while
+  its lateral states return to 1.6e-11 after one period.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from types import ModuleType
 
 import numpy as np
@@ -229,15 +242,15 @@ class ShimmyHopf:
 
     name: str
     value: float
-    params: Parameters
+    params: Parameters = field(repr=False)
     omega: float
     dE_r: float
     l1: float
     psi_coefficient: float
     cycle_side: int
-    x: np.ndarray
-    point: equilibria.HopfPoint
-    system: RollingSystem
+    x: np.ndarray = field(repr=False)
+    point: equilibria.HopfPoint = field(repr=False)
+    system: RollingSystem = field(repr=False)
 
     @property
     def supercritical(self) -> bool:
@@ -256,7 +269,7 @@ def _shimmy_hopf(rs: RollingSystem, h: equilibria.HopfPoint) -> ShimmyHopf:
     psi = rs.states.index("psi")
     return ShimmyHopf(
         name=rs.names[h.k], value=float(h.parameter * scale), params=rs.parameters(h.p),
-        omega=h.omega / rs.time_scale, dE_r=h.dmu / scale / rs.time_scale, l1=h.l1,
+        omega=h.omega / rs.time_scale, dE_r=float(h.dmu / scale / rs.time_scale), l1=h.l1,
         psi_coefficient=float(2 * abs(h.q[psi]) * math.sqrt(abs(rho2_per_unit))),
         cycle_side=int(np.sign(rho2_per_unit)), x=h.x, point=h, system=rs)
 
