@@ -18,6 +18,8 @@ independent routes:
   (wheelshimmy.simulate, spin free), started inside and outside the
   normal-form amplitude of the unstable cycle.
 """
+import types
+
 import numpy as np
 import pytest
 from scipy.optimize import brentq
@@ -84,6 +86,28 @@ def test_theta_is_cyclic_only_for_the_perfect_wheel():
         hopf.RollingSystem(PAPER.replace(e1=0.1), ("V0",))
     with pytest.raises(ValueError, match="beta cannot be free"):
         hopf.RollingSystem(PAPER, ("beta",))
+
+
+def test_model_depending_on_theta_is_refused():
+    """A model given as a module-like object (the registry's interface)
+    whose rhs depends on theta (a road-like term) is refused; the same
+    object without that term is accepted."""
+    import numba
+
+    @numba.njit
+    def rhs_road(t, x, p, out):
+        full_model.rhs(t, x, p, out)
+        out[5] += 1e-3 * np.cos(x[4])
+
+    def model(rhs):
+        return types.SimpleNamespace(rhs=rhs, jacobian=full_model.jacobian,
+                                     STATE_NAMES=full_model.STATE_NAMES,
+                                     PARAM_NAMES=full_model.PARAM_NAMES)
+
+    with pytest.raises(ValueError, match="depends on the wheel angle theta"):
+        hopf.RollingSystem(PAPER, ("V0",), model=model(rhs_road))
+    x = hopf.steady_rolling(PAPER, model=model(full_model.rhs))
+    assert x[hopf.RollingSystem(PAPER, ()).states.index("eta")] == pytest.approx(PAPER.eta0)
 
 
 @pytest.mark.parametrize("V0, T, N0", [(200.0, 1.0, 3100.0), (2500.0, 7.0, 4000.0)])

@@ -120,6 +120,8 @@ class RollingSystem:
     def __init__(self, params: Parameters, names, model=None, time_scale: float = 1.0):
         self.params, self.names, self.time_scale = params, tuple(names), float(time_scale)
         self.kernels = _kernels(model)
+        self.model_name = str(getattr(model, "name", None)
+                              or getattr(self.kernels, "__name__", type(self.kernels).__name__))
         for name in self.names:
             if name not in FIELD_INFO:
                 raise ValueError(f"{name!r} is not a field of Parameters")
@@ -204,7 +206,7 @@ class RollingSystem:
             self.kernels.jacobian(0.0, x, p, J)
             values.append(np.concatenate([f, J.ravel()]))
         if np.abs(values[1] - values[0]).max() > 1e-11 * np.abs(values[0]).max():
-            raise ValueError(f"model {self.kernels.__name__} depends on the wheel angle theta "
+            raise ValueError(f"model {self.model_name} depends on the wheel angle theta "
                              "at these parameters: no steady rolling equilibrium")
 
     def rolling_guess(self) -> np.ndarray:
@@ -231,9 +233,9 @@ class ShimmyHopf:
 
     ``omega`` (rad/s) the shimmy frequency there; ``dE_r`` = d Re(lambda) /
     d value (1/s per unit of the field); ``l1`` the first Lyapunov
-    coefficient in the scaled coordinates of `numerics.equilibria`
-    (normalisation ``<q, q> = 1`` over the reduced states: only its sign is
-    invariant); ``psi_coefficient`` (rad per sqrt(unit)) the normal-form law
+    coefficient of `numerics.equilibria` (normalisation ``<q, q> = 1`` over
+    the reduced states in their units, in, rad, rad/s, in/s: its value
+    depends on those units, its sign does not); ``psi_coefficient`` (rad per sqrt(unit)) the normal-form law
     of the steer amplitude, ``max |psi| ~ psi_coefficient sqrt(|value' -
     value|)`` on the side ``cycle_side`` (+1: above ``value``, -1: below) —
     this number does not depend on the normalisation.  ``point`` is the
@@ -356,7 +358,7 @@ def stability_boundary(params: Parameters, V0_range=(50.0, 3000.0), T_range=(0.0
          "x": (("point", "state"), data[:, 4:], {"long_name": "steady rolling equilibrium"})},
         coords={"V0": ("point", data[:, 0], {"units": "in/s", "long_name": "forward speed V0"}),
                 "state": ("state", list(rs.states))},
-        attrs={"model": rs.kernels.__name__, "spin": "theta' = -V0/R_e held (Eq. 23)",
+        attrs={"model": rs.model_name, "spin": "theta' = -V0/R_e held (Eq. 23)",
                "stop_reasons": "; ".join(c.stop_reason for c in pieces),
                "bautin_V0_T": str(bautin)})
 
