@@ -384,8 +384,14 @@ def cycle_branch(point: ShimmyHopf, distance: float = 0.01, max_points: int = 10
 
     With the paper's linear tire the bifurcation is subcritical and the
     cycles are unstable and grow with the distance from the Hopf point
-    without a fold (0.37 rad at T = 6.07 in, V0 = 1000 in/s): nothing in
-    the linear law bounds the motion; the friction-limited tire does.
+    without a fold (V0 = 1000 in/s: 0.12 rad at T = 5.56 in, 0.37 rad at
+    6.07 in, 0.56 rad at 7.19 in, 122 points in 80 s on the loaded machine);
+    there a predictor's flow fails (DOP853: "required step size is less
+    than spacing between numbers") and, since `numerics.arclength.trace`
+    halves the step only on ContinuationError / LinAlgError, the
+    `NoConvergence` ends the continuation.  Nothing in the linear law bounds
+    the motion: every perturbation beyond the unstable cycle grows; the
+    friction-limited tire is what can give a stable outer cycle.
     """
     import dataclasses
 
