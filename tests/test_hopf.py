@@ -286,7 +286,8 @@ def test_subcritical_hopf_by_simulation(points):
     """At T = 1.01 T_H (rolling linearly stable) the normal form of the
     subcritical Hopf point puts an unstable cycle at max |psi| = A (0.12 rad):
     the 8-state model, started on the critical eigenvector at 0.7 A, decays;
-    at 1.4 A it grows until |psi| > 0.6 rad."""
+    at 1.4 A it grows until it stops (|psi| > 0.6 rad, or the load leaves
+    the validity domain, whichever comes first)."""
     h = points["T"][0]
     T = h.value * 1.01
     par = h.params.replace(T=T)
@@ -297,9 +298,11 @@ def test_subcritical_hopf_by_simulation(points):
         x0 = simulate.steady_rolling(par)
         x0[KEEP] += factor * A * (q / abs(q[h.system.states.index("psi")])).real
         run = simulate.simulate(par, 6.0, x0, n_out=6001, max_psi=0.6)
-        assert run.diverged == grows
-        if not grows:
-            assert np.abs(run.state("psi")[-100:]).max() < 0.5 * factor * A
+        late = np.abs(run.state("psi")[-100:]).max()
+        if grows:   # stopped early: |psi| > 0.6 rad, or the load left the domain
+            assert not run.success and late > 2 * factor * A
+        else:
+            assert run.success and late < 0.5 * factor * A
 
 
 # -- the cycles born at the Hopf points ---------------------------------------------------

@@ -36,9 +36,10 @@ through the derived ``d`` (Eq. 25), ``h``, ``R_e`` and the tire constants
 (Eq. 22).  Internally each free field is scaled by a reference value (its
 value in the given parameters) so that the continuation steps are
 comparable in V0 (in/s) and T (in).  Every parameter value is validated
-(`Parameters.replace`); a value outside the validity domain (design.md:
-C, C1, K1, C_L, mu1 > 0 at the load N0) stops the computation with a
-message naming the quantity and the value.
+(`Parameters.replace`, which runs `validity.check_operating_point`); a
+value outside the validity domain (C, C1, K1, C_L, mu1 > 0 at N0, V0)
+stops the computation with its one-line message.  At steady rolling the
+load is N0 exactly, so that check is the whole domain there.
 
 Numbers (paper model; measured by tests/test_hopf.py, shared machine)
 ---------------------------------------------------------------------
@@ -157,13 +158,7 @@ class RollingSystem:
             if len(self._cache) > 256:
                 self._cache.clear()
             values = dict(zip(self.names, (float(v) for v in s * self.scale)))
-            par = self.params.replace(**values)
-            tc = par.tire_constants()
-            for quantity in ("C_L", "mu1"):
-                if not getattr(tc, quantity) > 0:
-                    raise ValueError(
-                        f"tire constant {quantity} = {getattr(tc, quantity)!r} (Eq. 22) at "
-                        f"N0 = {par.N0!r} lb is out of range at {values}: must be > 0")
+            par = self.params.replace(**values)   # validity.check_operating_point
             hit = self._cache[key] = (par, par.vector(self.kernels.PARAM_NAMES))
         return hit
 
