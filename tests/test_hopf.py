@@ -24,7 +24,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from wheelshimmy import Parameters, hopf, simulate
+from wheelshimmy import Parameters, hopf, simulate, validity
 from wheelshimmy.generated import full_model, reduced_model
 from wheelshimmy.numerics import equilibria
 from wheelshimmy.numerics.system import System
@@ -326,3 +326,18 @@ def test_cycle_branch_direction_and_amplitude_law(points, name, which):
     assert np.all(branch.unstable == 1) and np.all(branch.trivial_error < 1e-8)
     assert np.all(np.sign(branch.parameter - h.value) == h.cycle_side)
     assert np.all(np.diff(branch.amplitude) > 0)
+
+
+def test_cycle_branch_stops_where_the_load_cycle_leaves_the_domain():
+    """With mu1f = 25 mu1v (Eq. 22: mu1 > 0 only above N = 3075 lb) the
+    load along the unstable cycle (it falls at second order in psi, ~36 lb
+    at 0.12 rad) reaches mu1 = 0 near 0.1 rad: the branch started at 0.1 %
+    from the Hopf point ends there with the domain's message, and a start
+    at 1 % (0.12 rad) is refused."""
+    par = PAPER.replace(mu1f=25 * PAPER.mu1v)
+    h = hopf.hopf_points(par, "T", np.linspace(0.5, 8.0, 30))[0]
+    branch = hopf.cycle_branch(h, distance=0.001, max_points=40, ds=0.01, ds_max=0.1)
+    assert branch.stop_reason.startswith("left the validity domain: tire constant mu1")
+    assert 0.05 < branch.amplitude[-1] < 0.12 and len(branch.parameter) >= 2
+    with pytest.raises(validity.LoadRangeError, match="mu1 = .* of the shimmy cycle at T = 5.6"):
+        hopf.cycle_branch(h, distance=0.01, max_points=2)

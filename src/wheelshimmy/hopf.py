@@ -79,6 +79,7 @@ import numpy as np
 from .generated import full_model as _paper_full_model
 from .numerics import equilibria
 from .numerics.system import System
+from . import validity
 from .params import FIELD_INFO, Parameters
 
 CYCLIC = "theta"
@@ -375,7 +376,10 @@ def cycle_branch(point: ShimmyHopf, distance: float = 0.01, max_points: int = 10
     and the 42 x 42 block Jacobian).  The amplitude is the half peak-to-peak
     of psi (rad); the returned branch's ``parameter`` is in the field's units.
     Keywords go to `numerics.continuation.continue_cycles` (steps in the
-    scaled parameter, ``max_amplitude`` in rad...).
+    scaled parameter, ``max_amplitude`` in rad...).  The branch ends at the
+    first cycle whose load cycle leaves the validity domain
+    (`validity.check_load_cycle`; ``stop_reason`` gives its message), and
+    `validity.LoadRangeError` is raised if the first cycle already does.
 
     With the paper's linear tire the bifurcation is subcritical and the
     cycles are unstable and grow with the distance from the Hopf point
@@ -405,4 +409,41 @@ def cycle_branch(point: ShimmyHopf, distance: float = 0.01, max_points: int = 10
     flow = cycles.ScipyFlow(rs.system, method="DOP853", rtol=rtol, atol=rtol)
     branch = continuation.cycles_from_hopf(rs.system, flow, h, rho, measure=psi_amplitude,
                                            max_points=max_points, name=point.name, **kw)
-    return dataclasses.replace(branch, parameter=branch.parameter * rs.scale[h.k])
+    keep, reason = _inside_domain(rs, flow, branch)
+    if keep == 0:
+        raise validity.LoadRangeError(reason, "N")
+    cut = {f: getattr(branch, f)[:keep] for f in ("parameter", "period", "amplitude", "x0",
+                                                  "multipliers", "trivial_error", "unstable",
+                                                  "label")}
+    cut["parameter"] = cut["parameter"] * rs.scale[h.k]
+    return dataclasses.replace(branch, **cut, stop_reason=reason or branch.stop_reason,
+                               special=[sp for sp in branch.special if sp.index < keep])
+
+
+def _inside_domain(rs: RollingSystem, flow, branch, samples: int = 200) -> tuple[int, str]:
+    """How many leading cycles of ``branch`` stay in the validity domain
+    (N > 0 and the tire constants of Eq. 22 > 0 over the load cycle, which
+    `validity.check_load_cycle` decides exactly from its extreme loads), and
+    the message of the first that does not ("" if all do).  The loads are
+    the generated ``outputs`` along ``samples`` states per period, their
+    extremes refined by the parabola through the neighbours."""
+    from .numerics import cycles
+
+    N_index = rs.kernels.OUTPUT_NAMES.index("N")
+    out = np.empty(len(rs.kernels.OUTPUT_NAMES))
+    for i, (s, x0, period) in enumerate(zip(branch.parameter, branch.x0, branch.period)):
+        s = np.array([s])
+        par, p = rs._at(s)
+        loads = []
+        for u in flow.samples(x0, s, period, samples):
+            rs.kernels.outputs(0.0, rs.full_state(u, s), p, out)
+            loads.append(out[N_index])
+        (N_min,), (N_max,) = cycles.extremes(np.array(loads)[:, None])
+        try:
+            validity.check_load_cycle(par, par.V0, N_min, N_max,
+                                      where=f"of the shimmy cycle at {rs.names[0]} = "
+                                            f"{float(s[0] * rs.scale[0]):.8g} "
+                                            f"{FIELD_INFO[rs.names[0]].units}")
+        except validity.LoadRangeError as err:
+            return i, f"left the validity domain: {err}"
+    return len(branch.parameter), ""
