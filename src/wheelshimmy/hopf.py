@@ -384,13 +384,16 @@ def cycle_branch(point: ShimmyHopf, distance: float = 0.01, max_points: int = 10
     With the paper's linear tire the bifurcation is subcritical and the
     cycles are unstable and grow with the distance from the Hopf point
     without a fold (V0 = 1000 in/s: 0.12 rad at T = 5.56 in, 0.37 rad at
-    6.07 in, 0.56 rad at 7.19 in, 122 points in 80 s on the loaded machine);
-    there a predictor's flow fails (DOP853: "required step size is less
-    than spacing between numbers") and, since `numerics.arclength.trace`
-    halves the step only on ContinuationError / LinAlgError, the
-    `NoConvergence` ends the continuation.  Nothing in the linear law bounds
+    6.07 in, 0.51 rad at 6.77 in), until the load cycle reaches
+    N = 2366 lb, where mu1 (Eq. 22) vanishes: the branch ends there (101
+    points in 54 s on the loaded machine).  Nothing in the linear law bounds
     the motion: every perturbation beyond the unstable cycle grows; the
-    friction-limited tire is what can give a stable outer cycle.
+    friction-limited tire is what can give a stable outer cycle.  A flow
+    that fails on a predictor (DOP853 near 0.56 rad, beyond the domain:
+    "required step size is less than spacing between numbers") raises
+    `numerics.equilibria.NoConvergence` out of the continuation, which
+    halves the step only on ContinuationError / LinAlgError; keep
+    ``max_amplitude`` below such a failure.
     """
     import dataclasses
 
