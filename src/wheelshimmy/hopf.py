@@ -1,0 +1,452 @@
+"""Equilibria and Hopf points of the full model (Eq. 21): where steady rolling
+loses stability, the first Lyapunov coefficient there, and the exact
+stability boundary in the (V0, T) plane (issue 13, section 1).
+
+The autonomous model and the wheel's spin
+-----------------------------------------
+The full model's state is ``x = [Delta, psi_t, psi, eta, theta, psi',
+eta', theta']`` (design.md).  For the perfect wheel on a flat road at
+constant speed (``beta = e1 = e2 = e3 = delta_p = 0``, ``a = 0``) the
+generated ``rhs`` and ``jacobian`` do not depend on the wheel angle
+``theta`` (checked numerically on every model this module is given, see
+`RollingSystem`), so ``theta`` is cyclic and is dropped.  The spin rate
+``theta'`` is then a neutral direction: steady rolling is an equilibrium
+for every spin rate (the Jacobian has a zero eigenvalue in ``theta'``,
+Newton on the 7 remaining states is singular).  It is *not* an exactly
+conserved quantity: off steady rolling the aligning torque ``M_t`` has a
+component along the tilted axle and changes the spin at second order in
+the shimmy amplitude (``theta'' = O(psi psi_t)``), and no longitudinal slip
+law (``F_x`` is a prescribed force) restores it.  We hold it at
+``theta' = -V0/R_e`` (Eq. 23, the rolling condition the paper itself imposes
+to obtain Eq. 24), as a parameter: the wheel rolls without longitudinal
+slip at the imposed speed.  That leaves the 6-state autonomous system
+``[Delta, psi_t, psi, eta, psi', eta']`` with the corresponding rows and
+columns of the generated Jacobian.  At the linear level this is exact: by
+the mirror symmetry z -> -z the lateral states decouple from ``theta'`` at
+steady rolling, so the Hopf points and the stability boundary are those of
+the full 8-state linearisation; the choice matters only for the nonlinear
+terms (l1, the cycles), where it is the paper's rolling condition.
+
+Parameters
+----------
+Any numeric field of `Parameters` can be free (``V0``, ``T``, ``C_D``,
+``N0``, ``K_psi``, ``mu``...): the generated kernels take the flat vector
+``Parameters.vector(PARAM_NAMES)``, so a field such as ``T`` or ``N0`` acts
+through the derived ``d`` (Eq. 25), ``h``, ``R_e`` and the tire constants
+(Eq. 22).  Internally each free field is scaled by a reference value (its
+value in the given parameters) so that the continuation steps are
+comparable in V0 (in/s) and T (in).  Every parameter value is validated
+(`Parameters.replace`, which runs `validity.check_operating_point`); a
+value outside the validity domain (C, C1, K1, C_L, mu1 > 0 at N0, V0)
+stops the computation with its one-line message.  At steady rolling the
+load is N0 exactly, so that check is the whole domain there.
+
+Numbers (paper model; measured by tests/test_hopf.py, shared machine)
+---------------------------------------------------------------------
+* Steady rolling is ``[0, 0, 0, eta0, 0, 0]`` to 1e-12 (load N0).
+* Hopf points (defining system of `numerics.equilibria`): V0 = 118.1728 and
+  2345.153 in/s at T = 4 in (omega 59.09, 84.60 rad/s), T = 5.50757 in at
+  V0 = 1000 in/s, C_D = 93.807 in lb s and N0 = 4284.0 lb at (1000 in/s,
+  4 in).  The bisection of the largest real part of the eigenvalues of the
+  generated Jacobian agrees to ~1e-14 relative; so does the E_r = 0 of
+  ``reduced_model.matrix_undropped`` (the lateral block of the
+  linearisation, from the derivation).  Fig. 9's [B] (Eq. 24) differs only
+  by the gravity steering moment the paper drops (``derivation/linearise.py``
+  ``DROPPED``): +0.17 % at 118 in/s, -0.013 % at 2345 in/s, -1.8e-5 relative at
+  T = 5.51 in; along the whole boundary (`stability_boundary`) at most
+  2.8e-3 in in T (at V0 = 50 in/s), each time within 5 % of the first-order
+  shift that term predicts.
+* l1 > 0 at every Hopf point of the paper's model (subcritical: unstable
+  cycles where rolling is stable; confirmed by simulation of the 8-state
+  model).  The tire law is linear, so l1 comes from the exact kinematics.
+  From the differences of the analytic Jacobian (`numerics.system`) it
+  agrees with third differences of the rhs to ~1e-8 relative (those
+  converge as h^2 towards it).  The steer amplitude of the unstable cycle
+  follows ``psi_coefficient sqrt|p - p_H|`` (0.529 rad/sqrt(in) in T at
+  V0 = 1000 in/s) within 0.7 % at 1 % distance (shooting, `cycle_branch`).
+* Holding theta': along that cycle (0.12 rad at T = 1.01 T_H) the free
+  8-state model spins down by 0.17 % of V0/R_e per shimmy period, while
+  its lateral states return to 1.6e-11 after one period.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from types import ModuleType
+
+import numpy as np
+
+from .generated import full_model as _paper_full_model
+from .numerics import equilibria
+from .numerics.system import System
+from . import validity
+from .params import FIELD_INFO, Parameters
+
+CYCLIC = "theta"
+"""The wheel angle, cyclic for the perfect wheel on a flat road: dropped."""
+SPIN = "theta_dot"
+"""The spin rate, held at -V0/R_e (Eq. 23) as a parameter."""
+AUTONOMY = ("beta", "e1", "e2", "e3", "delta_p", "a", "F_x")
+"""Fields that must be 0 for steady rolling to exist: the wobble, the
+imbalance, the out-of-round tire and the road make the model depend on theta
+or t; a constant acceleration makes the speed vary; a longitudinal force F_x
+spins the held wheel up or down."""
+
+
+def _kernels(model) -> ModuleType:
+    """The generated full-model module of ``model`` (a module, or a registry
+    ``Model`` with a ``full_model`` attribute; None: the paper's)."""
+    if model is None:
+        return _paper_full_model
+    return getattr(model, "full_model", model)
+
+
+class RollingSystem:
+    """The autonomous system of steady rolling with free fields ``names``.
+
+    ``system`` is the `numerics.System` ``u' = f(u, s)`` on the states
+    ``states`` (the model's STATE_NAMES without ``theta`` and ``theta_dot``)
+    in the scaled parameters ``s = values / scale``; ``s0`` the scaled
+    values in ``params``.  ``f`` and ``jac`` are the generated ``rhs`` and
+    ``jacobian`` rows and columns of those states, evaluated with
+    ``theta = 0`` and ``theta' = -V0/R_e``.  With ``time_scale`` (s) the
+    time is measured in units of ``time_scale`` (``f`` and ``jac`` are
+    multiplied by it): frequencies then come out in units of
+    ``1/time_scale``, so that a continuation that includes the frequency
+    among its unknowns steps evenly (l1 does not depend on it).
+
+    Raises ValueError if a field of `AUTONOMY` is non-zero or free, a name
+    is not a field of Parameters, or the model's kernels depend on theta.
+    """
+
+    def __init__(self, params: Parameters, names, model=None, time_scale: float = 1.0):
+        self.params, self.names, self.time_scale = params, tuple(names), float(time_scale)
+        self.kernels = _kernels(model)
+        self.model_name = str(getattr(model, "name", None)
+                              or getattr(self.kernels, "__name__", type(self.kernels).__name__))
+        for name in self.names:
+            if name not in FIELD_INFO:
+                raise ValueError(f"{name!r} is not a field of Parameters")
+            if name in AUTONOMY:
+                raise ValueError(f"{name} cannot be free: steady rolling needs {name} = 0")
+        for name in AUTONOMY:
+            if getattr(params, name) != 0:
+                raise ValueError(f"{name} = {getattr(params, name)!r} is out of range: steady "
+                                 f"rolling of the perfect wheel on a flat road needs {name} = 0")
+        full = self.kernels.STATE_NAMES
+        self.states = tuple(s for s in full if s not in (CYCLIC, SPIN))
+        self._keep = np.array([full.index(s) for s in self.states])
+        self._n_full = len(full)
+        self._theta = full.index(CYCLIC) if CYCLIC in full else None
+        self._spin = full.index(SPIN) if SPIN in full else None
+        self.scale = np.array([abs(getattr(params, n)) or 1.0 for n in self.names])
+        self.s0 = np.array([getattr(params, n) for n in self.names]) / self.scale
+        self._cache: dict[bytes, tuple[Parameters, np.ndarray]] = {}
+        self.system = System(f=self._f, jac=self._jac)
+        self._check_cyclic()
+
+    # -- parameters ---------------------------------------------------------
+
+    def parameters(self, s) -> Parameters:
+        """The validated Parameters at scaled values ``s``."""
+        return self._at(s)[0]
+
+    def _at(self, s) -> tuple[Parameters, np.ndarray]:
+        s = np.asarray(s, dtype=float)
+        key = s.tobytes()
+        hit = self._cache.get(key)
+        if hit is None:
+            if len(self._cache) > 256:
+                self._cache.clear()
+            values = dict(zip(self.names, (float(v) for v in s * self.scale)))
+            par = self.params.replace(**values)   # validity.check_operating_point
+            hit = self._cache[key] = (par, par.vector(self.kernels.PARAM_NAMES))
+        return hit
+
+    def full_state(self, u, s, theta: float = 0.0) -> np.ndarray:
+        """The model's state vector for reduced state ``u`` at scaled ``s``:
+        ``theta`` as given, ``theta' = -V0/R_e`` (Eq. 23)."""
+        par = self._at(s)[0]
+        x = np.zeros(self._n_full)
+        x[self._keep] = u
+        if self._theta is not None:
+            x[self._theta] = theta
+        if self._spin is not None:
+            x[self._spin] = -par.V0 / par.R_e
+        return x
+
+    # -- the vector field ------------------------------------------------------
+
+    def _f(self, u, s):
+        out = np.empty(self._n_full)
+        self.kernels.rhs(0.0, self.full_state(u, s), self._at(s)[1], out)
+        return self.time_scale * out[self._keep]
+
+    def _jac(self, u, s):
+        out = np.empty((self._n_full, self._n_full))
+        self.kernels.jacobian(0.0, self.full_state(u, s), self._at(s)[1], out)
+        return self.time_scale * out[np.ix_(self._keep, self._keep)]
+
+    def _check_cyclic(self):
+        """Refuse a model whose kernels depend on theta at these parameters."""
+        if self._theta is None:
+            return
+        rng = np.random.default_rng(13)
+        u = self.rolling_guess() + rng.uniform(-0.1, 0.1, len(self.states))
+        p = self._at(self.s0)[1]
+        values = []
+        for theta in (0.0, 2.0):
+            x = self.full_state(u, self.s0, theta)
+            f, J = np.empty(self._n_full), np.empty((self._n_full, self._n_full))
+            self.kernels.rhs(0.0, x, p, f)
+            self.kernels.jacobian(0.0, x, p, J)
+            values.append(np.concatenate([f, J.ravel()]))
+        if np.abs(values[1] - values[0]).max() > 1e-11 * np.abs(values[0]).max():
+            raise ValueError(f"model {self.model_name} depends on the wheel angle theta "
+                             "at these parameters: no steady rolling equilibrium")
+
+    def rolling_guess(self) -> np.ndarray:
+        """Straight rolling at the static suspension deflection: ``eta = eta0``."""
+        u = np.zeros(len(self.states))
+        if "eta" in self.states:
+            u[self.states.index("eta")] = self.params.eta0
+        return u
+
+
+def steady_rolling(params: Parameters, model=None) -> np.ndarray:
+    """The steady rolling equilibrium of the full model at ``params``, on
+    the reduced states `RollingSystem.states` (Delta in, psi_t rad, psi rad,
+    eta in, psi' rad/s, eta' in/s), by Newton on the generated rhs with its
+    analytic Jacobian from straight rolling at ``eta0``."""
+    rs = RollingSystem(params, (), model)
+    return equilibria.equilibrium(rs.system, rs.rolling_guess(), rs.s0)
+
+
+@dataclass(frozen=True)
+class ShimmyHopf:
+    """A Hopf point of steady rolling in the field ``name`` (value ``value``,
+    the field's units) with the other fields as in ``params``.
+
+    ``omega`` (rad/s) the shimmy frequency there; ``dE_r`` = d Re(lambda) /
+    d value (1/s per unit of the field); ``l1`` the first Lyapunov
+    coefficient of `numerics.equilibria` (normalisation ``<q, q> = 1`` over
+    the reduced states in their units, in, rad, rad/s, in/s: its value
+    depends on those units, its sign does not); ``psi_coefficient`` (rad per sqrt(unit)) the normal-form law
+    of the steer amplitude, ``max |psi| ~ psi_coefficient sqrt(|value' -
+    value|)`` on the side ``cycle_side`` (+1: above ``value``, -1: below) —
+    this number does not depend on the normalisation.  ``point`` is the
+    `numerics.equilibria.HopfPoint` in the scaled parameter (``system``).
+    """
+
+    name: str
+    value: float
+    params: Parameters = field(repr=False)
+    omega: float
+    dE_r: float
+    l1: float
+    psi_coefficient: float
+    cycle_side: int
+    x: np.ndarray = field(repr=False)
+    point: equilibria.HopfPoint = field(repr=False)
+    system: RollingSystem = field(repr=False)
+
+    @property
+    def supercritical(self) -> bool:
+        """l1 < 0: the cycles are stable and exist where rolling is unstable."""
+        return self.l1 < 0
+
+    def psi_amplitude(self, value: float) -> float:
+        """The normal-form steer amplitude max |psi| (rad) at ``value``."""
+        s = value / self.system.scale[self.point.k]
+        return float(self.point.amplitude(s)[self.system.states.index("psi")])
+
+
+def _shimmy_hopf(rs: RollingSystem, h: equilibria.HopfPoint) -> ShimmyHopf:
+    scale = rs.scale[h.k]
+    rho2_per_unit = -h.dmu / (h.omega * h.l1) / scale
+    psi = rs.states.index("psi")
+    return ShimmyHopf(
+        name=rs.names[h.k], value=float(h.parameter * scale), params=rs.parameters(h.p),
+        omega=h.omega / rs.time_scale, dE_r=float(h.dmu / scale / rs.time_scale), l1=h.l1,
+        psi_coefficient=float(2 * abs(h.q[psi]) * math.sqrt(abs(rho2_per_unit))),
+        cycle_side=int(np.sign(rho2_per_unit)), x=h.x, point=h, system=rs)
+
+
+def hopf_points(params: Parameters, name: str, values, model=None) -> list[ShimmyHopf]:
+    """The Hopf points of steady rolling as the field ``name`` runs over
+    the increasing grid ``values`` (the other fields as in ``params``).
+
+    The equilibrium is followed along the grid; a change in the number of
+    unstable complex eigenvalues brackets a crossing, which is refined by
+    Newton on the defining system (`numerics.equilibria.hopf_points`;
+    crossings closer than one grid interval are missed).  Each point carries
+    l1 and the normal-form amplitude law (`ShimmyHopf`).
+    """
+    rs = RollingSystem(params, (name,), model)
+    grid = np.asarray(values, dtype=float) / rs.scale[0]
+    x0 = equilibria.equilibrium(rs.system, rs.rolling_guess(), grid[:1])
+    return [_shimmy_hopf(rs, h) for h in equilibria.hopf_points(rs.system, x0, grid[:1], 0, grid)]
+
+
+def hopf_point(params: Parameters, name: str, guess: float, model=None) -> ShimmyHopf:
+    """The Hopf point nearest (in the Newton sense) to ``name = guess``."""
+    rs = RollingSystem(params.replace(**{name: guess}), (name,), model)
+    x0 = equilibria.equilibrium(rs.system, rs.rolling_guess(), rs.s0)
+    return _shimmy_hopf(rs, equilibria.hopf_point(rs.system, x0, rs.s0, 0))
+
+
+def stability_boundary(params: Parameters, V0_range=(50.0, 3000.0), T_range=(0.0, 8.0),
+                       T_start: float = 4.0, ds_max: float = 0.05, model=None):
+    """The full model's exact stability boundary in the (V0, T) plane: the
+    Hopf curve of steady rolling, as an ``xarray.Dataset`` over ``point``
+    (ordered along the curve) with ``V0`` (in/s), ``T`` (in), ``omega``
+    (rad/s), ``l1`` and the equilibrium ``x``.
+
+    Started from the lowest-speed Hopf point in V0 at trail ``T_start`` (a
+    scan of ``V0_range``), it is continued in (V0, T) by pseudo-arclength on
+    the defining system (`numerics.equilibria.hopf_curve`) in both
+    directions until it leaves the box ``V0_range x T_range``, with V0 and T
+    scaled by their values in ``params`` (V0) and ``T_start``, time by the
+    shimmy period at the start, and steps up to ``ds_max`` in those units.
+    Generalised Hopf (Bautin) points, where l1 changes sign, are located on
+    the way and listed in the attribute ``bautin_V0_T``.  This is the curve
+    of Fig. 9's E_r = 0 contour for the full model; it differs from [B]'s
+    (Eq. 24) by the gravity steering moment Eq. 24 drops
+    (tests/test_hopf.py measures the difference).
+    """
+    import xarray as xr
+
+    base = params.replace(T=T_start)
+    found = hopf_points(base, "V0", np.linspace(V0_range[0], V0_range[1], 60), model)
+    if not found:
+        raise ValueError(f"no Hopf point for V0 in {V0_range} at T = {T_start!r} in: "
+                         "steady rolling does not change stability there")
+    start = found[0]
+    rs = RollingSystem(base, ("V0", "T"), model, time_scale=1.0 / start.omega)
+    h = equilibria.hopf_point(rs.system, start.x,
+                              np.array([start.value / rs.scale[0], rs.s0[1]]), 0)
+    bounds = (tuple(np.asarray(V0_range) / rs.scale[0]), tuple(np.asarray(T_range) / rs.scale[1]))
+    # hopf_curve also computes each point's transversality, which it does not
+    # use; there the parameter derivative of the equilibrium has lateral
+    # entries ~1e-170 (zero up to round-off) whose squares underflow, so
+    # numerics.system's difference step divides by a zero norm (nan in that
+    # unused number only).  l1 is checked below.
+    with np.errstate(divide="ignore", invalid="ignore"):
+        pieces = [equilibria.hopf_curve(rs.system, h, 1, bounds, ds=ds_max / 4, ds_max=ds_max,
+                                        max_points=5000, direction=direction)
+                  for direction in (-1.0, 1.0)]
+    for c in pieces:
+        if not np.all(np.isfinite(c.l1)):
+            raise ValueError("stability_boundary: l1 is not finite along the Hopf curve")
+
+    def table(c):
+        return np.column_stack([c.p1 * rs.scale[0], c.p2 * rs.scale[1], c.omega / rs.time_scale,
+                                c.l1, c.x])
+
+    data = np.vstack([table(pieces[0])[::-1], table(pieces[1])[1:]])
+    bautin = [(float(b.p[0] * rs.scale[0]), float(b.p[1] * rs.scale[1]))
+              for c in pieces for b in c.bautin]
+    return xr.Dataset(
+        {"T": ("point", data[:, 1], {"units": "in", "long_name": "trail T (Eq. 25)"}),
+         "omega": ("point", data[:, 2], {"units": "rad/s", "long_name": "shimmy frequency"}),
+         "l1": ("point", data[:, 3], {"long_name": "first Lyapunov coefficient",
+                                      "normalisation": "Kuznetsov <q,q>=1 over the states"}),
+         "x": (("point", "state"), data[:, 4:], {"long_name": "steady rolling equilibrium"})},
+        coords={"V0": ("point", data[:, 0], {"units": "in/s", "long_name": "forward speed V0"}),
+                "state": ("state", list(rs.states))},
+        attrs={"model": rs.model_name, "spin": "theta' = -V0/R_e held (Eq. 23)",
+               "stop_reasons": "; ".join(c.stop_reason for c in pieces),
+               "bautin_V0_T": str(bautin)})
+
+
+def cycle_branch(point: ShimmyHopf, distance: float = 0.01, max_points: int = 10,
+                 rtol: float = 1e-11, **kw):
+    """The branch of cycles born at the Hopf point ``point``, by branch
+    switching with the normal form and pseudo-arclength continuation of
+    single shooting (`numerics.continuation.cycles_from_hopf`).
+
+    The first cycle is the normal-form one at ``distance`` (relative) from
+    the Hopf value, on the side where l1 puts the cycles, corrected by
+    shooting.  The flow is SciPy's DOP853 on the state and the variational
+    equation with the generated rhs and Jacobian (`numerics.cycles.ScipyFlow`,
+    ``rtol = atol``): an explicit method, which the tire-lag eigenvalue
+    (~ -1e4 1/s at 100 in/s) holds to small steps, yet measured (shared
+    2-core machine) 0.04 s per shimmy period at V0 = 1000-2345 in/s and 0.25 s
+    at 118 in/s, against 0.75-1.3 s for SciPy's Radau (its Python step loop
+    and the 42 x 42 block Jacobian).  The amplitude is the half peak-to-peak
+    of psi (rad); the returned branch's ``parameter`` is in the field's units.
+    Keywords go to `numerics.continuation.continue_cycles` (steps in the
+    scaled parameter, ``max_amplitude`` in rad...).  The branch ends at the
+    first cycle whose load cycle leaves the validity domain
+    (`validity.check_load_cycle`; ``stop_reason`` gives its message), and
+    `validity.LoadRangeError` is raised if the first cycle already does.
+
+    With the paper's linear tire the bifurcation is subcritical and the
+    cycles are unstable and grow with the distance from the Hopf point
+    without a fold (V0 = 1000 in/s: 0.12 rad at T = 5.56 in, 0.37 rad at
+    6.07 in, 0.51 rad at 6.77 in), until the load cycle reaches
+    N = 2366 lb, where mu1 (Eq. 22) vanishes: the branch ends there (101
+    points in 54 s on the loaded machine).  Nothing in the linear law bounds
+    the motion: every perturbation beyond the unstable cycle grows; the
+    friction-limited tire is what can give a stable outer cycle.  A flow
+    that fails on a predictor (DOP853 near 0.56 rad, beyond the domain:
+    "required step size is less than spacing between numbers") raises
+    `numerics.equilibria.NoConvergence` out of the continuation, which
+    halves the step only on ContinuationError / LinAlgError; keep
+    ``max_amplitude`` below such a failure.
+    """
+    import dataclasses
+
+    from .numerics import continuation, cycles
+
+    rs = point.system
+    psi = rs.states.index("psi")
+
+    def psi_amplitude(samples):
+        lo, hi = cycles.extremes(samples)
+        return float((hi[psi] - lo[psi]) / 2)
+
+    h = point.point
+    target = point.value * (1 + distance * point.cycle_side) / rs.scale[h.k]
+    rho = math.sqrt(-h.dmu * (target - h.parameter) / (h.omega * h.l1))
+    flow = cycles.ScipyFlow(rs.system, method="DOP853", rtol=rtol, atol=rtol)
+    branch = continuation.cycles_from_hopf(rs.system, flow, h, rho, measure=psi_amplitude,
+                                           max_points=max_points, name=point.name, **kw)
+    keep, reason = _inside_domain(rs, flow, branch)
+    if keep == 0:
+        raise validity.LoadRangeError(reason, "N")
+    cut = {f: getattr(branch, f)[:keep] for f in ("parameter", "period", "amplitude", "x0",
+                                                  "multipliers", "trivial_error", "unstable",
+                                                  "label")}
+    cut["parameter"] = cut["parameter"] * rs.scale[h.k]
+    return dataclasses.replace(branch, **cut, stop_reason=reason or branch.stop_reason,
+                               special=[sp for sp in branch.special if sp.index < keep])
+
+
+def _inside_domain(rs: RollingSystem, flow, branch, samples: int = 200) -> tuple[int, str]:
+    """How many leading cycles of ``branch`` stay in the validity domain
+    (N > 0 and the tire constants of Eq. 22 > 0 over the load cycle, which
+    `validity.check_load_cycle` decides exactly from its extreme loads), and
+    the message of the first that does not ("" if all do).  The loads are
+    the generated ``outputs`` along ``samples`` states per period, their
+    extremes refined by the parabola through the neighbours."""
+    from .numerics import cycles
+
+    N_index = rs.kernels.OUTPUT_NAMES.index("N")
+    out = np.empty(len(rs.kernels.OUTPUT_NAMES))
+    for i, (s, x0, period) in enumerate(zip(branch.parameter, branch.x0, branch.period)):
+        s = np.array([s])
+        par, p = rs._at(s)
+        loads = []
+        for u in flow.samples(x0, s, period, samples):
+            rs.kernels.outputs(0.0, rs.full_state(u, s), p, out)
+            loads.append(out[N_index])
+        (N_min,), (N_max,) = cycles.extremes(np.array(loads)[:, None])
+        try:
+            validity.check_load_cycle(par, par.V0, N_min, N_max,
+                                      where=f"of the shimmy cycle at {rs.names[0]} = "
+                                            f"{float(s[0] * rs.scale[0]):.8g} "
+                                            f"{FIELD_INFO[rs.names[0]].units}")
+        except validity.LoadRangeError as err:
+            return i, f"left the validity domain: {err}"
+    return len(branch.parameter), ""
