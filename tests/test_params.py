@@ -332,7 +332,7 @@ def test_toml_without_the_fields_beyond_the_paper_is_the_papers_model(tmp_path):
     """A file written for the paper's model (before K_psi and the variants'
     laws existed) reads with their defaults: K_psi = 0, the paper's model."""
     beyond = ("K_psi", "C_kappa", "f_r", "M_b", "mu")
-    lines = [line for line in _paper_lines() if not line.startswith(beyond)]
+    lines = [line for line in _paper_lines() if not line.startswith(tuple(f"{n} " for n in beyond))]
     params = Parameters.from_toml(_write(tmp_path, lines))
     assert params == Parameters.paper() and params.K_psi == 0.0
 
