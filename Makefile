@@ -23,8 +23,11 @@ docs: $(STAMP)
 figures: $(STAMP)
 	$(PY) -m wheelshimmy reproduce --out figures
 
+# numba's disk cache keys a kernel on its own file only: the cached kernels
+# that call the generated ones would keep the old model, so drop them all.
 regenerate: $(STAMP)
 	PYTHONHASHSEED=0 $(PY) -m derivation.regenerate
+	find src generated \( -name '*.nbi' -o -name '*.nbc' \) -delete
 
 audit: $(STAMP)
 	PYTHONHASHSEED=0 $(PY) -m derivation.audit
