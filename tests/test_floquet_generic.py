@@ -16,6 +16,13 @@ Every expected value below comes from outside the code under test:
   (Liouville with ``tr A = 0``), and with damping ``E1 + E2 = -c`` exactly.
   The damped growth rate is compared with an explicit high-order integrator
   (DOP853), fine for this non-stiff system.
+* The Mathieu stability chart ``y'' + (a - 2q cos 2t) y = 0`` for q up to 20
+  (``scipy.special.mathieu_a`` / ``mathieu_b``, orders 0-3, an independent
+  implementation): on the characteristic curves ``a_r(q)``, ``b_r(q)`` a
+  solution is periodic, multiplier ``(-1)^r``, ``tr W = 2 (-1)^r``; inside
+  the tongues ``E_max > 0`` and outside it is 0, and ``monodromy`` with its
+  default (verified) steps gives E_max to 1e-6 1/s against DOP853 at rtol
+  1e-13 where 64 steps were off by up to 2e-5 1/s (issue 11, section 5).
 * Stiffness, the reason for the method: a Mathieu block next to a decaying
   mode at ``-1e4 1/s`` with ``P = 0.1 s`` (the shimmy regime) must leave the
   Mathieu exponents unchanged, give ``-inf`` (never NaN) for the
@@ -36,6 +43,7 @@ import pytest
 import scipy.linalg
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
+from scipy.special import mathieu_a, mathieu_b
 
 from wheelshimmy import floquet as fq
 
@@ -237,6 +245,99 @@ def test_damped_mathieu(a, q, c):
     assert result.trace_integral == pytest.approx(-c * math.pi, rel=1e-13)
     reference = fq.exponents(reference_monodromy(A, math.pi, 2), math.pi)
     assert np.allclose(result.exponents, reference, rtol=0, atol=1e-9)
+
+
+@numba.njit(cache=True)
+def mathieu_compiled(t, a, q, out):
+    """Compiled A(t) of y'' + (a - 2q cos 2t) y = 0 (period pi)."""
+    out[0, 0] = 0.0
+    out[0, 1] = 1.0
+    out[1, 0] = -(a - 2.0 * q * math.cos(2.0 * t))
+    out[1, 1] = 0.0
+
+
+CHART_Q = (1.0, 5.0, 10.0, 20.0)
+CHARACTERISTIC = [(name, r) for r in range(4) for name in ("a", "b") if (name, r) != ("b", 0)]
+
+
+@pytest.mark.parametrize("q", CHART_Q)
+@pytest.mark.parametrize("name, r", CHARACTERISTIC)
+def test_mathieu_chart_boundaries_carry_a_periodic_solution(q, name, r):
+    """tr W = 2 (-1)^r (a multiplier (-1)^r, E = 0) exactly on a_r(q) / b_r(q).
+
+    The root of tr W(a) - 2 (-1)^r next to SciPy's characteristic value must
+    be that value.  (E_max itself is ill-conditioned there, E ~ sqrt(|tr W|
+    - 2) / P: at q = 20 the band a_0 < a < b_1 is 4e-6 wide and d tr W / da
+    ~ 1e6, so the curve, not E_max, is what can be compared.)
+    """
+    a = (mathieu_a if name == "a" else mathieu_b)(r, q)
+    sign = (-1) ** r
+    width = 1e-8 * (1.0 + abs(a))
+
+    def periodic(x):
+        return np.trace(fq.monodromy(mathieu_compiled, math.pi, 4096, (x, q), dim=2).W) - 2 * sign
+
+    root = brentq(periodic, a - width, a + width, xtol=1e-15, rtol=1e-15)
+    assert abs(root - a) <= 1e-10 * (1.0 + abs(a))
+
+
+def mathieu_chart_points(q):
+    """(a, inside a tongue?) : mid-points of every band between the curves up
+    to a_3, and a point 1 below a_0 (the first unstable region)."""
+    curves = [mathieu_a(0, q)] + [f(r, q) for r in (1, 2, 3) for f in (mathieu_b, mathieu_a)]
+    points = [(curves[0] - 1.0, True)]
+    for k in range(len(curves) - 1):
+        points.append((0.5 * (curves[k] + curves[k + 1]), k % 2 == 1))
+    return points
+
+
+def reference_mathieu_emax(a, q):
+    """E_max of Mathieu by DOP853 at rtol 1e-13 on the 2 x 2 variational system."""
+    def rhs(t, y):
+        c = -(a - 2.0 * q * math.cos(2.0 * t))
+        return [y[1], c * y[0], y[3], c * y[2]]
+    sol = solve_ivp(rhs, (0.0, math.pi), [1.0, 0.0, 0.0, 1.0], method="DOP853",
+                    rtol=1e-13, atol=1e-15)
+    assert sol.success
+    y = sol.y[:, -1]
+    return fq.exponents(np.array([[y[0], y[2]], [y[1], y[3]]]), math.pi)[0]
+
+
+@pytest.mark.parametrize("q", CHART_Q)
+def test_mathieu_chart_default_steps_keep_1e_6(q):
+    """Default monodromy: E_max > 0 in the tongues, 0 between them, and within
+    1e-6 1/s of DOP853 everywhere (64 fixed steps miss it by 1e-5 at q = 10)."""
+    for a, unstable in mathieu_chart_points(q):
+        result = fq.monodromy(mathieu(a, q), math.pi)
+        reference = reference_mathieu_emax(a, q)
+        assert abs(result.e_max - reference) <= 1e-6, (a, result.n_steps)
+        assert result.e_change <= 1e-6
+        if unstable:
+            assert result.e_max > 1e-3
+        else:
+            assert abs(result.e_max) <= 1e-6
+            assert np.allclose(np.abs(result.multipliers), 1.0, rtol=0, atol=1e-6)
+
+
+def test_default_steps_are_verified_not_assumed():
+    """Mathieu at q = 10 inside the first tongue: the a-priori count (64) is
+    not enough for 1e-6 1/s; the default doubles until it is."""
+    a = 0.5 * (mathieu_b(1, 10.0) + mathieu_a(1, 10.0))
+    assert fq.default_steps(mathieu(a, 10.0), math.pi) == 64
+    first = fq.monodromy(mathieu(a, 10.0), math.pi, 64)
+    reference = reference_mathieu_emax(a, 10.0)
+    assert abs(first.e_max - reference) > 1e-6
+    result = fq.monodromy(mathieu(a, 10.0), math.pi)
+    assert result.n_steps > 64 and abs(result.e_max - reference) <= 1e-6
+    fixed = fq.monodromy(mathieu(a, 10.0), math.pi, result.n_steps)
+    assert fixed.e_change is None and fixed.e_max == result.e_max
+
+
+def test_default_steps_refuse_an_unconverged_e_max():
+    """A cap below what E_max needs is an error naming the multipliers, not a number."""
+    a = 0.5 * (mathieu_b(1, 20.0) + mathieu_a(1, 20.0))
+    with pytest.raises(RuntimeError, match="not converged.*leading multipliers"):
+        fq.monodromy(mathieu(a, 20.0), math.pi, max_steps=128)
 
 
 # ---------------------------------------------------------------------------

@@ -128,9 +128,11 @@ of a few tens): the default step count avoids that.
 """
 from __future__ import annotations
 
+import functools
 import math
 import warnings
 from dataclasses import dataclass
+from dataclasses import replace as _replace
 
 import numba
 import numpy as np
@@ -764,6 +766,8 @@ class FloquetResult:
     log_det : sum over steps of ln|det Phi_k| of the computed propagators.
     trace_integral : int_0^P tr A dt by adaptive quadrature.
     liouville_error : |log_det - trace_integral| / max(|trace_integral|, 1).
+    e_change : |E_max(n_steps) - E_max(n_steps / 2)| (1/s) of the step
+        doubling that verified E_max, or None when n_steps was given.
     """
 
     W: np.ndarray
@@ -775,6 +779,7 @@ class FloquetResult:
     log_det: float
     trace_integral: float
     liouville_error: float
+    e_change: float | None = None
 
     @property
     def e_max(self) -> float:
@@ -850,18 +855,28 @@ def _trace_integral(evaluate, period):
     return value
 
 
-def monodromy(A, period, n_steps=None, args=(), *, dim=None,
-              liouville_tol=1e-8, on_liouville_failure="raise"):
+def monodromy(A, period, n_steps=None, args=(), *, dim=None, e_tol=1e-6,
+              max_steps=1 << 16, liouville_tol=1e-8, on_liouville_failure="raise"):
     """Monodromy W(P) of ``x' = A(t) x`` by 4th-order Gauss-Magnus steps.
 
     A : periodic coefficient matrix (1/s) at time t (s), either a Python
         callable ``A(t, *args) -> (n, n) array`` or a numba-compiled
         ``A(t, *args, out)`` writing into ``out`` (then give ``dim=n``; the
         integration then runs compiled end to end).
-    period : P (s).  n_steps : steps per period, default ``default_steps``.
-    liouville_tol : tolerance of the Liouville check (module docstring);
-        on failure raise ``LiouvilleError`` (``on_liouville_failure="raise"``)
-        or warn with ``LiouvilleWarning`` (``"warn"``).
+    period : P (s).
+    n_steps : steps per period.  ``None`` (default): E_max is verified by
+        step doubling -- from ``default_steps`` the count is doubled until
+        two successive E_max differ by at most ``e_tol`` (1/s), and the finer
+        result is returned (its error is about ``e_change / 15`` at 4th
+        order), so the accuracy holds for any A, also where the a-priori rule
+        is too optimistic (the Mathieu equation at large q needs 4-16 times
+        its 64 steps).  ``RuntimeError`` if that needs more than
+        ``max_steps``.  An integer fixes the count (no verification,
+        ``e_change`` None).
+    liouville_tol : tolerance of the Liouville check (module docstring) of
+        the returned monodromy; on failure raise ``LiouvilleError``
+        (``on_liouville_failure="raise"``) or warn with ``LiouvilleWarning``
+        (``"warn"``).
 
     Returns a ``FloquetResult``.  Raises ``FloatingPointError`` if W is not
     finite (A returned inf/NaN or the solution overflowed).
@@ -872,13 +887,43 @@ def monodromy(A, period, n_steps=None, args=(), *, dim=None,
     if not period > 0.0:
         raise ValueError(f"period must be positive, got {period!r}")
     evaluate, dim = _as_sampler(A, args, dim)
+    trace_integral = functools.cache(lambda: _trace_integral(evaluate, period))
     if n_steps is None:
-        n_steps = default_steps(A, period, args, dim)
-    if n_steps < 1:
-        raise ValueError(f"n_steps must be at least 1, got {n_steps!r}")
+        n = default_steps(A, period, args, dim, e_tol)
+        coarse = _fixed_monodromy(A, evaluate, args, dim, period, n, trace_integral)
+        change = math.inf
+        while True:
+            if 2 * n > max_steps:
+                xi = coarse.multipliers
+                raise RuntimeError(
+                    f"E_max not converged to {e_tol:g} 1/s within {max_steps} steps per "
+                    f"period (last change {change:.3g} 1/s;"
+                    f" leading multipliers {', '.join(f'{complex(x):.10g}' for x in xi[:2])}"
+                    ": two that coalesce mark a tongue edge, where E_max ~ sqrt(error of W) / P "
+                    "is ill-conditioned); give n_steps or a larger e_tol")
+            n *= 2
+            result = _fixed_monodromy(A, evaluate, args, dim, period, n, trace_integral)
+            change = abs(result.e_max - coarse.e_max)
+            if change <= e_tol:
+                break
+            coarse = result
+        result = _replace(result, e_change=float(change))
+    else:
+        if n_steps < 1:
+            raise ValueError(f"n_steps must be at least 1, got {n_steps!r}")
+        result = _fixed_monodromy(A, evaluate, args, dim, period, int(n_steps),
+                                  trace_integral)
+    _check_liouville(result.liouville_error, liouville_tol, on_liouville_failure,
+                     result.log_det, result.trace_integral, result.n_steps)
+    return result
+
+
+def _fixed_monodromy(A, evaluate, args, dim, period, n_steps, trace_integral):
+    """``FloquetResult`` with ``n_steps`` Magnus steps (Liouville not yet checked);
+    ``trace_integral()`` returns int_0^P tr A dt (computed once, after W is
+    known to be finite)."""
     if is_jitted(A):
-        w, log_det, ratio = _monodromy_compiled(A, tuple(args), float(period),
-                                                int(n_steps), dim)
+        w, log_det, ratio = _monodromy_compiled(A, tuple(args), float(period), n_steps, dim)
     else:
         h = period / n_steps
         starts = np.arange(n_steps) * h
@@ -888,10 +933,8 @@ def monodromy(A, period, n_steps=None, args=(), *, dim=None,
         raise FloatingPointError("monodromy is not finite: A(t) returned inf/NaN "
                                  "or the solution overflowed")
     multipliers, exps = _floquet_data(w, period)
-    trace_integral = _trace_integral(evaluate, period)
+    trace_integral = trace_integral()
     error = abs(log_det - trace_integral) / max(abs(trace_integral), 1.0)
-    _check_liouville(error, liouville_tol, on_liouville_failure,
-                     log_det, trace_integral, n_steps)
     floor = math.log(n_steps * np.finfo(float).eps * np.linalg.norm(w, 2)) / period
     return FloquetResult(W=w / ratio, multipliers=multipliers, exponents=exps,
                          exponent_floor=floor, period=float(period),
@@ -916,23 +959,17 @@ def converged_monodromy(A, period, e_tol=1e-6, args=(), *, dim=None,
                         max_steps=1 << 16, **check):
     """Monodromy with E_max converged to ``e_tol`` (1/s) by step doubling.
 
-    Starts from ``default_steps`` and doubles n_steps until two successive
-    E_max differ by at most ``e_tol``.  Returns ``(result, change)``: the
-    finer result and that last change (a conservative error estimate; for
-    the 4th-order method the error is about change / 15).  ``check`` goes
-    to ``monodromy`` (``liouville_tol``, ``on_liouville_failure``).  Raises
-    ``RuntimeError`` if ``max_steps`` is reached first.
+    ``monodromy`` with ``n_steps=None``: from ``default_steps``, n_steps is
+    doubled until two successive E_max differ by at most ``e_tol``.  Returns
+    ``(result, change)``: the finer result and that last change (a
+    conservative error estimate; for the 4th-order method the error is
+    about change / 15).  ``check`` goes to ``monodromy``
+    (``liouville_tol``, ``on_liouville_failure``).  Raises ``RuntimeError``
+    if ``max_steps`` is reached first.
     """
-    n = default_steps(A, period, args, dim, e_tol)
-    coarse = monodromy(A, period, n, args, dim=dim, **check)
-    while 2 * n <= max_steps:
-        n *= 2
-        fine = monodromy(A, period, n, args, dim=dim, **check)
-        change = abs(fine.e_max - coarse.e_max)
-        if change <= e_tol:
-            return fine, change
-        coarse = fine
-    raise RuntimeError(f"E_max not converged to {e_tol:g} 1/s within {max_steps} steps")
+    result = monodromy(A, period, None, args, dim=dim, e_tol=e_tol, max_steps=max_steps,
+                       **check)
+    return result, result.e_change
 
 
 # --------------------------------------------------------------------------
