@@ -23,6 +23,7 @@ audit: $(STAMP)
 	PYTHONHASHSEED=0 $(PY) -m derivation.audit
 
 bench: $(STAMP)
+	$(PY) -m pip install -q -e '.[bench]'
 	$(PY) bench/run.py
 
 # Removes build and run outputs; keeps .venv (delete it by hand to rebuild).
