@@ -26,6 +26,7 @@ from wheelshimmy import Parameters
 from wheelshimmy import figures_floquet as ff
 from wheelshimmy import floquet as fq
 from wheelshimmy.linear import resonance_speed, shimmy_mode
+from wheelshimmy.loads import normal_load
 from wheelshimmy.orbit import orbit_exponents
 
 PAPER = Parameters.paper()
@@ -107,6 +108,61 @@ def test_e_max_converges_to_1e_6_under_step_refinement(V0, T, ratio):
     # the compiled map with its a-priori step rule, within a few 1e-6
     assert abs(fq.floquet_points(PAPER, V0, T, 0.1 * N0, omega)[0] - extrapolated) < 3e-6
 
+
+@pytest.mark.parametrize("case", list(fq.CASES))
+def test_load_polynomial_of_the_switched_kernel_is_the_generated_matrix(case):
+    """[B](N(u)) as (m0 + u m1 + u^2 m2) with row 1 over C1(N(u)) reproduces
+    the generated matrix to round-off at loads it was not fitted at."""
+    from wheelshimmy.generated import reduced_model
+
+    model = fq.case_parameters(PAPER, case)
+    p = model.vector(reduced_model.PARAM_NAMES)
+    for V0, T, dN in ((80.0, 0.5, 0.2 * N0), (1500.0, 6.0, 0.1 * N0), (3000.0, 8.0, 0.25 * N0)):
+        row = np.concatenate(([V0, T, N0, dN, 100.0], p))
+        m, d = np.empty((3, 4, 4)), np.empty(2)
+        assert fq._load_polynomial(row, m, d) < 1e-13
+        exact, fit = np.empty((4, 4)), np.empty((4, 4))
+        for u in np.linspace(-1.0, 1.0, 9):
+            reduced_model.matrix(V0, T, N0 + dN * u, p, exact)
+            fq._load_matrix(u, m[0], m[1], m[2], d[0], d[1], fit)
+            scale = np.abs(exact).max(axis=1, keepdims=True)
+            assert np.all(np.abs(fit - exact) <= 1e-13 * scale)
+
+
+@pytest.mark.parametrize("V0, T, source", [(60.0, 2.0, "imbalance"),    # Magnus, h rho ~ 700
+                                           (150.0, 6.0, "imbalance"),   # Magnus
+                                           (1500.0, 4.0, "imbalance"),  # RK4
+                                           (80.0, 5.0, "2ws"),          # RK4, stability-bound
+                                           (700.0, 2.0, "2ws"),         # RK4
+                                           (2500.0, 7.0, "2ws")])       # RK4
+def test_switched_kernel_keeps_1e_6(V0, T, source):
+    """The switched kernel against the Magnus route converged to 1e-9 1/s
+    (step doubling), with its a-posteriori estimate within e_tol."""
+    if source == "imbalance":
+        wheel = PAPER.replace(e1=0.25, e2=0.0)
+        load = normal_load(wheel.replace(V0=V0), "imbalance")
+        dN, omega = load.delta_N, load.omega
+    else:
+        wheel, dN, omega = PAPER, 0.1 * N0, 2.0 * shimmy_mode(PAPER, V0, T).omega_s
+    reference = fq.shimmy_exponents(wheel, V0, T, dN, omega, e_tol=1e-9).e_max
+    result = fq.switched_points(wheel, V0, T, dN, omega)
+    assert abs(float(result["e_max"]) - reference) <= 1e-6
+    assert float(result["estimate"]) <= 1e-6
+    expected = "magnus" if source == "imbalance" and V0 < 1000 else "rk4"
+    assert result["method"] == expected
+    e_map = fq.floquet_points(wheel, V0, T, dN, omega, kernel="switched")[0]
+    assert float(e_map) == float(result["e_max"])
+
+
+def test_switched_kernel_refuses_what_it_cannot_do():
+    with pytest.raises(fq.ParameterError, match="n_steps"):
+        fq.floquet_points(PAPER, 1000.0, 4.0, 0.1 * N0, 150.0, kernel="switched", n_steps=100)
+    with pytest.raises(fq.ParameterError, match="kernel"):
+        fq.floquet_points(PAPER, 1000.0, 4.0, 0.1 * N0, 150.0, kernel="hill")
+    with pytest.raises(RuntimeError, match="did not converge"):
+        fq.switched_points(PAPER, 1000.0, 4.0, 0.1 * N0, 150.0, max_steps=20)
+    with pytest.raises(fq.LoadRangeError):
+        fq.switched_points(PAPER, 1000.0, 4.0, 1.2 * N0, 150.0)
 
 def test_map_matches_single_points_and_takes_callables():
     V0_grid, T_grid = np.array([500.0, 1500.0, 2500.0]), np.array([4.0, 6.0])

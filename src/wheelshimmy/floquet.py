@@ -161,6 +161,7 @@ __all__ = [
     "case_parameters",
     "shimmy_exponents",
     "floquet_points",
+    "switched_points",
     "floquet_map",
     "source_load",
 ]
@@ -1083,6 +1084,258 @@ def _shimmy_batch_max_exponent(rows, periods, n_steps):
     return e_max, liouville_error
 
 
+# The switched kernel (``floquet_points(..., kernel="switched")``): per point
+# classical RK4 with a nested Richardson check, or Gauss-Magnus steps checked
+# by step doubling where the tire mode makes RK4 stability-bound and Magnus
+# needs few steps.  See "The switched kernel" in the module docstring.
+
+_C1_INDEX = _reduced.TIRE_CONSTANT_NAMES.index("C1")
+_RK4_STABLE_H_RHO = 2.6          # coarse RK4 step 2h: 2 h rho <= 2.6 < 2.785
+_RK4_STEPS_PER_RADIAN = 24.0     # a-priori fine steps per radian of omega_s P
+_RK4_TARGET = 0.6                # a rerun aims at 0.6 e_tol for |E_h - E_2h| / 15
+_MAGNUS_TRIAL_BUDGET = 0.5       # a Magnus trial may cost half the RK4 estimate
+_MAGNUS_FIRST = 32              # first Magnus trial count (then 64, 128, ...)
+_MAGNUS_STEP_COST = 2.5          # a Magnus step / a nested RK4 fine step (measured)
+_STRUCTURE_RTOL = 1e-12
+
+# Switched-kernel status codes (``floquet_points`` raises for any but OK).
+SWITCHED_OK = 0
+SWITCHED_NOT_CONVERGED = 1
+SWITCHED_STRUCTURE = 2
+SWITCHED_NOT_FINITE = 3
+SWITCHED_LIOUVILLE = 4
+
+
+@numba.njit(cache=True)
+def _load_polynomial(row, m, d):
+    """[B](N) of Eq. 24 over the load cycle as a polynomial in u = cos(omega t).
+
+    With N = N0 + delta_N u, Eq. 22 makes the tire constants linear in N and
+    Eq. 20 divides the psi_t row (row 1) by C1(N), so
+    ``B(u) = (m0 + u m1 + u^2 m2)`` with row 1 divided by ``d0 + d1 u`` =
+    C1(N(u)) -- exact, from the generated matrix at u = -1, 0, 1.  Returns
+    the largest relative misfit of that form against the generated matrix
+    at u = -1/2, 1/2 (round-off if the form holds; the caller refuses
+    anything above ``_STRUCTURE_RTOL``).
+    """
+    V0, T, N0, dN = row[0], row[1], row[2], row[3]
+    p = row[_ROW_HEAD:]
+    s = np.empty((3, 4, 4))
+    c1 = np.empty(3)
+    constants = np.empty(len(_reduced.TIRE_CONSTANT_NAMES))
+    for k in range(3):
+        N = N0 + dN * (k - 1.0)
+        _reduced.matrix(V0, T, N, p, s[k])
+        _reduced.tire_constants(V0, N, p, constants)
+        c1[k] = constants[_C1_INDEX]
+        for j in range(4):
+            s[k, 1, j] *= c1[k]
+    for i in range(4):
+        for j in range(4):
+            m[0, i, j] = s[1, i, j]
+            m[1, i, j] = 0.5 * (s[2, i, j] - s[0, i, j])
+            m[2, i, j] = 0.5 * (s[2, i, j] + s[0, i, j]) - s[1, i, j]
+    d[0] = c1[1]
+    d[1] = 0.5 * (c1[2] - c1[0])
+    misfit = 0.0
+    exact = np.empty((4, 4))
+    fit = np.empty((4, 4))
+    for u in (-0.5, 0.5):
+        _reduced.matrix(V0, T, N0 + dN * u, p, exact)
+        _load_matrix(u, m[0], m[1], m[2], d[0], d[1], fit)
+        for i in range(4):
+            scale = 0.0
+            for j in range(4):
+                scale = max(scale, abs(exact[i, j]))
+            for j in range(4):
+                if scale > 0.0:
+                    misfit = max(misfit, abs(fit[i, j] - exact[i, j]) / scale)
+    return misfit
+
+
+@numba.njit(inline="always")
+def _load_matrix(u, m0, m1, m2, d0, d1, out):
+    """[B] at u = cos(omega t) from ``_load_polynomial`` (16 x 2 FMA, one division)."""
+    for i in range(4):
+        for j in range(4):
+            out[i, j] = m0[i, j] + u * (m1[i, j] + u * m2[i, j])
+    r = 1.0 / (d0 + d1 * u)
+    for j in range(4):
+        out[1, j] *= r
+
+
+@numba.njit(inline="always")
+def _structured_product(b, w, out):
+    """``out = b @ w`` for [B] of Eq. 24: row 2 is (0, 0, 0, 1) (psi' = psi')
+    and b[0, 0] = 0 (Delta' does not contain Delta), 44 instead of 64 products."""
+    for j in range(4):
+        out[0, j] = b[0, 1] * w[1, j] + b[0, 2] * w[2, j] + b[0, 3] * w[3, j]
+        out[1, j] = b[1, 0] * w[0, j] + b[1, 1] * w[1, j] + b[1, 2] * w[2, j] + b[1, 3] * w[3, j]
+        out[2, j] = w[3, j]
+        out[3, j] = b[3, 0] * w[0, j] + b[3, 1] * w[1, j] + b[3, 2] * w[2, j] + b[3, 3] * w[3, j]
+
+
+@numba.njit(inline="always")
+def _rk4_step(w, b0, bm, b1, h, k1, k2, k3, k4, y):
+    """One classical RK4 step of W' = B W (B at t, t + h/2, t + h)."""
+    _structured_product(b0, w, k1)
+    for i in range(4):
+        for j in range(4):
+            y[i, j] = w[i, j] + 0.5 * h * k1[i, j]
+    _structured_product(bm, y, k2)
+    for i in range(4):
+        for j in range(4):
+            y[i, j] = w[i, j] + 0.5 * h * k2[i, j]
+    _structured_product(bm, y, k3)
+    for i in range(4):
+        for j in range(4):
+            y[i, j] = w[i, j] + h * k3[i, j]
+    _structured_product(b1, y, k4)
+    sixth = h / 6.0
+    for i in range(4):
+        for j in range(4):
+            w[i, j] += sixth * (k1[i, j] + 2.0 * (k2[i, j] + k3[i, j]) + k4[i, j])
+
+
+@numba.njit(cache=True)
+def _rk4_nested(omega, m, d, n_fine):
+    """E_max with ``n_fine`` (even) RK4 steps and with n_fine / 2 on the same
+    nodes (the coarse step's nodes t, t + h, t + 2h are fine nodes): (E_h, E_2h)."""
+    m0, m1, m2 = m[0].copy(), m[1].copy(), m[2].copy()
+    d0, d1 = d[0], d[1]
+    period = 2.0 * math.pi / omega
+    h = period / n_fine
+    w = np.eye(4)
+    wc = np.eye(4)
+    b0 = np.empty((4, 4))
+    b1 = np.empty((4, 4))
+    b2 = np.empty((4, 4))
+    b3 = np.empty((4, 4))
+    b4 = np.empty((4, 4))
+    k1 = np.empty((4, 4))
+    k2 = np.empty((4, 4))
+    k3 = np.empty((4, 4))
+    k4 = np.empty((4, 4))
+    y = np.empty((4, 4))
+    _load_matrix(1.0, m0, m1, m2, d0, d1, b0)
+    quarter = 0.5 * h * omega
+    for k in range(n_fine // 2):
+        phase = 4 * k * quarter
+        _load_matrix(math.cos(phase + quarter), m0, m1, m2, d0, d1, b1)
+        _load_matrix(math.cos(phase + 2 * quarter), m0, m1, m2, d0, d1, b2)
+        _load_matrix(math.cos(phase + 3 * quarter), m0, m1, m2, d0, d1, b3)
+        _load_matrix(math.cos(phase + 4 * quarter), m0, m1, m2, d0, d1, b4)
+        _rk4_step(w, b0, b1, b2, h, k1, k2, k3, k4, y)
+        _rk4_step(w, b2, b3, b4, h, k1, k2, k3, k4, y)
+        _rk4_step(wc, b0, b2, b4, 2.0 * h, k1, k2, k3, k4, y)
+        for i in range(4):
+            for j in range(4):
+                b0[i, j] = b4[i, j]
+    return (math.log(_spectral_radius(w)) / period, math.log(_spectral_radius(wc)) / period)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _magnus_load(omega, m, d, ratio, n_steps):
+    """Gauss-Magnus monodromy (balanced) with [B] from ``_load_polynomial``:
+    (E_max, log_det = sum ln|det Phi_k|)."""
+    m0, m1, m2 = m[0].copy(), m[1].copy(), m[2].copy()
+    d0, d1 = d[0], d[1]
+    period = 2.0 * math.pi / omega
+    h = period / n_steps
+    w = np.eye(4)
+    work = np.empty((9, 4, 4))
+    piv = np.empty(4, dtype=np.int64)
+    a1 = np.empty((4, 4))
+    a2 = np.empty((4, 4))
+    mantissa, exponent = 1.0, 0
+    for k in range(n_steps):
+        t = k * h
+        _load_matrix(math.cos(omega * (t + _C1 * h)), m0, m1, m2, d0, d1, a1)
+        _load_matrix(math.cos(omega * (t + _C2 * h)), m0, m1, m2, d0, d1, a2)
+        mantissa, e = math.frexp(mantissa * _magnus_step_n(a1, a2, h, ratio, w, work, piv, 4))
+        exponent += e
+    return math.log(_spectral_radius(w)) / period, math.log(mantissa) + exponent * _LN2
+
+
+@numba.njit(cache=True)
+def _switched_point(row, e_tol, max_steps):
+    """(E_max, error estimate, fine steps, method 0 RK4 / 1 Magnus,
+    Liouville error or NaN, status) of one point of Eq. 24 (see the module
+    docstring, "The switched kernel")."""
+    omega = row[4]
+    period = 2.0 * math.pi / omega
+    m = np.empty((3, 4, 4))
+    d = np.empty(2)
+    if not _load_polynomial(row, m, d) <= _STRUCTURE_RTOL:
+        return np.nan, np.nan, 0, 0, np.nan, SWITCHED_STRUCTURE
+    b = np.empty((4, 4))
+    rho = 0.0
+    for k in range(_RHO_SAMPLES):
+        _load_matrix(math.cos(omega * k * period / _RHO_SAMPLES), m[0], m[1], m[2], d[0], d[1], b)
+        rho = max(rho, _rule_radius(b))
+    _load_matrix(0.0, m[0], m[1], m[2], d[0], d[1], b)     # the mean load
+    c3, c2, c1, c0 = _characteristic_polynomial(b)
+    ok, _, _, _, omega_s = _quartic_shimmy_roots(c3, c2, c1, c0)
+    if not ok:
+        omega_s = rho
+    n_stable = 2 * int(math.ceil(period * rho / _RK4_STABLE_H_RHO))
+    n_accurate = int(math.ceil(_RK4_STEPS_PER_RADIAN * period * omega_s))
+    n_rk = max(16, n_stable, n_accurate + n_accurate % 2)
+    # Magnus trial where RK4 is held by the tire mode's stability, within a budget.
+    budget = _MAGNUS_TRIAL_BUDGET * n_rk / _MAGNUS_STEP_COST
+    if n_stable > n_accurate and budget >= 3 * _MAGNUS_FIRST:
+        samples = np.empty((_BALANCE_SAMPLES, 4, 4))
+        for k in range(_BALANCE_SAMPLES):
+            _load_matrix(math.cos(omega * k * period / _BALANCE_SAMPLES), m[0], m[1], m[2],
+                         d[0], d[1], samples[k])
+        ratio = _balance(samples)
+        n = _MAGNUS_FIRST
+        spent = n
+        coarse, log_det = _magnus_load(omega, m, d, ratio, n)
+        while spent + 2 * n <= budget:
+            n *= 2
+            spent += n
+            fine, log_det = _magnus_load(omega, m, d, ratio, n)
+            change = abs(fine - coarse)
+            if change / 15.0 <= e_tol and math.isfinite(fine):
+                liouville = np.nan
+                if period / n * rho <= _MAX_H_RHO:
+                    trace = _periodic_trace_integral(_shimmy_matrix, (row,), period, 4)
+                    liouville = abs(log_det - trace) / max(abs(trace), 1.0)
+                    if not liouville <= 1e-8:
+                        return fine, change / 15.0, n, 1, liouville, SWITCHED_LIOUVILLE
+                return fine, change / 15.0, n, 1, liouville, SWITCHED_OK
+            coarse = fine
+    n = n_rk
+    while n <= max_steps:
+        fine, coarse = _rk4_nested(omega, m, d, n)
+        if not (math.isfinite(fine) and math.isfinite(coarse)):
+            return np.nan, np.nan, n, 0, np.nan, SWITCHED_NOT_FINITE
+        estimate = abs(fine - coarse) / 15.0
+        if estimate <= e_tol:
+            return fine + (fine - coarse) / 15.0, estimate, n, 0, np.nan, SWITCHED_OK
+        # 4th order: the estimate scales like n^-4
+        grow = (estimate / (_RK4_TARGET * e_tol)) ** 0.25
+        n = 2 * int(math.ceil(0.5 * n * min(max(grow, 1.1), 4.0)))
+    return np.nan, np.nan, n, 0, np.nan, SWITCHED_NOT_CONVERGED
+
+
+@numba.njit(parallel=True, cache=True)
+def _shimmy_batch_switched(rows, e_tol, max_steps):
+    """``_switched_point`` for every row, in ``prange``."""
+    count = rows.shape[0]
+    e_max = np.empty(count)
+    estimate = np.empty(count)
+    steps = np.empty(count, dtype=np.int64)
+    method = np.empty(count, dtype=np.int64)
+    liouville = np.empty(count)
+    status = np.empty(count, dtype=np.int64)
+    for i in numba.prange(count):
+        (e_max[i], estimate[i], steps[i], method[i], liouville[i],
+         status[i]) = _switched_point(rows[i], e_tol, max_steps)
+    return e_max, estimate, steps, method, liouville, status
+
+
 def _check_load_range(params, V0, T, N0, delta_N, omega, case):
     """Raise ``LoadRangeError`` for the first point whose load cycle leaves
     the range (arrays broadcast together; scalars allowed).
@@ -1226,7 +1479,8 @@ def _on_grid(value, V0, T, name):
 
 
 def floquet_points(params: Parameters, V0, T, delta_N, omega, case: str = "A", *,
-                   e_tol: float = 1e-6, n_steps=None, liouville_tol: float = 1e-8):
+                   e_tol: float = 1e-6, n_steps=None, liouville_tol: float = 1e-8,
+                   kernel: str = "magnus"):
     """E_max (Eq. 31) at many points (V0_k, T_k, delta_N_k, omega_k), compiled, parallel.
 
     V0 (in/s), T (in), delta_N (lb), omega (rad/s) : arrays broadcast
@@ -1238,14 +1492,99 @@ def floquet_points(params: Parameters, V0, T, delta_N, omega, case: str = "A", *
         point (``shimmy_exponents`` does that for one point).  ``n_steps``
         (int or array) overrides the rule.
 
-    Every point runs ``batch_max_exponent`` (as its cached specialisation
-    ``_shimmy_batch_max_exponent``) with the generated matrix inside the
-    compiled A, N(t) computed there from the point's row.  Raises
-    ``LoadRangeError`` (first offending point) before computing anything, and
-    ``LiouvilleError`` if any point's Liouville error exceeds ``liouville_tol``.
+    kernel : ``"magnus"`` (default, the figures' kernel): every point runs
+        ``batch_max_exponent`` (as its cached specialisation
+        ``_shimmy_batch_max_exponent``) with the generated matrix inside the
+        compiled A, N(t) computed there from the point's row, and the
+        Liouville check.  ``"switched"``: the switched kernel (module
+        docstring), 2-19 times faster on the bench's maps, E_max checked a
+        posteriori at every point (``e_tol`` is then that check's bound;
+        ``n_steps`` is not accepted); use ``switched_points`` for its
+        per-point estimates and methods.
 
-    Returns ``(e_max, liouville_error, n_steps)``, arrays of the broadcast shape.
+    Raises ``LoadRangeError`` (first offending point) before computing
+    anything, and ``LiouvilleError`` if any point's Liouville error exceeds
+    ``liouville_tol`` (``"switched"``: where the check is made, see
+    ``switched_points``).
+
+    Returns ``(e_max, liouville_error, n_steps)``, arrays of the broadcast shape
+    (``"switched"``: ``liouville_error`` NaN where no check is made).
     """
+    if kernel == "switched":
+        if n_steps is not None:
+            raise ParameterError("n_steps cannot be given with kernel='switched' "
+                                 "(it chooses its steps per point)")
+        result = switched_points(params, V0, T, delta_N, omega, case, e_tol=e_tol,
+                                 liouville_tol=liouville_tol)
+        return result["e_max"], result["liouville_error"], result["n_steps"]
+    if kernel != "magnus":
+        raise ParameterError(f"kernel = {kernel!r} is not one of magnus, switched")
+    rows, shape = _point_rows(params, V0, T, delta_N, omega, case)
+    periods = 2.0 * np.pi / rows[:, 4]
+    if n_steps is None:
+        steps = _shimmy_batch_default_steps(rows, periods, float(e_tol))
+    else:
+        steps = np.broadcast_to(np.asarray(n_steps, dtype=np.int64), shape).ravel().copy()
+        if not np.all(steps >= 1):
+            raise ParameterError("n_steps must be at least 1")
+    e_max, error = _shimmy_batch_max_exponent(rows, periods, steps)
+    worst = int(np.argmax(np.where(np.isfinite(error), error, np.inf)))
+    if not error[worst] <= liouville_tol:
+        raise LiouvilleError(
+            f"Liouville check failed at V0 = {rows[worst, 0]:.6g} in/s, T = {rows[worst, 1]:.6g} in, "
+            f"omega = {rows[worst, 4]:.6g} rad/s: error {error[worst]:.3g} > {liouville_tol:.3g} "
+            f"with {steps[worst]} steps per period")
+    return e_max.reshape(shape), error.reshape(shape), steps.reshape(shape)
+
+
+_SWITCHED_FAILURES = {
+    SWITCHED_NOT_CONVERGED: "E_max did not converge within max_steps RK4 steps",
+    SWITCHED_STRUCTURE: "[B] is not quadratic in N with row 2 over C1(N) (Eq. 22 changed?)",
+    SWITCHED_NOT_FINITE: "the monodromy is not finite",
+    SWITCHED_LIOUVILLE: "the Liouville check failed",
+}
+
+
+def switched_points(params: Parameters, V0, T, delta_N, omega, case: str = "A", *,
+                    e_tol: float = 1e-6, liouville_tol: float = 1e-8,
+                    max_steps: int = 1 << 22) -> dict:
+    """E_max (Eq. 31) at many points with the switched kernel (module docstring).
+
+    Arguments as ``floquet_points``.  Every point is checked a posteriori:
+    ``estimate`` <= ``e_tol`` (1/s) -- for RK4 points |E_h - E_2h| / 15 of
+    the nested coarse run (the returned value is the Richardson value
+    E_h + (E_h - E_2h) / 15, more accurate than the estimate says), for
+    Magnus points |E_h - E_2h| / 15 of two step-doubled runs (the returned
+    value is E_h).  Magnus points short enough for it (h rho <= 8) also
+    pass the Liouville check (``liouville_tol``); RK4 does not preserve
+    det W, so RK4 points have no Liouville check (NaN).
+
+    Returns a dict of arrays of the broadcast shape: ``e_max`` (1/s),
+    ``estimate`` (1/s), ``n_steps`` (fine steps per period), ``method``
+    ("rk4" or "magnus"), ``liouville_error``.  Raises ``LoadRangeError``
+    first as ``floquet_points``, and ``RuntimeError`` naming the first point
+    whose check could not be met (``max_steps`` fine RK4 steps).
+    """
+    rows, shape = _point_rows(params, V0, T, delta_N, omega, case)
+    e_max, estimate, steps, method, liouville, status = _shimmy_batch_switched(
+        rows, float(e_tol), int(max_steps))
+    liouville_bad = (status == SWITCHED_LIOUVILLE) | (liouville > liouville_tol)
+    status = np.where(liouville_bad & (status == SWITCHED_OK), SWITCHED_LIOUVILLE, status)
+    if np.any(status != SWITCHED_OK):
+        i = int(np.flatnonzero(status != SWITCHED_OK)[0])
+        raise RuntimeError(
+            f"switched Floquet kernel failed at V0 = {rows[i, 0]:.6g} in/s, T = {rows[i, 1]:.6g} in, "
+            f"delta_N = {rows[i, 3]:.6g} lb, omega = {rows[i, 4]:.6g} rad/s: "
+            f"{_SWITCHED_FAILURES[int(status[i])]}")
+    return {"e_max": e_max.reshape(shape), "estimate": estimate.reshape(shape),
+            "n_steps": steps.reshape(shape),
+            "method": np.where(method == 1, "magnus", "rk4").reshape(shape),
+            "liouville_error": liouville.reshape(shape)}
+
+
+def _point_rows(params, V0, T, delta_N, omega, case):
+    """(rows [V0, T, N0, delta_N, omega, *p] (m, k), broadcast shape) of
+    ``floquet_points``' arguments, checked (``_check_load_range``)."""
     model = case_parameters(params, case)
     arrays = [np.asarray(x, dtype=float) for x in (V0, T, delta_N, omega) if not callable(x)]
     try:
@@ -1262,25 +1601,11 @@ def floquet_points(params: Parameters, V0, T, delta_N, omega, case: str = "A", *
     rows = np.empty((V0.size, _ROW_HEAD + p.size))
     rows[:, 0], rows[:, 1], rows[:, 2] = V0.ravel(), T.ravel(), model.N0
     rows[:, 3], rows[:, 4], rows[:, _ROW_HEAD:] = dN.ravel(), om.ravel(), p
-    periods = 2.0 * np.pi / rows[:, 4]
-    if n_steps is None:
-        steps = _shimmy_batch_default_steps(rows, periods, float(e_tol))
-    else:
-        steps = np.broadcast_to(np.asarray(n_steps, dtype=np.int64), V0.shape).ravel().copy()
-        if not np.all(steps >= 1):
-            raise ParameterError("n_steps must be at least 1")
-    e_max, error = _shimmy_batch_max_exponent(rows, periods, steps)
-    worst = int(np.argmax(np.where(np.isfinite(error), error, np.inf)))
-    if not error[worst] <= liouville_tol:
-        raise LiouvilleError(
-            f"Liouville check failed at V0 = {rows[worst, 0]:.6g} in/s, T = {rows[worst, 1]:.6g} in, "
-            f"omega = {rows[worst, 4]:.6g} rad/s: error {error[worst]:.3g} > {liouville_tol:.3g} "
-            f"with {steps[worst]} steps per period")
-    return e_max.reshape(shape), error.reshape(shape), steps.reshape(shape)
-
+    return rows, shape
 
 def floquet_map(params: Parameters, V0_grid, T_grid, delta_N, omega, case: str = "A",
-                *, e_tol: float = 1e-6, n_steps=None, liouville_tol: float = 1e-8):
+                *, e_tol: float = 1e-6, n_steps=None, liouville_tol: float = 1e-8,
+                kernel: str = "magnus"):
     """E_max (Eq. 31) over a (T, V0) grid: ``floquet_points`` on the mesh.
 
     V0_grid (in/s), T_grid (in) : 1-D grids.
@@ -1288,7 +1613,7 @@ def floquet_map(params: Parameters, V0_grid, T_grid, delta_N, omega, case: str =
         (len(T_grid), len(V0_grid)), or callables ``f(V0, T) -> float``
         (called once per point), e.g. ``omega = lambda V0, T: V0 / params.R_e``
         and ``delta_N`` from ``loads.normal_load`` (see ``source_load``).
-    case, e_tol, n_steps, liouville_tol : as for ``floquet_points``.
+    case, e_tol, n_steps, liouville_tol, kernel : as for ``floquet_points``.
 
     Returns an ``xarray.Dataset`` with dims (T, V0): ``E_max`` (1/s),
     ``liouville_error``, ``n_steps``, ``delta_N`` (lb), ``omega`` (rad/s).
@@ -1303,7 +1628,8 @@ def floquet_map(params: Parameters, V0_grid, T_grid, delta_N, omega, case: str =
     dN = _on_grid(delta_N, V0, T, "delta_N")
     om = _on_grid(omega, V0, T, "omega")
     e_max, error, steps = floquet_points(params, V0, T, dN, om, case, e_tol=e_tol,
-                                         n_steps=n_steps, liouville_tol=liouville_tol)
+                                         n_steps=n_steps, liouville_tol=liouville_tol,
+                                         kernel=kernel)
     dims = ("T", "V0")
     return xr.Dataset(
         {"E_max": (dims, e_max, {"units": "1/s", "long_name": "E_max (Eq. 31)"}),
@@ -1312,7 +1638,8 @@ def floquet_map(params: Parameters, V0_grid, T_grid, delta_N, omega, case: str =
          "delta_N": (dims, dN, {"units": "lb"}),
          "omega": (dims, om, {"units": "rad/s"})},
         coords={"T": ("T", T_grid, {"units": "in"}), "V0": ("V0", V0_grid, {"units": "in/s"})},
-        attrs={"case": case, "N0": params.N0, "e_tol": e_tol, "liouville_tol": liouville_tol})
+        attrs={"case": case, "N0": params.N0, "e_tol": e_tol, "liouville_tol": liouville_tol,
+               "kernel": kernel})
 
 
 def source_load(params: Parameters, source: str):
