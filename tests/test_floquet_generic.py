@@ -498,6 +498,22 @@ def test_step_rule_radius_is_lapacks():
     assert np.isnan(fq._rule_radius(np.full((4, 4), np.nan)))
 
 
+
+def test_quartic_radius_is_lapacks():
+    """The spectral radius of the switched kernel (characteristic polynomial,
+    Cardano, Newton) against LAPACK on monodromies of the stiff 4 x 4
+    (real and complex dominant pairs, a fast multiplier near 0) and on
+    random matrices."""
+    rng = np.random.default_rng(11)
+    matrices = [rng.standard_normal((4, 4)) for _ in range(50)]
+    for lam in (1e2, 1e3, 1e4):
+        for ratio in (1.6, 2.0, 2.05):
+            row, period = shimmy_like(lam_f=lam, eps=0.3, ratio=ratio)
+            matrices.append(fq.monodromy(modulated, period, 400, (row,), dim=4).W)
+    for w in matrices:
+        assert fq._quartic_radius(w) == pytest.approx(fq._spectral_radius(w), rel=1e-11)
+    assert np.isnan(fq._quartic_radius(np.full((4, 4), np.nan)))
+
 # ---------------------------------------------------------------------------
 # Batch kernel
 # ---------------------------------------------------------------------------

@@ -43,19 +43,30 @@ The shimmy equation with N(t): what the stiffness means for [B]
   wheel away from the slip) without making Eq. 24 singular; it is not
   refused.
 
-Why a Magnus integrator
------------------------
+Which integrator, measured
+--------------------------
 The reduced shimmy matrix is stiff: at low speed one real eigenvalue is near
 ``-1e4 1/s`` (B22 = -(1 + C C_L V0) / C1 of Eq. 24 with C1 ~ 1e-6 V0) while
-``P ~ 0.05-0.3 s``, so ``|lambda| P ~ 1e3``, and with ``N(t)`` in C1 that
+``P ~ 0.03-1.6 s``, so ``|lambda| P ~ 25-3e4``, and with ``N(t)`` in C1 that
 eigenvalue itself oscillates by tens of percent over the period.
 
 * Explicit Runge-Kutta on the 16-dimensional variational system
-  ``W' = A W`` is stability-limited to ``h |lambda| < ~3``: thousands of
-  steps per period spent on a mode that has long decayed, and near that
-  limit its stability polynomial ``R(h lambda)`` is nowhere near
+  ``W' = A W`` is stability-limited to ``h |lambda| < 2.785`` (RK4), and
+  near that limit its stability polynomial ``R(h lambda)`` is nowhere near
   ``exp(h lambda)``, so ``det W`` (Liouville) is wrong by orders of
-  magnitude unless ``h |lambda| << 1``.
+  magnitude.  The measurements (bench/bench_floquet_strong.py, issue 15)
+  correct what this module used to conclude from that: E_max does not
+  need the fast multiplier, and classical RK4 in numba (about a third of
+  the cost of a Magnus step) is competitive over most of the plane.  On the
+  100 x 100 map at omega = 2 omega_s, delta_N = 0.1 N0, RK4 needs 62-114
+  steps per period above 200 in/s for E_max to 1e-6 1/s (Magnus 103-226)
+  and is stability-bound only below ~200 in/s (445 steps at 50 in/s,
+  Magnus 274); its a-priori global rule (``bench/floquet_rk4.py``) beats
+  the Magnus kernel there by 4-5 times.  Where RK4 loses is a stiff
+  column with a weak modulation: the unbalanced wheel at 50 in/s
+  (omega = omega_c, P = 1.6 s) takes 12029 RK4 steps and 64 Magnus steps.
+  Without a Liouville check, RK4 needs another a-posteriori check of E_max
+  (the switched kernel below).
 * LSODA/BDF/Radau are stable, but they control a local error of the state
   rather than the structure of the flow, need a 16x16 Newton factorisation
   per step, and cannot run inside a compiled ``prange`` map kernel.
@@ -92,13 +103,22 @@ amplified and cannot contaminate it.  What remains is
   from the modulation of the fast eigenvalue and scales like
   ``(rho h^2 omega)^2 / P`` (``rho`` the spectral radius of A); the default
   step count (``default_steps``) is set from that for 1e-6 1/s, and
-  ``converged_monodromy`` verifies any point by step doubling.  At the
+  ``monodromy`` with default steps (and ``converged_monodromy``) verifies
+  it by step doubling, since no a-priori rule holds for every A: on the
+  Mathieu equation at q = 10 the 64 steps of the rule miss E_max by 1.3e-5
+  1/s, the doubling takes 256-1024 (tests/test_floquet_generic.py, against
+  the stability chart of ``scipy.special.mathieu_a``/``mathieu_b`` and
+  DOP853).  The batch kernel keeps the a-priori rule, calibrated on Eq. 24.  At the
   edge of an instability tongue two multipliers coalesce and ``E_max``
   has a square-root dependence on the parameters: the truncation error
   then shifts the edge by O(h^4), and the error of ``E_max`` at a fixed
   point grows like
   ``1/sqrt(distance to the edge)`` (2.5e-6 1/s at a relative distance of
-  1e-5 in the test system);
+  1e-5 in the test system).  On the edge itself E_max ~ sqrt(error of W) / P
+  is ill-conditioned (Mathieu at q = 20: d tr W / da ~ 1e6 on a_0, so the
+  rounding of a alone moves E_max by 1e-5): there the doubling may not
+  converge, and ``monodromy`` raises naming the coalescing multipliers
+  rather than returning an unverified E_max;
 * round-off: the state mixes units (inches, radians, rad/s), so A's entries
   span many decades; the integration runs on the balanced system
   ``D^-1 A D`` (``_balance``, powers of two, exact), which leaves the
@@ -125,6 +145,43 @@ integrals, absolute (that is, relative in ``det W``) near zero.
 round-off once a fast multiplier is unresolved.)  The check also fails when
 a step is so long that ``Phi_k`` is numerically singular (``h |lambda_f|``
 of a few tens): the default step count avoids that.
+
+The switched kernel (``floquet_points(..., kernel="switched")``)
+----------------------------------------------------------------
+Per point, for Eq. 24 only:
+
+* [B] is evaluated from ``_load_polynomial``: with N = N0 + delta_N u,
+  u = cos(omega t), Eq. 22 is linear in N and Eq. 20 divides the psi_t row
+  by C1(N), so [B] is a quadratic in u with that row over C1(u) -- fitted
+  exactly from three generated matrices and checked against the generated
+  matrix at two more loads (refused beyond 1e-12); products use the zero
+  pattern of [B] (row psi: (0, 0, 0, 1); B[0, 0] = 0).
+* RK4 with a nested check: the fine run takes n steps, the coarse run n/2
+  steps on the same nodes (its t, t + h, t + 2h are fine nodes, no extra
+  [B]); accepted when ``|E_h - E_2h| / 15 <= e_tol`` (the Richardson
+  estimate of E_h's error), the returned value is ``E_h + (E_h - E_2h) /
+  15``; otherwise n grows by the 4th-order law and the point is rerun.
+  n starts at max(16, 24 omega_s P, 2 P rho / 2.6): the coarse step must be
+  stable too, which doubles the steps in stiff columns.
+* Magnus where RK4 is stability-bound (2 P rho / 2.6 above the accuracy
+  count) and the tire mode's rate is weakly modulated (P times half its
+  range over the cycle <= 50; Magnus's error comes from that modulation):
+  Gauss-Magnus from 32 steps, doubled until ``|E_h - E_2h| / 15 <=
+  e_tol``, within half the RK4 estimate's cost (else RK4); no h rho <= 8
+  floor, so steps of h |lambda_f| ~ 700 occur (the unbalanced wheel at 50
+  in/s: 64 steps against 12029 for RK4); the Liouville check is applied
+  where h rho <= 8 (elsewhere the step propagators are numerically singular
+  and step doubling is the check).
+
+Measured (bench/bench_floquet_strong.py, 2 shared cores, loaded): on the
+100 x 100 imbalance map it is 1.7 times faster than RK4 with the global
+rule (which misses 1e-6 there by 2.8e-6 1/s) and 7.6 times faster than RK4
+with step doubling; on the 2 omega_s map it is 0.8 times as fast as the
+RK4 rule (its nested check costs 45 % per step and doubles the steps of the
+stiff columns) and 2.7 times faster than RK4 with step doubling; 3-4 times
+faster than the Magnus kernel on both.  Every point stays within 1e-6 1/s
+of the reference (Magnus at 8 times its steps).  The figures keep the
+Magnus kernel.
 """
 from __future__ import annotations
 
@@ -1095,8 +1152,11 @@ _RK4_STEPS_PER_RADIAN = 24.0     # a-priori fine steps per radian of omega_s P
 _RK4_TARGET = 0.6                # a rerun aims at 0.6 e_tol for |E_h - E_2h| / 15
 _MAGNUS_TRIAL_BUDGET = 0.5       # a Magnus trial may cost half the RK4 estimate
 _MAGNUS_FIRST = 32              # first Magnus trial count (then 64, 128, ...)
+_MAGNUS_MODULATION = 50.0       # Magnus trial only if P (rho_max - rho_min) / 2 <= 50
 _MAGNUS_STEP_COST = 2.5          # a Magnus step / a nested RK4 fine step (measured)
 _STRUCTURE_RTOL = 1e-12
+_RADIUS_NEWTON = 40             # Newton iterations per root (``_quartic_radius``)
+_RADIUS_RTOL = 1e-12            # its Vieta check
 
 # Switched-kernel status codes (``floquet_points`` raises for any but OK).
 SWITCHED_OK = 0
@@ -1105,6 +1165,76 @@ SWITCHED_STRUCTURE = 2
 SWITCHED_NOT_FINITE = 3
 SWITCHED_LIOUVILLE = 4
 
+
+@numba.njit(cache=True)
+def _quartic_radius(w):
+    """max_i |xi_i| of a real 4 x 4 matrix from its characteristic polynomial
+    (NaN if w is not finite), 10 times cheaper than LAPACK.
+
+    The roots of the cubic s^3 + c3 s^2 + c2 s + c1 (Cardano; the quartic
+    without c0 = det w, which a monodromy with a decayed tire mode makes
+    negligible) and -c0 / c1 are the starting points of Newton iterations
+    on the full quartic; the polished roots must reproduce c3, c2, c1
+    (Vieta, 1e-12), else the result is LAPACK's.  The largest root of a
+    monodromy is well separated from the fast one, so it is well
+    conditioned in the coefficients.  ``_switched_point`` uses it for E_max;
+    tests compare it with LAPACK.
+    """
+    if not np.all(np.isfinite(w)):
+        return np.nan
+    c3, c2, c1, c0 = _characteristic_polynomial(w)
+    # cubic t^3 + p t + q with s = t - c3 / 3
+    shift = c3 / 3.0
+    p = c2 - c3 * shift
+    q = 2.0 * shift ** 3 - c2 * shift + c1
+    roots = np.empty(4, dtype=np.complex128)
+    disc = (q / 2.0) ** 2 + (p / 3.0) ** 3
+    if disc >= 0.0:
+        sq = math.sqrt(disc)
+        u = math.copysign(abs(-q / 2.0 + sq) ** (1.0 / 3.0), -q / 2.0 + sq)
+        v = math.copysign(abs(-q / 2.0 - sq) ** (1.0 / 3.0), -q / 2.0 - sq)
+        roots[0] = u + v - shift
+        roots[1] = complex(-(u + v) / 2.0 - shift, (u - v) * math.sqrt(3.0) / 2.0)
+        roots[2] = roots[1].conjugate()
+    else:
+        r = 2.0 * math.sqrt(-p / 3.0)
+        phi = math.acos(max(-1.0, min(1.0, 3.0 * q / (p * r))))
+        for k in range(3):
+            roots[k] = r * math.cos((phi - 2.0 * math.pi * k) / 3.0) - shift
+    roots[3] = -c0 / c1 if c1 != 0.0 else 0.0
+    for k in range(4):
+        z = roots[k]
+        for _ in range(_RADIUS_NEWTON):
+            f = (((z + c3) * z + c2) * z + c1) * z + c0
+            df = ((4.0 * z + 3.0 * c3) * z + 2.0 * c2) * z + c1
+            if df == 0.0:
+                break
+            step = f / df
+            z -= step
+            if abs(step) <= 1e-15 * abs(z):
+                break
+        roots[k] = z
+    # Vieta: the four polished roots must be the four roots (no start lost
+    # to a neighbour's root), else LAPACK
+    e1 = roots[0] + roots[1] + roots[2] + roots[3]
+    e2 = 0j
+    e3 = 0j
+    scale1, scale2, scale3 = 0.0, 0.0, 0.0
+    for i in range(4):
+        scale1 += abs(roots[i])
+        for j in range(i + 1, 4):
+            e2 += roots[i] * roots[j]
+            scale2 += abs(roots[i] * roots[j])
+            for k in range(j + 1, 4):
+                e3 += roots[i] * roots[j] * roots[k]
+                scale3 += abs(roots[i] * roots[j] * roots[k])
+    if (abs(e1 + c3) > _RADIUS_RTOL * scale1 or abs(e2 - c2) > _RADIUS_RTOL * scale2
+            or abs(e3 + c1) > _RADIUS_RTOL * scale3):
+        return _spectral_radius(w)
+    best = 0.0
+    for k in range(4):
+        best = max(best, abs(roots[k]))
+    return best
 
 @numba.njit(cache=True)
 def _load_polynomial(row, m, d):
@@ -1231,7 +1361,7 @@ def _rk4_nested(omega, m, d, n_fine):
         for i in range(4):
             for j in range(4):
                 b0[i, j] = b4[i, j]
-    return (math.log(_spectral_radius(w)) / period, math.log(_spectral_radius(wc)) / period)
+    return (math.log(_quartic_radius(w)) / period, math.log(_quartic_radius(wc)) / period)
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -1254,7 +1384,7 @@ def _magnus_load(omega, m, d, ratio, n_steps):
         _load_matrix(math.cos(omega * (t + _C2 * h)), m0, m1, m2, d0, d1, a2)
         mantissa, e = math.frexp(mantissa * _magnus_step_n(a1, a2, h, ratio, w, work, piv, 4))
         exponent += e
-    return math.log(_spectral_radius(w)) / period, math.log(mantissa) + exponent * _LN2
+    return math.log(_quartic_radius(w)) / period, math.log(mantissa) + exponent * _LN2
 
 
 @numba.njit(cache=True)
@@ -1268,11 +1398,14 @@ def _switched_point(row, e_tol, max_steps):
     d = np.empty(2)
     if not _load_polynomial(row, m, d) <= _STRUCTURE_RTOL:
         return np.nan, np.nan, 0, 0, np.nan, SWITCHED_STRUCTURE
+    # [B] depends on t through u = cos(omega t) only: the 8 equispaced times
+    # of ``default_steps`` are the 5 loads u = cos(k pi / 4)
     b = np.empty((4, 4))
-    rho = 0.0
-    for k in range(_RHO_SAMPLES):
-        _load_matrix(math.cos(omega * k * period / _RHO_SAMPLES), m[0], m[1], m[2], d[0], d[1], b)
-        rho = max(rho, _rule_radius(b))
+    rho, rho_low = 0.0, np.inf
+    for k in range(5):
+        _load_matrix(math.cos(k * math.pi / 4.0), m[0], m[1], m[2], d[0], d[1], b)
+        radius = _rule_radius(b)
+        rho, rho_low = max(rho, radius), min(rho_low, radius)
     _load_matrix(0.0, m[0], m[1], m[2], d[0], d[1], b)     # the mean load
     c3, c2, c1, c0 = _characteristic_polynomial(b)
     ok, _, _, _, omega_s = _quartic_shimmy_roots(c3, c2, c1, c0)
@@ -1283,7 +1416,8 @@ def _switched_point(row, e_tol, max_steps):
     n_rk = max(16, n_stable, n_accurate + n_accurate % 2)
     # Magnus trial where RK4 is held by the tire mode's stability, within a budget.
     budget = _MAGNUS_TRIAL_BUDGET * n_rk / _MAGNUS_STEP_COST
-    if n_stable > n_accurate and budget >= 3 * _MAGNUS_FIRST:
+    weak = 0.5 * (rho - rho_low) * period <= _MAGNUS_MODULATION
+    if n_stable > n_accurate and weak and budget >= 3 * _MAGNUS_FIRST:
         samples = np.empty((_BALANCE_SAMPLES, 4, 4))
         for k in range(_BALANCE_SAMPLES):
             _load_matrix(math.cos(omega * k * period / _BALANCE_SAMPLES), m[0], m[1], m[2],
