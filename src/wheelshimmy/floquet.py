@@ -173,14 +173,24 @@ Per point, for Eq. 24 only:
   where h rho <= 8 (elsewhere the step propagators are numerically singular
   and step doubling is the check).
 
-Measured (bench/bench_floquet_strong.py, 2 shared cores, loaded): on the
-100 x 100 imbalance map it is 1.7 times faster than RK4 with the global
-rule (which misses 1e-6 there by 2.8e-6 1/s) and 7.6 times faster than RK4
-with step doubling; on the 2 omega_s map it is 0.8 times as fast as the
-RK4 rule (its nested check costs 45 % per step and doubles the steps of the
-stiff columns) and 2.7 times faster than RK4 with step doubling; 3-4 times
-faster than the Magnus kernel on both.  Every point stays within 1e-6 1/s
-of the reference (Magnus at 8 times its steps).  The figures keep the
+Measured (bench/bench_floquet_strong.py, 100 x 100, 2 shared cores, load
+average 3.5-5, best of 3 side by side): on the imbalance map 0.35 s, 2.25
+times faster than RK4 with the global rule (0.79 s, which misses 1e-6 by
+2.8e-6 1/s there), 9.4 times faster than RK4 with step doubling (3.5 s,
+off by up to 1.1e-5 1/s: two successive runs can agree near a tongue edge
+before they are accurate) and 4.3 times faster than the Magnus kernel; on
+the 2 omega_s map 0.23 s, only 1.35 times faster than the RK4 rule (0.31
+s; there RK4 is as good as its a-priori rule says, and the nested check
+costs 45 % per step and doubles the steps of the columns below 200 in/s,
+931 against 484 at 50 in/s), 3.8 times faster than RK4 doubling and 5.1
+times faster than the Magnus kernel.  Ours stays within 8.8e-7 (2 omega_s)
+and 9.8e-7 1/s (imbalance) of the reference (Magnus at 8 times its steps)
+at every point.  What bounds it now: a fine step with its share of the
+coarse one costs 135 ns against 168 ns for the baseline's RK4 step (one
+thread, process time, loaded machine), and at h rho near RK4's stability
+limit neither fewer steps nor a coarse check on the same nodes is
+possible, so 2x over the RK4 rule on the 2 omega_s map would need a method
+of higher order or a check that costs no second run.  The figures keep the
 Magnus kernel.
 """
 from __future__ import annotations
@@ -1158,7 +1168,8 @@ _STRUCTURE_RTOL = 1e-12
 _RADIUS_NEWTON = 40             # Newton iterations per root (``_quartic_radius``)
 _RADIUS_RTOL = 1e-12            # its Vieta check
 
-# Switched-kernel status codes (``floquet_points`` raises for any but OK).
+# Switched-kernel status codes (``switched_points`` raises for any but OK;
+# SWITCHED_LIOUVILLE is set there, against ``liouville_tol``).
 SWITCHED_OK = 0
 SWITCHED_NOT_CONVERGED = 1
 SWITCHED_STRUCTURE = 2
@@ -1436,8 +1447,6 @@ def _switched_point(row, e_tol, max_steps):
                 if period / n * rho <= _MAX_H_RHO:
                     trace = _periodic_trace_integral(_shimmy_matrix, (row,), period, 4)
                     liouville = abs(log_det - trace) / max(abs(trace), 1.0)
-                    if not liouville <= 1e-8:
-                        return fine, change / 15.0, n, 1, liouville, SWITCHED_LIOUVILLE
                 return fine, change / 15.0, n, 1, liouville, SWITCHED_OK
             coarse = fine
     n = n_rk
@@ -1631,8 +1640,8 @@ def floquet_points(params: Parameters, V0, T, delta_N, omega, case: str = "A", *
         ``_shimmy_batch_max_exponent``) with the generated matrix inside the
         compiled A, N(t) computed there from the point's row, and the
         Liouville check.  ``"switched"``: the switched kernel (module
-        docstring), 2-19 times faster on the bench's maps, E_max checked a
-        posteriori at every point (``e_tol`` is then that check's bound;
+        docstring), 4-5 times faster than ``"magnus"`` on the bench's
+        maps, E_max checked a posteriori at every point (``e_tol`` is then that check's bound;
         ``n_steps`` is not accepted); use ``switched_points`` for its
         per-point estimates and methods.
 
@@ -1702,8 +1711,9 @@ def switched_points(params: Parameters, V0, T, delta_N, omega, case: str = "A", 
     rows, shape = _point_rows(params, V0, T, delta_N, omega, case)
     e_max, estimate, steps, method, liouville, status = _shimmy_batch_switched(
         rows, float(e_tol), int(max_steps))
-    liouville_bad = (status == SWITCHED_LIOUVILLE) | (liouville > liouville_tol)
-    status = np.where(liouville_bad & (status == SWITCHED_OK), SWITCHED_LIOUVILLE, status)
+    checked = np.isfinite(liouville)
+    status = np.where((status == SWITCHED_OK) & checked & ~(liouville <= liouville_tol),
+                      SWITCHED_LIOUVILLE, status)
     if np.any(status != SWITCHED_OK):
         i = int(np.flatnonzero(status != SWITCHED_OK)[0])
         raise RuntimeError(
