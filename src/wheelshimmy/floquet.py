@@ -167,7 +167,9 @@ Per point, for Eq. 24 only:
   count) and the tire mode's rate is weakly modulated (P times half its
   range over the cycle <= 50; Magnus's error comes from that modulation):
   Gauss-Magnus from 32 steps, doubled until ``|E_h - E_2h| / 15 <=
-  e_tol``, within half the RK4 estimate's cost (else RK4); no h rho <= 8
+  e_tol`` (the Richardson value returned: on the 200 x 200 imbalance map
+  the estimate tracks E_h's error to 1e-9 1/s), within half the RK4
+  estimate's cost (else RK4); no h rho <= 8
   floor, so steps of h |lambda_f| ~ 700 occur (the unbalanced wheel at 50
   in/s: 64 steps against 12029 for RK4); the Liouville check is applied
   where h rho <= 8 (elsewhere the step propagators are numerically singular
@@ -1447,7 +1449,7 @@ def _switched_point(row, e_tol, max_steps):
                 if period / n * rho <= _MAX_H_RHO:
                     trace = _periodic_trace_integral(_shimmy_matrix, (row,), period, 4)
                     liouville = abs(log_det - trace) / max(abs(trace), 1.0)
-                return fine, change / 15.0, n, 1, liouville, SWITCHED_OK
+                return fine + (fine - coarse) / 15.0, change / 15.0, n, 1, liouville, SWITCHED_OK
             coarse = fine
     n = n_rk
     while n <= max_steps:
@@ -1698,7 +1700,7 @@ def switched_points(params: Parameters, V0, T, delta_N, omega, case: str = "A", 
     the nested coarse run (the returned value is the Richardson value
     E_h + (E_h - E_2h) / 15, more accurate than the estimate says), for
     Magnus points |E_h - E_2h| / 15 of two step-doubled runs (the returned
-    value is E_h).  Magnus points short enough for it (h rho <= 8) also
+    value is again the Richardson value).  Magnus points short enough for it (h rho <= 8) also
     pass the Liouville check (``liouville_tol``); RK4 does not preserve
     det W, so RK4 points have no Liouville check (NaN).
 
