@@ -36,17 +36,20 @@ def _grid(params: Parameters):
 
 
 def _stability_diagram(ax, ds, *, contours: bool) -> list:
-    """Shade the stable (E_r < 0) and unstable regions, draw E_r = 0 and,
-    with ``contours``, labelled contours of E_r and omega_s; the legend handles."""
+    """Shade the stable (E_max < 0: every eigenvalue of [B] decays) and
+    unstable regions, draw E_r = 0 and, with ``contours``, labelled contours
+    of E_r and omega_s; the legend handles.  (On the paper's plane the real
+    eigenvalues are negative, so E_max and E_r have the same sign and the
+    E_r = 0 line bounds the regions: tests/test_validity.py.)"""
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
     V0, T = ds["V0"].values, ds["T"].values
     E_r, omega_s = ds["E_r"].values, ds["omega_s"].values
-    ax.contourf(V0, T, E_r, levels=[-np.inf, 0.0, np.inf], colors=[_STABLE, _UNSTABLE])
+    ax.contourf(V0, T, ds["E_max"].values, levels=[-np.inf, 0.0, np.inf], colors=[_STABLE, _UNSTABLE])
     ax.contour(V0, T, E_r, levels=[0.0], colors="black", linewidths=2.2)
-    handles = [Patch(color=_STABLE, label="stable ($E_r < 0$)"),
-               Patch(color=_UNSTABLE, label="unstable ($E_r > 0$)"),
+    handles = [Patch(color=_STABLE, label="stable ($E_{max} < 0$)"),
+               Patch(color=_UNSTABLE, label="unstable ($E_{max} > 0$)"),
                Line2D([], [], color="black", lw=2.2, label="$E_r = 0$")]
     if contours:
         er = ax.contour(V0, T, E_r, levels=_E_R_LEVELS, colors="0.3", linewidths=0.9,
@@ -74,7 +77,7 @@ def _new_figure():
 
 
 def _note(params: Parameters) -> str:
-    return (f"reference case, [B] of Eq. 24, $N_0$ = {params.N0:g} lb; "
+    return (f"{params.perfect_case}, [B] of Eq. 24, $N_0$ = {params.N0:g} lb; "
             f"plotted ranges $V_0$ in [{V0_RANGE[0]:g}, {V0_RANGE[1]:g}] in/s, "
             f"$T$ in [{T_RANGE[0]:g}, {T_RANGE[1]:g}] in (our choice)")
 
@@ -88,7 +91,7 @@ def stability_diagram(params: Parameters, out_dir: Path) -> list[Path]:
     handles = _stability_diagram(ax, ds, contours=True)
     ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=9,
               borderaxespad=0.0)
-    ax.set_title("Fig. 9  Stability diagram, reference case")
+    ax.set_title(f"Fig. 9  Stability diagram, {params.perfect_case}")
     fig.text(0.5, 0.005, _note(params), ha="center", va="bottom", fontsize=7.5)
     fig.get_layout_engine().set(h_pad=0.25)
     V0, T = np.meshgrid(ds["V0"].values, ds["T"].values)
