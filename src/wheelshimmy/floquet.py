@@ -176,19 +176,19 @@ Per point, for Eq. 24 only:
   where h rho <= 8 (elsewhere the step propagators are numerically singular
   and step doubling is the check).
 
-Measured (bench/bench_floquet_strong.py, 100 x 100, 2 shared cores, load
-average 3.5-5, best of 3 side by side): on the imbalance map 0.35 s, 2.25
-times faster than RK4 with the global rule (0.79 s, which misses 1e-6 by
-2.8e-6 1/s there), 9.4 times faster than RK4 with step doubling (3.5 s,
-off by up to 1.1e-5 1/s: two successive runs can agree near a tongue edge
-before they are accurate) and 4.3 times faster than the Magnus kernel; on
-the 2 omega_s map 0.23 s, only 1.35 times faster than the RK4 rule (0.31
-s; there RK4 is as good as its a-priori rule says, and the nested check
-costs 45 % per step and doubles the steps of the columns below 200 in/s,
-931 against 484 at 50 in/s), 3.8 times faster than RK4 doubling and 5.1
-times faster than the Magnus kernel.  Ours stays within 8.8e-7 (2 omega_s)
-and 9.8e-7 1/s (imbalance) of the reference (Magnus at 8 times its steps)
-at every point.  What bounds it now: a fine step with its share of the
+Measured (bench/bench_floquet_strong.py, 2 shared cores, load average
+3-4, best of 3 side by side; 100 x 100 / 200 x 200): on the imbalance map
+2.9 / 2.5 times faster than RK4 with the global rule (which misses 1e-6 by
+2.8e-6 / 5.3e-6 1/s there: the rule is a-priori), 9.9 / 8.4 times faster
+than RK4 with step doubling (off by up to 1.1e-5 / 2.7e-5 1/s: two
+successive runs can agree before they are accurate) and 4.1 / 4.3 times
+faster than the Magnus kernel; on the 2 omega_s map only 1.4 / 1.4 times
+faster than the RK4 rule (there RK4 is as good as its a-priori rule says,
+and the nested check costs 45 % per step and doubles the steps of the
+columns below 200 in/s: 931 against 484 at 50 in/s), 4.1 / 4.5 times
+faster than RK4 doubling and 5.4 / 6.4 times faster than the Magnus kernel.
+Ours stays within 9.0e-7 (2 omega_s) and 1.5e-7 1/s (imbalance) of the
+reference (Magnus at 8 times its steps) at every point.  What bounds it now: a fine step with its share of the
 coarse one costs 135 ns against 168 ns for the baseline's RK4 step (one
 thread, process time, loaded machine), and at h rho near RK4's stability
 limit neither fewer steps nor a coarse check on the same nodes is
@@ -1593,7 +1593,7 @@ def floquet_points(params: Parameters, V0, T, delta_N, omega, case: str = "A", *
         ``_shimmy_batch_max_exponent``) with the generated matrix inside the
         compiled A, N(t) computed there from the point's row, and the
         Liouville check.  ``"switched"``: the switched kernel (module
-        docstring), 4-5 times faster than ``"magnus"`` on the bench's
+        docstring), 4-6 times faster than ``"magnus"`` on the bench's
         maps, E_max checked a posteriori at every point (``e_tol`` is then that check's bound;
         ``n_steps`` is not accepted); use ``switched_points`` for its
         per-point estimates and methods.
