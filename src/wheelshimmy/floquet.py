@@ -44,19 +44,30 @@ The shimmy equation with N(t): what the stiffness means for [B]
   making Eq. 24 singular; it is not refused but reported
   (``ShimmyExponents.mu1_zero``, the load where it happens).
 
-Why a Magnus integrator
------------------------
+Which integrator, measured
+--------------------------
 The reduced shimmy matrix is stiff: at low speed one real eigenvalue is near
 ``-1e4 1/s`` (B22 = -(1 + C C_L V0) / C1 of Eq. 24 with C1 ~ 1e-6 V0) while
-``P ~ 0.05-0.3 s``, so ``|lambda| P ~ 1e3``, and with ``N(t)`` in C1 that
+``P ~ 0.03-1.6 s``, so ``|lambda| P ~ 25-3e4``, and with ``N(t)`` in C1 that
 eigenvalue itself oscillates by tens of percent over the period.
 
 * Explicit Runge-Kutta on the 16-dimensional variational system
-  ``W' = A W`` is stability-limited to ``h |lambda| < ~3``: thousands of
-  steps per period spent on a mode that has long decayed, and near that
-  limit its stability polynomial ``R(h lambda)`` is nowhere near
+  ``W' = A W`` is stability-limited to ``h |lambda| < 2.785`` (RK4), and
+  near that limit its stability polynomial ``R(h lambda)`` is nowhere near
   ``exp(h lambda)``, so ``det W`` (Liouville) is wrong by orders of
-  magnitude unless ``h |lambda| << 1``.
+  magnitude.  The measurements (bench/bench_floquet_strong.py, issue 15)
+  correct what this module used to conclude from that: E_max does not
+  need the fast multiplier, and classical RK4 in numba (about a third of
+  the cost of a Magnus step) is competitive over most of the plane.  On the
+  100 x 100 map at omega = 2 omega_s, delta_N = 0.1 N0, RK4 needs 62-114
+  steps per period above 200 in/s for E_max to 1e-6 1/s (Magnus 103-226)
+  and is stability-bound only below ~200 in/s (445 steps at 50 in/s,
+  Magnus 274); its a-priori global rule (``bench/floquet_rk4.py``) beats
+  the Magnus kernel there by 4-5 times.  Where RK4 loses is a stiff
+  column with a weak modulation: the unbalanced wheel at 50 in/s
+  (omega = omega_c, P = 1.6 s) takes 12029 RK4 steps and 64 Magnus steps.
+  Without a Liouville check, RK4 needs another a-posteriori check of E_max
+  (the switched kernel below).
 * LSODA/BDF/Radau are stable, but they control a local error of the state
   rather than the structure of the flow, need a 16x16 Newton factorisation
   per step, and cannot run inside a compiled ``prange`` map kernel.
@@ -93,13 +104,22 @@ amplified and cannot contaminate it.  What remains is
   from the modulation of the fast eigenvalue and scales like
   ``(rho h^2 omega)^2 / P`` (``rho`` the spectral radius of A); the default
   step count (``default_steps``) is set from that for 1e-6 1/s, and
-  ``converged_monodromy`` verifies any point by step doubling.  At the
+  ``monodromy`` with default steps (and ``converged_monodromy``) verifies
+  it by step doubling, since no a-priori rule holds for every A: on the
+  Mathieu equation at q = 10 the 64 steps of the rule miss E_max by 1.3e-5
+  1/s, the doubling takes 256-1024 (tests/test_floquet_generic.py, against
+  the stability chart of ``scipy.special.mathieu_a``/``mathieu_b`` and
+  DOP853).  The batch kernel keeps the a-priori rule, calibrated on Eq. 24.  At the
   edge of an instability tongue two multipliers coalesce and ``E_max``
   has a square-root dependence on the parameters: the truncation error
   then shifts the edge by O(h^4), and the error of ``E_max`` at a fixed
   point grows like
   ``1/sqrt(distance to the edge)`` (2.5e-6 1/s at a relative distance of
-  1e-5 in the test system);
+  1e-5 in the test system).  On the edge itself E_max ~ sqrt(error of W) / P
+  is ill-conditioned (Mathieu at q = 20: d tr W / da ~ 1e6 on a_0, so the
+  rounding of a alone moves E_max by 1e-5): there the doubling may not
+  converge, and ``monodromy`` raises naming the coalescing multipliers
+  rather than returning an unverified E_max;
 * round-off: the state mixes units (inches, radians, rad/s), so A's entries
   span many decades; the integration runs on the balanced system
   ``D^-1 A D`` (``_balance``, powers of two, exact), which leaves the
@@ -126,12 +146,63 @@ integrals, absolute (that is, relative in ``det W``) near zero.
 round-off once a fast multiplier is unresolved.)  The check also fails when
 a step is so long that ``Phi_k`` is numerically singular (``h |lambda_f|``
 of a few tens): the default step count avoids that.
+
+The switched kernel (``floquet_points(..., kernel="switched")``)
+----------------------------------------------------------------
+Per point, for Eq. 24 only:
+
+* [B] is evaluated from ``_load_polynomial``: with N = N0 + delta_N u,
+  u = cos(omega t), Eq. 22 is linear in N and Eq. 20 divides the psi_t row
+  by C1(N), so [B] is a quadratic in u with that row over C1(u) -- fitted
+  exactly from three generated matrices and checked against the generated
+  matrix at two more loads (refused beyond 1e-12); products use the zero
+  pattern of [B] (row psi: (0, 0, 0, 1); B[0, 0] = 0).
+* RK4 with a nested check: the fine run takes n steps, the coarse run n/2
+  steps on the same nodes (its t, t + h, t + 2h are fine nodes, no extra
+  [B]); accepted when ``|E_h - E_2h| / 15 <= e_tol`` (the Richardson
+  estimate of E_h's error), the returned value is ``E_h + (E_h - E_2h) /
+  15``; otherwise n grows by the 4th-order law and the point is rerun.
+  n starts at max(16, 24 omega_s P, 2 P rho / 2.6): the coarse step must be
+  stable too, which doubles the steps in stiff columns.
+* Magnus where RK4 is stability-bound (2 P rho / 2.6 above the accuracy
+  count) and the tire mode's rate is weakly modulated (P times half its
+  range over the cycle <= 50; Magnus's error comes from that modulation):
+  Gauss-Magnus from 32 steps, doubled until ``|E_h - E_2h| / 15 <=
+  e_tol`` (the Richardson value returned: on the 200 x 200 imbalance map
+  the estimate tracks E_h's error to 1e-9 1/s), within half the RK4
+  estimate's cost (else RK4); no h rho <= 8
+  floor, so steps of h |lambda_f| ~ 700 occur (the unbalanced wheel at 50
+  in/s: 64 steps against 12029 for RK4); the Liouville check is applied
+  where h rho <= 8 (elsewhere the step propagators are numerically singular
+  and step doubling is the check).
+
+Measured (bench/bench_floquet_strong.py, 2 shared cores, load average
+3-4, best of 3 side by side; 100 x 100 / 200 x 200): on the imbalance map
+2.9 / 2.5 times faster than RK4 with the global rule (which misses 1e-6 by
+2.8e-6 / 5.3e-6 1/s there: the rule is a-priori), 9.9 / 8.4 times faster
+than RK4 with step doubling (off by up to 1.1e-5 / 2.7e-5 1/s: two
+successive runs can agree before they are accurate) and 4.1 / 4.3 times
+faster than the Magnus kernel; on the 2 omega_s map only 1.4 / 1.4 times
+faster than the RK4 rule (there RK4 is as good as its a-priori rule says,
+and the nested check costs 45 % per step and doubles the steps of the
+columns below 200 in/s: 931 against 484 at 50 in/s), 4.1 / 4.5 times
+faster than RK4 doubling and 5.4 / 6.4 times faster than the Magnus kernel.
+Ours stays within 9.0e-7 (2 omega_s) and 1.5e-7 1/s (imbalance) of the
+reference (Magnus at 8 times its steps) at every point.  What bounds it now: a fine step with its share of the
+coarse one costs 135 ns against 168 ns for the baseline's RK4 step (one
+thread, process time, loaded machine), and at h rho near RK4's stability
+limit neither fewer steps nor a coarse check on the same nodes is
+possible, so 2x over the RK4 rule on the 2 omega_s map would need a method
+of higher order or a check that costs no second run.  The figures keep the
+Magnus kernel.
 """
 from __future__ import annotations
 
+import functools
 import math
 import warnings
 from dataclasses import dataclass
+from dataclasses import replace as _replace
 
 import numba
 import numpy as np
@@ -161,6 +232,7 @@ __all__ = [
     "case_parameters",
     "shimmy_exponents",
     "floquet_points",
+    "switched_points",
     "floquet_map",
     "source_load",
 ]
@@ -766,6 +838,8 @@ class FloquetResult:
     log_det : sum over steps of ln|det Phi_k| of the computed propagators.
     trace_integral : int_0^P tr A dt by adaptive quadrature.
     liouville_error : |log_det - trace_integral| / max(|trace_integral|, 1).
+    e_change : |E_max(n_steps) - E_max(n_steps / 2)| (1/s) of the step
+        doubling that verified E_max, or None when n_steps was given.
     """
 
     W: np.ndarray
@@ -777,6 +851,7 @@ class FloquetResult:
     log_det: float
     trace_integral: float
     liouville_error: float
+    e_change: float | None = None
 
     @property
     def e_max(self) -> float:
@@ -852,18 +927,28 @@ def _trace_integral(evaluate, period):
     return value
 
 
-def monodromy(A, period, n_steps=None, args=(), *, dim=None,
-              liouville_tol=1e-8, on_liouville_failure="raise"):
+def monodromy(A, period, n_steps=None, args=(), *, dim=None, e_tol=1e-6,
+              max_steps=1 << 16, liouville_tol=1e-8, on_liouville_failure="raise"):
     """Monodromy W(P) of ``x' = A(t) x`` by 4th-order Gauss-Magnus steps.
 
     A : periodic coefficient matrix (1/s) at time t (s), either a Python
         callable ``A(t, *args) -> (n, n) array`` or a numba-compiled
         ``A(t, *args, out)`` writing into ``out`` (then give ``dim=n``; the
         integration then runs compiled end to end).
-    period : P (s).  n_steps : steps per period, default ``default_steps``.
-    liouville_tol : tolerance of the Liouville check (module docstring);
-        on failure raise ``LiouvilleError`` (``on_liouville_failure="raise"``)
-        or warn with ``LiouvilleWarning`` (``"warn"``).
+    period : P (s).
+    n_steps : steps per period.  ``None`` (default): E_max is verified by
+        step doubling -- from ``default_steps`` the count is doubled until
+        two successive E_max differ by at most ``e_tol`` (1/s), and the finer
+        result is returned (its error is about ``e_change / 15`` at 4th
+        order), so the accuracy holds for any A, also where the a-priori rule
+        is too optimistic (the Mathieu equation at large q needs 4-16 times
+        its 64 steps).  ``RuntimeError`` if that needs more than
+        ``max_steps``.  An integer fixes the count (no verification,
+        ``e_change`` None).
+    liouville_tol : tolerance of the Liouville check (module docstring) of
+        the returned monodromy; on failure raise ``LiouvilleError``
+        (``on_liouville_failure="raise"``) or warn with ``LiouvilleWarning``
+        (``"warn"``).
 
     Returns a ``FloquetResult``.  Raises ``FloatingPointError`` if W is not
     finite (A returned inf/NaN or the solution overflowed).
@@ -874,13 +959,43 @@ def monodromy(A, period, n_steps=None, args=(), *, dim=None,
     if not period > 0.0:
         raise ValueError(f"period must be positive, got {period!r}")
     evaluate, dim = _as_sampler(A, args, dim)
+    trace_integral = functools.cache(lambda: _trace_integral(evaluate, period))
     if n_steps is None:
-        n_steps = default_steps(A, period, args, dim)
-    if n_steps < 1:
-        raise ValueError(f"n_steps must be at least 1, got {n_steps!r}")
+        n = default_steps(A, period, args, dim, e_tol)
+        coarse = _fixed_monodromy(A, evaluate, args, dim, period, n, trace_integral)
+        change = math.inf
+        while True:
+            if 2 * n > max_steps:
+                xi = coarse.multipliers
+                raise RuntimeError(
+                    f"E_max not converged to {e_tol:g} 1/s within {max_steps} steps per "
+                    f"period (last change {change:.3g} 1/s;"
+                    f" leading multipliers {', '.join(f'{complex(x):.10g}' for x in xi[:2])}"
+                    ": two that coalesce mark a tongue edge, where E_max ~ sqrt(error of W) / P "
+                    "is ill-conditioned); give n_steps or a larger e_tol")
+            n *= 2
+            result = _fixed_monodromy(A, evaluate, args, dim, period, n, trace_integral)
+            change = abs(result.e_max - coarse.e_max)
+            if change <= e_tol:
+                break
+            coarse = result
+        result = _replace(result, e_change=float(change))
+    else:
+        if n_steps < 1:
+            raise ValueError(f"n_steps must be at least 1, got {n_steps!r}")
+        result = _fixed_monodromy(A, evaluate, args, dim, period, int(n_steps),
+                                  trace_integral)
+    _check_liouville(result.liouville_error, liouville_tol, on_liouville_failure,
+                     result.log_det, result.trace_integral, result.n_steps)
+    return result
+
+
+def _fixed_monodromy(A, evaluate, args, dim, period, n_steps, trace_integral):
+    """``FloquetResult`` with ``n_steps`` Magnus steps (Liouville not yet checked);
+    ``trace_integral()`` returns int_0^P tr A dt (computed once, after W is
+    known to be finite)."""
     if is_jitted(A):
-        w, log_det, ratio = _monodromy_compiled(A, tuple(args), float(period),
-                                                int(n_steps), dim)
+        w, log_det, ratio = _monodromy_compiled(A, tuple(args), float(period), n_steps, dim)
     else:
         h = period / n_steps
         starts = np.arange(n_steps) * h
@@ -890,10 +1005,8 @@ def monodromy(A, period, n_steps=None, args=(), *, dim=None,
         raise FloatingPointError("monodromy is not finite: A(t) returned inf/NaN "
                                  "or the solution overflowed")
     multipliers, exps = _floquet_data(w, period)
-    trace_integral = _trace_integral(evaluate, period)
+    trace_integral = trace_integral()
     error = abs(log_det - trace_integral) / max(abs(trace_integral), 1.0)
-    _check_liouville(error, liouville_tol, on_liouville_failure,
-                     log_det, trace_integral, n_steps)
     floor = math.log(n_steps * np.finfo(float).eps * np.linalg.norm(w, 2)) / period
     return FloquetResult(W=w / ratio, multipliers=multipliers, exponents=exps,
                          exponent_floor=floor, period=float(period),
@@ -918,23 +1031,17 @@ def converged_monodromy(A, period, e_tol=1e-6, args=(), *, dim=None,
                         max_steps=1 << 16, **check):
     """Monodromy with E_max converged to ``e_tol`` (1/s) by step doubling.
 
-    Starts from ``default_steps`` and doubles n_steps until two successive
-    E_max differ by at most ``e_tol``.  Returns ``(result, change)``: the
-    finer result and that last change (a conservative error estimate; for
-    the 4th-order method the error is about change / 15).  ``check`` goes
-    to ``monodromy`` (``liouville_tol``, ``on_liouville_failure``).  Raises
-    ``RuntimeError`` if ``max_steps`` is reached first.
+    ``monodromy`` with ``n_steps=None``: from ``default_steps``, n_steps is
+    doubled until two successive E_max differ by at most ``e_tol``.  Returns
+    ``(result, change)``: the finer result and that last change (a
+    conservative error estimate; for the 4th-order method the error is
+    about change / 15).  ``check`` goes to ``monodromy``
+    (``liouville_tol``, ``on_liouville_failure``).  Raises ``RuntimeError``
+    if ``max_steps`` is reached first.
     """
-    n = default_steps(A, period, args, dim, e_tol)
-    coarse = monodromy(A, period, n, args, dim=dim, **check)
-    while 2 * n <= max_steps:
-        n *= 2
-        fine = monodromy(A, period, n, args, dim=dim, **check)
-        change = abs(fine.e_max - coarse.e_max)
-        if change <= e_tol:
-            return fine, change
-        coarse = fine
-    raise RuntimeError(f"E_max not converged to {e_tol:g} 1/s within {max_steps} steps")
+    result = monodromy(A, period, None, args, dim=dim, e_tol=e_tol, max_steps=max_steps,
+                       **check)
+    return result, result.e_change
 
 
 # --------------------------------------------------------------------------
@@ -1035,6 +1142,334 @@ def _shimmy_batch_max_exponent(rows, periods, n_steps):
     for i in numba.prange(m):
         e_max[i], liouville_error[i] = _shimmy_max_exponent(rows[i], periods[i], n_steps[i])
     return e_max, liouville_error
+
+
+# The switched kernel (``floquet_points(..., kernel="switched")``): per point
+# classical RK4 with a nested Richardson check, or Gauss-Magnus steps checked
+# by step doubling where the tire mode makes RK4 stability-bound and Magnus
+# needs few steps.  See "The switched kernel" in the module docstring.
+
+_C1_INDEX = _reduced.TIRE_CONSTANT_NAMES.index("C1")
+_RK4_STABLE_H_RHO = 2.6          # coarse RK4 step 2h: 2 h rho <= 2.6 < 2.785
+_RK4_STEPS_PER_RADIAN = 24.0     # a-priori fine steps per radian of omega_s P
+_RK4_TARGET = 0.6                # a rerun aims at 0.6 e_tol for |E_h - E_2h| / 15
+_MAGNUS_TRIAL_BUDGET = 0.5       # a Magnus trial may cost half the RK4 estimate
+_MAGNUS_FIRST = 32              # first Magnus trial count (then 64, 128, ...)
+_MAGNUS_MODULATION = 50.0       # Magnus trial only if P (rho_max - rho_min) / 2 <= 50
+_MAGNUS_STEP_COST = 2.5          # a Magnus step / a nested RK4 fine step (measured)
+_STRUCTURE_RTOL = 1e-12
+_RADIUS_NEWTON = 40             # Newton iterations per root (``_quartic_radius``)
+_RADIUS_RTOL = 1e-12            # its Vieta check
+
+# Switched-kernel status codes (``switched_points`` raises for any but OK;
+# SWITCHED_LIOUVILLE is set there, against ``liouville_tol``).
+SWITCHED_OK = 0
+SWITCHED_NOT_CONVERGED = 1
+SWITCHED_STRUCTURE = 2
+SWITCHED_NOT_FINITE = 3
+SWITCHED_LIOUVILLE = 4
+
+
+@numba.njit(cache=True)
+def _quartic_radius(w):
+    """max_i |xi_i| of a real 4 x 4 matrix from its characteristic polynomial
+    (NaN if w is not finite), 10 times cheaper than LAPACK.
+
+    The roots of the cubic s^3 + c3 s^2 + c2 s + c1 (Cardano; the quartic
+    without c0 = det w, which a monodromy with a decayed tire mode makes
+    negligible) and -c0 / c1 are the starting points of Newton iterations
+    on the full quartic; the polished roots must reproduce c3, c2, c1
+    (Vieta, 1e-12), else the result is LAPACK's.  The largest root of a
+    monodromy is well separated from the fast one, so it is well
+    conditioned in the coefficients.  ``_switched_point`` uses it for E_max;
+    tests compare it with LAPACK.
+    """
+    if not np.all(np.isfinite(w)):
+        return np.nan
+    c3, c2, c1, c0 = _characteristic_polynomial(w)
+    # cubic t^3 + p t + q with s = t - c3 / 3
+    shift = c3 / 3.0
+    p = c2 - c3 * shift
+    q = 2.0 * shift ** 3 - c2 * shift + c1
+    roots = np.empty(4, dtype=np.complex128)
+    disc = (q / 2.0) ** 2 + (p / 3.0) ** 3
+    if disc >= 0.0:
+        sq = math.sqrt(disc)
+        u = math.copysign(abs(-q / 2.0 + sq) ** (1.0 / 3.0), -q / 2.0 + sq)
+        v = math.copysign(abs(-q / 2.0 - sq) ** (1.0 / 3.0), -q / 2.0 - sq)
+        roots[0] = u + v - shift
+        roots[1] = complex(-(u + v) / 2.0 - shift, (u - v) * math.sqrt(3.0) / 2.0)
+        roots[2] = roots[1].conjugate()
+    else:
+        r = 2.0 * math.sqrt(-p / 3.0)
+        phi = math.acos(max(-1.0, min(1.0, 3.0 * q / (p * r))))
+        for k in range(3):
+            roots[k] = r * math.cos((phi - 2.0 * math.pi * k) / 3.0) - shift
+    roots[3] = -c0 / c1 if c1 != 0.0 else 0.0
+    for k in range(4):
+        z = roots[k]
+        for _ in range(_RADIUS_NEWTON):
+            f = (((z + c3) * z + c2) * z + c1) * z + c0
+            df = ((4.0 * z + 3.0 * c3) * z + 2.0 * c2) * z + c1
+            if df == 0.0:
+                break
+            step = f / df
+            z -= step
+            if abs(step) <= 1e-15 * abs(z):
+                break
+        roots[k] = z
+    # Vieta: the four polished roots must be the four roots (no start lost
+    # to a neighbour's root), else LAPACK
+    e1 = roots[0] + roots[1] + roots[2] + roots[3]
+    e2 = 0j
+    e3 = 0j
+    scale1, scale2, scale3 = 0.0, 0.0, 0.0
+    for i in range(4):
+        scale1 += abs(roots[i])
+        for j in range(i + 1, 4):
+            e2 += roots[i] * roots[j]
+            scale2 += abs(roots[i] * roots[j])
+            for k in range(j + 1, 4):
+                e3 += roots[i] * roots[j] * roots[k]
+                scale3 += abs(roots[i] * roots[j] * roots[k])
+    if (abs(e1 + c3) > _RADIUS_RTOL * scale1 or abs(e2 - c2) > _RADIUS_RTOL * scale2
+            or abs(e3 + c1) > _RADIUS_RTOL * scale3):
+        return _spectral_radius(w)
+    best = 0.0
+    for k in range(4):
+        best = max(best, abs(roots[k]))
+    return best
+
+@numba.njit(cache=True)
+def _load_polynomial(row, m, d):
+    """[B](N) of Eq. 24 over the load cycle as a polynomial in u = cos(omega t).
+
+    With N = N0 + delta_N u, Eq. 22 makes the tire constants linear in N and
+    Eq. 20 divides the psi_t row (row 1) by C1(N), so
+    ``B(u) = (m0 + u m1 + u^2 m2)`` with row 1 divided by ``d0 + d1 u`` =
+    C1(N(u)) -- exact, from the generated matrix at u = -1, 0, 1.  Returns
+    the largest relative misfit of that form against the generated matrix
+    at u = -1/2, 1/2 (round-off if the form holds; the caller refuses
+    anything above ``_STRUCTURE_RTOL``).
+    """
+    V0, T, N0, dN = row[0], row[1], row[2], row[3]
+    p = row[_ROW_HEAD:]
+    s = np.empty((3, 4, 4))
+    c1 = np.empty(3)
+    constants = np.empty(len(_reduced.TIRE_CONSTANT_NAMES))
+    for k in range(3):
+        N = N0 + dN * (k - 1.0)
+        _reduced.matrix(V0, T, N, p, s[k])
+        _reduced.tire_constants(V0, N, p, constants)
+        c1[k] = constants[_C1_INDEX]
+        for j in range(4):
+            s[k, 1, j] *= c1[k]
+    for i in range(4):
+        for j in range(4):
+            m[0, i, j] = s[1, i, j]
+            m[1, i, j] = 0.5 * (s[2, i, j] - s[0, i, j])
+            m[2, i, j] = 0.5 * (s[2, i, j] + s[0, i, j]) - s[1, i, j]
+    d[0] = c1[1]
+    d[1] = 0.5 * (c1[2] - c1[0])
+    misfit = 0.0
+    exact = np.empty((4, 4))
+    fit = np.empty((4, 4))
+    for u in (-0.5, 0.5):
+        _reduced.matrix(V0, T, N0 + dN * u, p, exact)
+        _load_matrix(u, m[0], m[1], m[2], d[0], d[1], fit)
+        for i in range(4):
+            scale = 0.0
+            for j in range(4):
+                scale = max(scale, abs(exact[i, j]))
+            for j in range(4):
+                if scale > 0.0:
+                    misfit = max(misfit, abs(fit[i, j] - exact[i, j]) / scale)
+    return misfit
+
+
+@numba.njit(inline="always")
+def _load_matrix(u, m0, m1, m2, d0, d1, out):
+    """[B] at u = cos(omega t) from ``_load_polynomial`` (16 x 2 FMA, one division)."""
+    for i in range(4):
+        for j in range(4):
+            out[i, j] = m0[i, j] + u * (m1[i, j] + u * m2[i, j])
+    r = 1.0 / (d0 + d1 * u)
+    for j in range(4):
+        out[1, j] *= r
+
+
+@numba.njit(inline="always")
+def _structured_product(b, w, out):
+    """``out = b @ w`` for [B] of Eq. 24: row 2 is (0, 0, 0, 1) (psi' = psi')
+    and b[0, 0] = 0 (Delta' does not contain Delta), 44 instead of 64 products."""
+    for j in range(4):
+        out[0, j] = b[0, 1] * w[1, j] + b[0, 2] * w[2, j] + b[0, 3] * w[3, j]
+        out[1, j] = b[1, 0] * w[0, j] + b[1, 1] * w[1, j] + b[1, 2] * w[2, j] + b[1, 3] * w[3, j]
+        out[2, j] = w[3, j]
+        out[3, j] = b[3, 0] * w[0, j] + b[3, 1] * w[1, j] + b[3, 2] * w[2, j] + b[3, 3] * w[3, j]
+
+
+@numba.njit(inline="always")
+def _rk4_step(w, b0, bm, b1, h, k1, k2, k3, k4, y):
+    """One classical RK4 step of W' = B W (B at t, t + h/2, t + h)."""
+    _structured_product(b0, w, k1)
+    for i in range(4):
+        for j in range(4):
+            y[i, j] = w[i, j] + 0.5 * h * k1[i, j]
+    _structured_product(bm, y, k2)
+    for i in range(4):
+        for j in range(4):
+            y[i, j] = w[i, j] + 0.5 * h * k2[i, j]
+    _structured_product(bm, y, k3)
+    for i in range(4):
+        for j in range(4):
+            y[i, j] = w[i, j] + h * k3[i, j]
+    _structured_product(b1, y, k4)
+    sixth = h / 6.0
+    for i in range(4):
+        for j in range(4):
+            w[i, j] += sixth * (k1[i, j] + 2.0 * (k2[i, j] + k3[i, j]) + k4[i, j])
+
+
+@numba.njit(cache=True)
+def _rk4_nested(omega, m, d, n_fine):
+    """E_max with ``n_fine`` (even) RK4 steps and with n_fine / 2 on the same
+    nodes (the coarse step's nodes t, t + h, t + 2h are fine nodes): (E_h, E_2h)."""
+    m0, m1, m2 = m[0].copy(), m[1].copy(), m[2].copy()
+    d0, d1 = d[0], d[1]
+    period = 2.0 * math.pi / omega
+    h = period / n_fine
+    w = np.eye(4)
+    wc = np.eye(4)
+    b0 = np.empty((4, 4))
+    b1 = np.empty((4, 4))
+    b2 = np.empty((4, 4))
+    b3 = np.empty((4, 4))
+    b4 = np.empty((4, 4))
+    k1 = np.empty((4, 4))
+    k2 = np.empty((4, 4))
+    k3 = np.empty((4, 4))
+    k4 = np.empty((4, 4))
+    y = np.empty((4, 4))
+    _load_matrix(1.0, m0, m1, m2, d0, d1, b0)
+    quarter = 0.5 * h * omega
+    for k in range(n_fine // 2):
+        phase = 4 * k * quarter
+        _load_matrix(math.cos(phase + quarter), m0, m1, m2, d0, d1, b1)
+        _load_matrix(math.cos(phase + 2 * quarter), m0, m1, m2, d0, d1, b2)
+        _load_matrix(math.cos(phase + 3 * quarter), m0, m1, m2, d0, d1, b3)
+        _load_matrix(math.cos(phase + 4 * quarter), m0, m1, m2, d0, d1, b4)
+        _rk4_step(w, b0, b1, b2, h, k1, k2, k3, k4, y)
+        _rk4_step(w, b2, b3, b4, h, k1, k2, k3, k4, y)
+        _rk4_step(wc, b0, b2, b4, 2.0 * h, k1, k2, k3, k4, y)
+        for i in range(4):
+            for j in range(4):
+                b0[i, j] = b4[i, j]
+    return (math.log(_quartic_radius(w)) / period, math.log(_quartic_radius(wc)) / period)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _magnus_load(omega, m, d, ratio, n_steps):
+    """Gauss-Magnus monodromy (balanced) with [B] from ``_load_polynomial``:
+    (E_max, log_det = sum ln|det Phi_k|)."""
+    m0, m1, m2 = m[0].copy(), m[1].copy(), m[2].copy()
+    d0, d1 = d[0], d[1]
+    period = 2.0 * math.pi / omega
+    h = period / n_steps
+    w = np.eye(4)
+    work = np.empty((9, 4, 4))
+    piv = np.empty(4, dtype=np.int64)
+    a1 = np.empty((4, 4))
+    a2 = np.empty((4, 4))
+    mantissa, exponent = 1.0, 0
+    for k in range(n_steps):
+        t = k * h
+        _load_matrix(math.cos(omega * (t + _C1 * h)), m0, m1, m2, d0, d1, a1)
+        _load_matrix(math.cos(omega * (t + _C2 * h)), m0, m1, m2, d0, d1, a2)
+        mantissa, e = math.frexp(mantissa * _magnus_step_n(a1, a2, h, ratio, w, work, piv, 4))
+        exponent += e
+    return math.log(_quartic_radius(w)) / period, math.log(mantissa) + exponent * _LN2
+
+
+@numba.njit(cache=True)
+def _switched_point(row, e_tol, max_steps):
+    """(E_max, error estimate, fine steps, method 0 RK4 / 1 Magnus,
+    Liouville error or NaN, status) of one point of Eq. 24 (see the module
+    docstring, "The switched kernel")."""
+    omega = row[4]
+    period = 2.0 * math.pi / omega
+    m = np.empty((3, 4, 4))
+    d = np.empty(2)
+    if not _load_polynomial(row, m, d) <= _STRUCTURE_RTOL:
+        return np.nan, np.nan, 0, 0, np.nan, SWITCHED_STRUCTURE
+    # [B] depends on t through u = cos(omega t) only: the 8 equispaced times
+    # of ``default_steps`` are the 5 loads u = cos(k pi / 4)
+    b = np.empty((4, 4))
+    rho, rho_low = 0.0, np.inf
+    for k in range(5):
+        _load_matrix(math.cos(k * math.pi / 4.0), m[0], m[1], m[2], d[0], d[1], b)
+        radius = _rule_radius(b)
+        rho, rho_low = max(rho, radius), min(rho_low, radius)
+    _load_matrix(0.0, m[0], m[1], m[2], d[0], d[1], b)     # the mean load
+    c3, c2, c1, c0 = _characteristic_polynomial(b)
+    ok, _, _, _, omega_s = _quartic_shimmy_roots(c3, c2, c1, c0)
+    if not ok:
+        omega_s = rho
+    n_stable = 2 * int(math.ceil(period * rho / _RK4_STABLE_H_RHO))
+    n_accurate = int(math.ceil(_RK4_STEPS_PER_RADIAN * period * omega_s))
+    n_rk = max(16, n_stable, n_accurate + n_accurate % 2)
+    # Magnus trial where RK4 is held by the tire mode's stability, within a budget.
+    budget = _MAGNUS_TRIAL_BUDGET * n_rk / _MAGNUS_STEP_COST
+    weak = 0.5 * (rho - rho_low) * period <= _MAGNUS_MODULATION
+    if n_stable > n_accurate and weak and budget >= 3 * _MAGNUS_FIRST:
+        samples = np.empty((_BALANCE_SAMPLES, 4, 4))
+        for k in range(_BALANCE_SAMPLES):
+            _load_matrix(math.cos(omega * k * period / _BALANCE_SAMPLES), m[0], m[1], m[2],
+                         d[0], d[1], samples[k])
+        ratio = _balance(samples)
+        n = _MAGNUS_FIRST
+        spent = n
+        coarse, log_det = _magnus_load(omega, m, d, ratio, n)
+        while spent + 2 * n <= budget:
+            n *= 2
+            spent += n
+            fine, log_det = _magnus_load(omega, m, d, ratio, n)
+            change = abs(fine - coarse)
+            if change / 15.0 <= e_tol and math.isfinite(fine):
+                liouville = np.nan
+                if period / n * rho <= _MAX_H_RHO:
+                    trace = _periodic_trace_integral(_shimmy_matrix, (row,), period, 4)
+                    liouville = abs(log_det - trace) / max(abs(trace), 1.0)
+                return fine + (fine - coarse) / 15.0, change / 15.0, n, 1, liouville, SWITCHED_OK
+            coarse = fine
+    n = n_rk
+    while n <= max_steps:
+        fine, coarse = _rk4_nested(omega, m, d, n)
+        if not (math.isfinite(fine) and math.isfinite(coarse)):
+            return np.nan, np.nan, n, 0, np.nan, SWITCHED_NOT_FINITE
+        estimate = abs(fine - coarse) / 15.0
+        if estimate <= e_tol:
+            return fine + (fine - coarse) / 15.0, estimate, n, 0, np.nan, SWITCHED_OK
+        # 4th order: the estimate scales like n^-4
+        grow = (estimate / (_RK4_TARGET * e_tol)) ** 0.25
+        n = 2 * int(math.ceil(0.5 * n * min(max(grow, 1.1), 4.0)))
+    return np.nan, np.nan, n, 0, np.nan, SWITCHED_NOT_CONVERGED
+
+
+@numba.njit(parallel=True, cache=True)
+def _shimmy_batch_switched(rows, e_tol, max_steps):
+    """``_switched_point`` for every row, in ``prange``."""
+    count = rows.shape[0]
+    e_max = np.empty(count)
+    estimate = np.empty(count)
+    steps = np.empty(count, dtype=np.int64)
+    method = np.empty(count, dtype=np.int64)
+    liouville = np.empty(count)
+    status = np.empty(count, dtype=np.int64)
+    for i in numba.prange(count):
+        (e_max[i], estimate[i], steps[i], method[i], liouville[i],
+         status[i]) = _switched_point(rows[i], e_tol, max_steps)
+    return e_max, estimate, steps, method, liouville, status
 
 
 def _shimmy_row(p, V0, T, N0, delta_N, omega):
@@ -1140,7 +1575,8 @@ def _on_grid(value, V0, T, name):
 
 
 def floquet_points(params: Parameters, V0, T, delta_N, omega, case: str = "A", *,
-                   e_tol: float = 1e-6, n_steps=None, liouville_tol: float = 1e-8):
+                   e_tol: float = 1e-6, n_steps=None, liouville_tol: float = 1e-8,
+                   kernel: str = "magnus"):
     """E_max (Eq. 31) at many points (V0_k, T_k, delta_N_k, omega_k), compiled, parallel.
 
     V0 (in/s), T (in), delta_N (lb), omega (rad/s) : arrays broadcast
@@ -1152,14 +1588,100 @@ def floquet_points(params: Parameters, V0, T, delta_N, omega, case: str = "A", *
         point (``shimmy_exponents`` does that for one point).  ``n_steps``
         (int or array) overrides the rule.
 
-    Every point runs ``batch_max_exponent`` (as its cached specialisation
-    ``_shimmy_batch_max_exponent``) with the generated matrix inside the
-    compiled A, N(t) computed there from the point's row.  Raises
-    ``LoadRangeError`` (first offending point) before computing anything, and
-    ``LiouvilleError`` if any point's Liouville error exceeds ``liouville_tol``.
+    kernel : ``"magnus"`` (default, the figures' kernel): every point runs
+        ``batch_max_exponent`` (as its cached specialisation
+        ``_shimmy_batch_max_exponent``) with the generated matrix inside the
+        compiled A, N(t) computed there from the point's row, and the
+        Liouville check.  ``"switched"``: the switched kernel (module
+        docstring), 4-6 times faster than ``"magnus"`` on the bench's
+        maps, E_max checked a posteriori at every point (``e_tol`` is then that check's bound;
+        ``n_steps`` is not accepted); use ``switched_points`` for its
+        per-point estimates and methods.
 
-    Returns ``(e_max, liouville_error, n_steps)``, arrays of the broadcast shape.
+    Raises ``LoadRangeError`` (first offending point) before computing
+    anything, and ``LiouvilleError`` if any point's Liouville error exceeds
+    ``liouville_tol`` (``"switched"``: where the check is made, see
+    ``switched_points``).
+
+    Returns ``(e_max, liouville_error, n_steps)``, arrays of the broadcast shape
+    (``"switched"``: ``liouville_error`` NaN where no check is made).
     """
+    if kernel == "switched":
+        if n_steps is not None:
+            raise ParameterError("n_steps cannot be given with kernel='switched' "
+                                 "(it chooses its steps per point)")
+        result = switched_points(params, V0, T, delta_N, omega, case, e_tol=e_tol,
+                                 liouville_tol=liouville_tol)
+        return result["e_max"], result["liouville_error"], result["n_steps"]
+    if kernel != "magnus":
+        raise ParameterError(f"kernel = {kernel!r} is not one of magnus, switched")
+    rows, shape = _point_rows(params, V0, T, delta_N, omega, case)
+    periods = 2.0 * np.pi / rows[:, 4]
+    if n_steps is None:
+        steps = _shimmy_batch_default_steps(rows, periods, float(e_tol))
+    else:
+        steps = np.broadcast_to(np.asarray(n_steps, dtype=np.int64), shape).ravel().copy()
+        if not np.all(steps >= 1):
+            raise ParameterError("n_steps must be at least 1")
+    e_max, error = _shimmy_batch_max_exponent(rows, periods, steps)
+    worst = int(np.argmax(np.where(np.isfinite(error), error, np.inf)))
+    if not error[worst] <= liouville_tol:
+        raise LiouvilleError(
+            f"Liouville check failed at V0 = {rows[worst, 0]:.6g} in/s, T = {rows[worst, 1]:.6g} in, "
+            f"omega = {rows[worst, 4]:.6g} rad/s: error {error[worst]:.3g} > {liouville_tol:.3g} "
+            f"with {steps[worst]} steps per period")
+    return e_max.reshape(shape), error.reshape(shape), steps.reshape(shape)
+
+
+_SWITCHED_FAILURES = {
+    SWITCHED_NOT_CONVERGED: "E_max did not converge within max_steps RK4 steps",
+    SWITCHED_STRUCTURE: "[B] is not quadratic in N with row 2 over C1(N) (Eq. 22 changed?)",
+    SWITCHED_NOT_FINITE: "the monodromy is not finite",
+    SWITCHED_LIOUVILLE: "the Liouville check failed",
+}
+
+
+def switched_points(params: Parameters, V0, T, delta_N, omega, case: str = "A", *,
+                    e_tol: float = 1e-6, liouville_tol: float = 1e-8,
+                    max_steps: int = 1 << 22) -> dict:
+    """E_max (Eq. 31) at many points with the switched kernel (module docstring).
+
+    Arguments as ``floquet_points``.  Every point is checked a posteriori:
+    ``estimate`` <= ``e_tol`` (1/s) -- for RK4 points |E_h - E_2h| / 15 of
+    the nested coarse run (the returned value is the Richardson value
+    E_h + (E_h - E_2h) / 15, more accurate than the estimate says), for
+    Magnus points |E_h - E_2h| / 15 of two step-doubled runs (the returned
+    value is again the Richardson value).  Magnus points short enough for it (h rho <= 8) also
+    pass the Liouville check (``liouville_tol``); RK4 does not preserve
+    det W, so RK4 points have no Liouville check (NaN).
+
+    Returns a dict of arrays of the broadcast shape: ``e_max`` (1/s),
+    ``estimate`` (1/s), ``n_steps`` (fine steps per period), ``method``
+    ("rk4" or "magnus"), ``liouville_error``.  Raises ``LoadRangeError``
+    first as ``floquet_points``, and ``RuntimeError`` naming the first point
+    whose check could not be met (``max_steps`` fine RK4 steps).
+    """
+    rows, shape = _point_rows(params, V0, T, delta_N, omega, case)
+    e_max, estimate, steps, method, liouville, status = _shimmy_batch_switched(
+        rows, float(e_tol), int(max_steps))
+    checked = np.isfinite(liouville)
+    status = np.where((status == SWITCHED_OK) & checked & ~(liouville <= liouville_tol),
+                      SWITCHED_LIOUVILLE, status)
+    if np.any(status != SWITCHED_OK):
+        i = int(np.flatnonzero(status != SWITCHED_OK)[0])
+        raise RuntimeError(
+            f"switched Floquet kernel failed at V0 = {rows[i, 0]:.6g} in/s, T = {rows[i, 1]:.6g} in, "
+            f"delta_N = {rows[i, 3]:.6g} lb, omega = {rows[i, 4]:.6g} rad/s: "
+            f"{_SWITCHED_FAILURES[int(status[i])]}")
+    return {"e_max": e_max.reshape(shape), "estimate": estimate.reshape(shape),
+            "n_steps": steps.reshape(shape),
+            "method": np.where(method == 1, "magnus", "rk4").reshape(shape),
+            "liouville_error": liouville.reshape(shape)}
+
+
+def _point_rows(params, V0, T, delta_N, omega, case):
+    """(rows [V0, T, N0, delta_N, omega, *p] (m, k), broadcast shape) of
+    ``floquet_points``' arguments, checked (``validity.check_shimmy_cycle``)."""
     model = case_parameters(params, case)
     arrays = [np.asarray(x, dtype=float) for x in (V0, T, delta_N, omega) if not callable(x)]
     try:
@@ -1176,25 +1698,12 @@ def floquet_points(params: Parameters, V0, T, delta_N, omega, case: str = "A", *
     rows = np.empty((V0.size, _ROW_HEAD + p.size))
     rows[:, 0], rows[:, 1], rows[:, 2] = V0.ravel(), T.ravel(), model.N0
     rows[:, 3], rows[:, 4], rows[:, _ROW_HEAD:] = dN.ravel(), om.ravel(), p
-    periods = 2.0 * np.pi / rows[:, 4]
-    if n_steps is None:
-        steps = _shimmy_batch_default_steps(rows, periods, float(e_tol))
-    else:
-        steps = np.broadcast_to(np.asarray(n_steps, dtype=np.int64), V0.shape).ravel().copy()
-        if not np.all(steps >= 1):
-            raise ParameterError("n_steps must be at least 1")
-    e_max, error = _shimmy_batch_max_exponent(rows, periods, steps)
-    worst = int(np.argmax(np.where(np.isfinite(error), error, np.inf)))
-    if not error[worst] <= liouville_tol:
-        raise LiouvilleError(
-            f"Liouville check failed at V0 = {rows[worst, 0]:.6g} in/s, T = {rows[worst, 1]:.6g} in, "
-            f"omega = {rows[worst, 4]:.6g} rad/s: error {error[worst]:.3g} > {liouville_tol:.3g} "
-            f"with {steps[worst]} steps per period")
-    return e_max.reshape(shape), error.reshape(shape), steps.reshape(shape)
+    return rows, shape
 
 
 def floquet_map(params: Parameters, V0_grid, T_grid, delta_N, omega, case: str = "A",
-                *, e_tol: float = 1e-6, n_steps=None, liouville_tol: float = 1e-8):
+                *, e_tol: float = 1e-6, n_steps=None, liouville_tol: float = 1e-8,
+                kernel: str = "magnus"):
     """E_max (Eq. 31) over a (T, V0) grid: ``floquet_points`` on the mesh.
 
     V0_grid (in/s), T_grid (in) : 1-D grids.
@@ -1202,7 +1711,7 @@ def floquet_map(params: Parameters, V0_grid, T_grid, delta_N, omega, case: str =
         (len(T_grid), len(V0_grid)), or callables ``f(V0, T) -> float``
         (called once per point), e.g. ``omega = lambda V0, T: V0 / params.R_e``
         and ``delta_N`` from ``loads.normal_load`` (see ``source_load``).
-    case, e_tol, n_steps, liouville_tol : as for ``floquet_points``.
+    case, e_tol, n_steps, liouville_tol, kernel : as for ``floquet_points``.
 
     Returns an ``xarray.Dataset`` with dims (T, V0): ``E_max`` (1/s),
     ``liouville_error``, ``n_steps``, ``delta_N`` (lb), ``omega`` (rad/s).
@@ -1217,7 +1726,8 @@ def floquet_map(params: Parameters, V0_grid, T_grid, delta_N, omega, case: str =
     dN = _on_grid(delta_N, V0, T, "delta_N")
     om = _on_grid(omega, V0, T, "omega")
     e_max, error, steps = floquet_points(params, V0, T, dN, om, case, e_tol=e_tol,
-                                         n_steps=n_steps, liouville_tol=liouville_tol)
+                                         n_steps=n_steps, liouville_tol=liouville_tol,
+                                         kernel=kernel)
     dims = ("T", "V0")
     return xr.Dataset(
         {"E_max": (dims, e_max, {"units": "1/s", "long_name": "E_max (Eq. 31)"}),
@@ -1226,7 +1736,8 @@ def floquet_map(params: Parameters, V0_grid, T_grid, delta_N, omega, case: str =
          "delta_N": (dims, dN, {"units": "lb"}),
          "omega": (dims, om, {"units": "rad/s"})},
         coords={"T": ("T", T_grid, {"units": "in"}), "V0": ("V0", V0_grid, {"units": "in/s"})},
-        attrs={"case": case, "N0": params.N0, "e_tol": e_tol, "liouville_tol": liouville_tol})
+        attrs={"case": case, "N0": params.N0, "e_tol": e_tol, "liouville_tol": liouville_tol,
+               "kernel": kernel})
 
 
 def source_load(params: Parameters, source: str):
