@@ -488,3 +488,22 @@ def test_property_floquet_exponents_are_refused_or_finite_and_agree(V0, T, ratio
     xi = np.abs(np.linalg.eigvals(result.floquet.W)).max()
     assert result.e_max == pytest.approx(math.log(xi) / result.period, abs=1e-9)
     assert result.stable == (result.e_max < 0)
+
+
+def test_floquet_batches_report_mu1_changing_sign():
+    """delta_N = 800 lb about 3100 lb reaches below mu1 = 0 at
+    3100 - 8900/12.129 = 2366.2 lb: floquet_map records the load and warns,
+    as shimmy_exponents reports it for one point; a cycle that keeps mu1 > 0
+    (delta_N = 300 lb) is NaN there and silent."""
+    import warnings
+
+    from wheelshimmy.floquet import floquet_map
+
+    zero = 3100 - 8900 / 12.129
+    with pytest.warns(validity.Mu1SignChange, match="N = 2366.2"):
+        ds = floquet_map(PAPER, [2000.0], [4.0, 5.0], 800.0, 200.0, n_steps=256)
+    assert ds["mu1_zero"].values == pytest.approx(np.full((2, 1), zero), rel=1e-12)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", validity.Mu1SignChange)
+        ds = floquet_map(PAPER, [2000.0], [4.0], 300.0, 200.0, n_steps=256)
+    assert np.isnan(ds["mu1_zero"].values).all()

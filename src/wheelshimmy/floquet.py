@@ -212,7 +212,7 @@ from scipy import integrate
 from .generated import reduced_model as _reduced
 from .linear import _characteristic_polynomial, _quartic_shimmy_roots
 from .params import ParameterError, Parameters
-from .validity import LoadRangeError, check_shimmy_cycle
+from .validity import LoadRangeError, check_shimmy_cycle, warn_mu1_sign_change
 
 __all__ = [
     "FloquetResult",
@@ -1693,7 +1693,7 @@ def _point_rows(params, V0, T, delta_N, omega, case):
     T = np.broadcast_to(np.asarray(T, dtype=float), shape)
     dN = _on_grid(delta_N, V0, T, "delta_N")
     om = _on_grid(omega, V0, T, "omega")
-    check_shimmy_cycle(model, V0, T, dN, om, case)
+    warn_mu1_sign_change(check_shimmy_cycle(model, V0, T, dN, om, case), V0)
     p = model.vector(_P_NAMES)
     rows = np.empty((V0.size, _ROW_HEAD + p.size))
     rows[:, 0], rows[:, 1], rows[:, 2] = V0.ravel(), T.ravel(), model.N0
@@ -1714,7 +1714,10 @@ def floquet_map(params: Parameters, V0_grid, T_grid, delta_N, omega, case: str =
     case, e_tol, n_steps, liouville_tol, kernel : as for ``floquet_points``.
 
     Returns an ``xarray.Dataset`` with dims (T, V0): ``E_max`` (1/s),
-    ``liouville_error``, ``n_steps``, ``delta_N`` (lb), ``omega`` (rad/s).
+    ``liouville_error``, ``n_steps``, ``delta_N`` (lb), ``omega`` (rad/s),
+    ``mu1_zero`` (lb: the load where mu1 of Eq. 22 changes sign inside the
+    point's load cycle, NaN where it keeps its sign; such points also raise
+    a `validity.Mu1SignChange` warning).
     """
     import xarray as xr
 
@@ -1728,9 +1731,13 @@ def floquet_map(params: Parameters, V0_grid, T_grid, delta_N, omega, case: str =
     e_max, error, steps = floquet_points(params, V0, T, dN, om, case, e_tol=e_tol,
                                          n_steps=n_steps, liouville_tol=liouville_tol,
                                          kernel=kernel)
+    mu1_zero = check_shimmy_cycle(case_parameters(params, case), V0, T, dN, om, case).mu1_zero
     dims = ("T", "V0")
     return xr.Dataset(
         {"E_max": (dims, e_max, {"units": "1/s", "long_name": "E_max (Eq. 31)"}),
+         "mu1_zero": (dims, np.broadcast_to(mu1_zero, V0.shape),
+                      {"units": "lb", "long_name": "load where mu1 (Eq. 22) changes sign in the cycle",
+                       "description": "NaN where mu1 keeps its sign over the load cycle"}),
          "liouville_error": (dims, error),
          "n_steps": (dims, steps),
          "delta_N": (dims, dN, {"units": "lb"}),

@@ -87,6 +87,7 @@ import os
 import shutil
 import time
 import uuid
+import warnings
 import zipfile
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -192,8 +193,12 @@ def _floquet_block(definition: SweepDefinition, params: Parameters, start: int, 
     index = np.unravel_index(np.arange(start, stop), tuple(definition.coord(a).size for a in axes))
     dN, omega, T, V0 = (definition.coord(a)[i] for a, i in zip(axes, index))
     options = definition.option_dict
-    e_max, error, steps = floquet.floquet_points(
-        params, V0, T, dN, omega, options["case"], e_tol=options["e_tol"], liouville_tol=np.inf)
+    with warnings.catch_warnings():           # recorded in mu1_zero instead
+        warnings.simplefilter("ignore", validity.Mu1SignChange)
+        e_max, error, steps = floquet.floquet_points(
+            params, V0, T, dN, omega, options["case"], e_tol=options["e_tol"], liouville_tol=np.inf)
+    mu1_zero = validity.check_shimmy_cycle(floquet.case_parameters(params, options["case"]),
+                                           V0, T, dN, omega, options["case"]).mu1_zero
     accurate = error <= options["liouville_tol"]
     finite = np.isfinite(e_max)
     status = np.where(~finite, validity.Status.NOT_FINITE,
@@ -201,6 +206,7 @@ def _floquet_block(definition: SweepDefinition, params: Parameters, start: int, 
     return {"E_max": np.where(accurate & finite, e_max, np.nan),
             "liouville_error": error,
             "n_steps": steps.astype(np.int32),
+            "mu1_zero": np.broadcast_to(mu1_zero, e_max.shape).astype(np.float64),
             "status": status.astype(np.int8)}
 
 
@@ -252,6 +258,10 @@ QUANTITIES: dict[str, Quantity] = {
                                 "description": "NaN where the Liouville error exceeds liouville_tol"}),
          "liouville_error": (np.float64, {"units": "1", "long_name": "relative Liouville error"}),
          "n_steps": (np.int32, {"units": "1", "long_name": "Magnus steps per period"}),
+         "mu1_zero": (np.float64, {"units": "lb",
+                                   "long_name": "load where mu1 (Eq. 22) changes sign in the cycle",
+                                   "description": "NaN where mu1 keeps its sign over the load cycle "
+                                                  "(a sign change is allowed by Eq. 24)"}),
          "status": (np.int8, validity.status_attrs())},
         {"case": "A", "e_tol": 1e-6, "liouville_tol": 1e-8}, 1 << 11, _floquet_block),
     "orbit": Quantity(

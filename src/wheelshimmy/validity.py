@@ -95,6 +95,30 @@ class LoadRangeError(OutOfDomainError):
     """
 
 
+class Mu1SignChange(UserWarning):
+    """mu1 (Eq. 22) changes sign inside the load cycle of some points of a
+    batch (allowed: Eq. 24 stays regular; the aligning torque then turns
+    the wheel away from the slip over part of the cycle).  The batch APIs
+    warn with this and record the load (``mu1_zero``) where they can."""
+
+
+def warn_mu1_sign_change(cycle: "LoadCycle", V0) -> None:
+    """Warn (`Mu1SignChange`) when mu1 changes sign at any point of a batch's
+    load cycles: how many points, and the first one's load and speed."""
+    import warnings
+
+    zero = np.asarray(cycle.mu1_zero, dtype=float).ravel()
+    crossed = np.isfinite(zero)
+    if crossed.any():
+        i = int(np.flatnonzero(crossed)[0])
+        speed = float(np.broadcast_to(np.asarray(V0, dtype=float), np.shape(cycle.mu1_zero)).ravel()[i])
+        warnings.warn(Mu1SignChange(
+            f"mu1 (Eq. 22) changes sign inside the load cycle at {int(crossed.sum())} of "
+            f"{zero.size} points (first: at N = {zero[i]:.6g} lb, V0 = {speed:.6g} in/s); "
+            "allowed by Eq. 24, the aligning torque reverses over part of the cycle"),
+            stacklevel=3)
+
+
 class Status(IntEnum):
     """Per-point status of a sweep (the Dataset variable ``status``)."""
 
