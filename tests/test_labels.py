@@ -1,6 +1,8 @@
 """Labels tell the truth: a user's parameter file is named in every output,
 with the tire data it used, and never called the paper's "reference case"
-or "Table 2"; the paper's own set still is."""
+or "Table 2" (not even in the report of ``reproduce``, which quotes the
+paper, nor in ``params --explain``, which gives the paper's values); the
+paper's own set still is."""
 import re
 from pathlib import Path
 
@@ -49,9 +51,12 @@ COMMANDS = [
     ["check", "--speeds", "100:3000:60"],
     ["floquet", "--V0", "1000", "--T", "6", "--delta-N", "200"],
     ["params"],
+    ["params", "--explain"],
     ["fit-tire", str(Path(__file__).resolve().parents[1] / "parameters" / "tire-example.csv")],
     ["simulate", "--t-end", "0.05", "--out", "{tmp}/sim.csv"],
     ["figures", "--only", "9", "--out", "{tmp}/figs"],
+    # every claim is evaluated (on the user's set), the report quotes the paper
+    ["reproduce", "--only", "9", "--out", "{tmp}/report", "--no-progress"],
 ]
 
 
@@ -62,13 +67,20 @@ def test_a_users_file_is_named_and_never_called_the_papers(tmp_path, capsys, fig
         args = [a.replace("{tmp}", str(tmp_path)) for a in command]
         assert main([*args, "--params", str(path)]) == 0, command
         captured = capsys.readouterr()
-        outputs.append((command[0], captured.out + captured.err))
-        if command[0] not in ("params", "fit-tire", "figures"):
+        outputs.append((" ".join(command[:2]) if command[0] == "params" else command[0],
+                        captured.out + captured.err))
+        if command[0] not in ("params", "fit-tire", "figures", "reproduce") or "--explain" in command:
             assert "parameter set: mine; tire: mine.toml [tire]" in captured.out, command
-    written = [(p.name, p.read_text()) for p in tmp_path.rglob("*") if p.suffix in (".csv", ".toml")
-               and p != path]
+    written = [(p.name, p.read_text()) for p in tmp_path.rglob("*")
+               if p.suffix in (".csv", ".toml", ".md", ".html", ".json") and p != path]
     assert any(name == "sim.csv" for name, _ in written)
     assert any(name.startswith("fig09") for name, _ in written)
+    report = (tmp_path / "report" / "report.md").read_text()
+    assert "parameter set: mine; tire: mine.toml [tire]" in report
+    assert "Fig. 9. Stability Diagram, Perfect Wheel" in report      # the paper's title, in general words
+    assert "| Fig. 9 |" in report and "C_v-units" in report          # the claims and the errata are there
+    explained = next(text for name, text in outputs if name == "params --explain")
+    assert "the paper's tire data (Smiley [16])" in explained         # the paper's K_T, named in words
     for name, text in outputs + written + [("figure texts", "\n".join(figure_texts))]:
         match = FORBIDDEN.search(text)
         assert match is None, f"{name}: {match.group(0)!r} in {text[max(0, match.start() - 80):match.end() + 40]!r}"
@@ -81,3 +93,15 @@ def test_the_papers_set_keeps_its_words(capsys):
     out = capsys.readouterr().out
     assert "parameter set: paper reference case; tire: Table 2" in out
     assert "reference case at V0" in out
+    assert main(["params", "--explain"]) == 0
+    assert "1350.0 lb/in (Table 2 (Smiley [16]))" in capsys.readouterr().out
+
+
+def test_a_missing_key_of_a_users_file_names_the_papers_value_in_words(tmp_path, capsys):
+    path = _users_file(tmp_path)
+    path.write_text("\n".join(line for line in path.read_text().splitlines()
+                              if not line.startswith("K_T ")) + "\n")
+    assert main(["stability", "--params", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "missing parameter 'K_T' (lb/in; the paper's value: the paper's tire data" in err
+    assert FORBIDDEN.search(err) is None

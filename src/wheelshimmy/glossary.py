@@ -38,8 +38,10 @@ def explain_text(params: Parameters) -> str:
         if info.sign:
             details.append(f"Sign: {info.sign}.")
         paper = getattr(Parameters.paper(), name)
+        # A user's set names the paper's values' source in words (issue 14, section 4).
+        source = info.source if params.is_paper else info.source_in_words
         details.append(f"Allowed: {info.rule.text}. Typical: {info.typical}. "
-                       f"Paper's value: {paper!r} {info.units} ({info.source}).")
+                       f"Paper's value: {paper!r} {info.units} ({source}).")
         for detail in details:
             lines += textwrap.wrap(detail, _WIDTH, initial_indent="      ",
                                    subsequent_indent="        ")

@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import numbers
+import re
 import tomllib
 from dataclasses import dataclass, field
 from functools import partial
@@ -67,6 +68,13 @@ class FieldInfo:
     si_units: str = ""
     typical: str = ""
 
+    @property
+    def source_in_words(self) -> str:
+        """`source` in `general_words` ("Table 2 (Smiley [16])" -> "the
+        paper's tire data (Smiley [16])"), for the outputs of a user's
+        parameter set."""
+        return general_words(self.source)
+
 
 REQUIRED_INFO = ("units", "source", "meaning", "where", "si_units", "typical")
 """The `FieldInfo` entries every field must fill (a test checks them)."""
@@ -104,6 +112,27 @@ PAPER_NAME = "paper reference case"
 
 PAPER_AS_PRINTED_NAME = "paper as printed (Tables 1 and 2 verbatim)"
 """The name of `Parameters.paper_as_printed`."""
+
+
+_GENERAL_WORDS = ((re.compile(r"\bTables? [12]'s\b", re.I), "the paper's"),
+                  (re.compile(r"\bTables 1 and 2\b", re.I), "the paper's gear and tire data"),
+                  (re.compile(r"\bTable 1\b", re.I), "the paper's gear data"),
+                  (re.compile(r"\bTable 2\b", re.I), "the paper's tire data"),
+                  (re.compile(r"\bReference Case\b"), "Perfect Wheel"),
+                  (re.compile(r"\breference case\b", re.I), "perfect wheel"))
+
+
+def general_words(text: str) -> str:
+    """``text`` (the paper's words) with the paper's names of its own gear
+    replaced by general ones: "reference case" -> "perfect wheel" (a
+    perfect wheel on a flat road at constant load), "Table 1" / "Table 2"
+    -> "the paper's gear data" / "the paper's tire data", "Table 2's C_v"
+    -> "the paper's C_v".  The outputs of a user's parameter set quote the
+    paper in these words: they never call the user's gear "the reference
+    case" or its tire "Table 2" (issue 14, section 4)."""
+    for pattern, words in _GENERAL_WORDS:
+        text = pattern.sub(words, text)
+    return text
 
 
 class TireConstants(NamedTuple):
@@ -763,7 +792,8 @@ def _fields_from_table(table: dict) -> dict:
         if name not in table:
             alternative = " (or nu_deg)" if name == "nu" else ""
             raise ParameterError(
-                f"missing parameter {name!r}{alternative} ({info.units}, {info.source}): "
+                f"missing parameter {name!r}{alternative} ({info.units}; the paper's value: "
+                f"{info.source_in_words}): "
                 f"the {info.meaning}")
         args[name] = _value_in_paper_units(name, table[name], info, system)
     return args

@@ -37,7 +37,7 @@ from pathlib import Path
 from . import claims as claims_module
 from .cli import UsageError, command, output_dir
 from .figures import FIGURES, write_atomically
-from .params import ParameterError, Parameters
+from .params import ParameterError, Parameters, general_words
 
 PAPER_TITLE = ("The Wheel Shimmy Problem: Its Relationship to Wheel and Road Irregularities")
 REPO_ROOT = Path(__file__).resolve().parents[2]
@@ -108,13 +108,32 @@ CAPTIONS: dict[str, Caption] = {
 without figures (`figures_longitudinal`)."""
 
 
-def figure_heading(key: str) -> str:
+GENERAL_WORDS = ("Where the paper names its own gear, this report uses general words "
+                 "(`params.general_words`): \"the perfect wheel\" is a gear with a perfect wheel "
+                 "on a flat road at the constant load N0 ([B] of Eq. 24), and \"the paper's gear "
+                 "data\" and \"the paper's tire data\" are the paper's printed tables of the "
+                 "gear's and the tire's constants.")
+"""The sentence of a user's report that says how `in_words_for` words things."""
+
+
+def in_words_for(params: Parameters | None, text: str) -> str:
+    """``text`` (a caption, a claim, an erratum: the paper's words) as the
+    report on ``params`` shows it: unchanged for the paper's own sets, in
+    `params.general_words` for any other, so that a user's gear is never
+    called the paper's (issue 14, section 4)."""
+    return text if params is None or params.is_paper else general_words(text)
+
+
+def figure_heading(key: str, params: Parameters | None = None) -> str:
     """The heading of a figure in the report: "Fig. 9. Stability Diagram, ..."
-    for the paper's figures, the title alone for ours."""
+    for the paper's figures, the title alone for ours; in the words for
+    ``params`` (`in_words_for`)."""
     caption = CAPTIONS.get(key)
     if not key.isdigit():
-        return caption.title if caption else f"Figure {key}"
-    return f"Fig. {key}. {caption.title}" if caption else f"Fig. {key}"
+        heading = caption.title if caption else f"Figure {key}"
+    else:
+        heading = f"Fig. {key}. {caption.title}" if caption else f"Fig. {key}"
+    return in_words_for(params, heading)
 
 
 # =============================================================================
@@ -401,18 +420,23 @@ def _in_figure_order(results: list) -> list:
                                           _figure_sort_key(c.spec.figure or ""), order.get(c.id, 0)))
 
 
-def claims_rows(results: list) -> list[list[str]]:
+def claims_rows(results: list, params: Parameters | None = None) -> list[list[str]]:
     """The claims table, in figure order: id, figure, the paper's statement,
-    measured value, criterion, result (PASS/FAIL/ERROR), detail."""
+    measured value, criterion, result (PASS/FAIL/ERROR), detail; in the
+    words for ``params`` (`in_words_for`; a known deviation is one on the
+    paper's gear, which a user's report says)."""
     rows = []
+    known = ("Known deviation" if params is None or params.is_paper
+             else "Known deviation on the paper's gear")
     for c in _in_figure_order(results):
         measured = _measured(c)
         detail = c.error or c.detail
         if c.spec.deviation:
-            detail = f"{detail}. Known deviation: {c.spec.deviation}"
+            detail = f"{detail}. {known}: {c.spec.deviation}"
         figure = ("model" if not c.spec.figure else
                   f"Fig. {c.spec.figure}" if c.spec.figure.isdigit() else c.spec.figure)
-        rows.append([f"`{c.id}`", figure, c.spec.text, measured, c.criterion or "-", c.status, detail])
+        rows.append([f"`{c.id}`", figure, in_words_for(params, c.spec.text), measured,
+                     c.criterion or "-", c.status, in_words_for(params, detail)])
     return rows
 
 
@@ -436,9 +460,15 @@ def build_report(params: Parameters, params_source: str, out_dir: Path, figure_r
     doc.text(f"Paper: \"{PAPER_TITLE}\". Parameters: {params_source}; {params.header}. "
              "Paper units: in, lb, s, rad.")
     if not params.is_paper:
-        doc.text(f"The captions, claims and errata below quote the paper, whose gear and tire "
-                 f"(Tables 1 and 2) are not those of {params.label}; the figures and numbers are "
-                 f"computed from {params.label}.")
+        name = f"parameter set `{params.label}`"
+        doc.text(f"The figures and every number below are computed from the {name}. The "
+                 "captions (\"The paper: ...\") and the claims' statements say what the paper found "
+                 "for its own gear. Each claim is evaluated on the " + name + ": the paper's "
+                 "statement, measured with the same functions, grids and criteria (at the points, "
+                 "trails and imbalance of the paper's figures, in/s and in), so PASS says that the "
+                 "paper's finding holds for this set too and FAIL that it does not; a known "
+                 "deviation is a claim that fails on the paper's gear itself. The errata concern "
+                 "the paper's printed equations and tables, whatever the gear. " + GENERAL_WORDS)
     made = [k for k in keys if k in runs and runs[k].error is None]
     summary = [f"Figures made: {len(made)} ({', '.join(made) or 'none'})."]
     missing = [k for k in keys if k not in runs and k not in skipped]
@@ -450,8 +480,9 @@ def build_report(params: Parameters, params_source: str, out_dir: Path, figure_r
     if broken:
         summary.append(f"Figures that failed: {', '.join(broken)}.")
     summary.append(f"Claims: {passed} PASS, {failed} FAIL"
-                   + (f" ({len(deviations)} of them known deviations, explained in the table)"
-                      if deviations else "")
+                   + (f" ({len(deviations)} of them known deviations"
+                      + ("" if params.is_paper else " of the paper's gear")
+                      + ", explained in the table)" if deviations else "")
                    + (f", {errors} could not be evaluated" if errors else "") + ".")
     if seconds_total is not None:
         summary.append(f"Wall time: {seconds_total:.1f} s.")
@@ -463,9 +494,9 @@ def build_report(params: Parameters, params_source: str, out_dir: Path, figure_r
         by_figure.setdefault(c.spec.figure, []).append(c)
     for key in keys:
         caption = CAPTIONS.get(key)
-        doc.heading(3, figure_heading(key), f"fig{key}")
+        doc.heading(3, figure_heading(key, params), f"fig{key}")
         if caption:
-            doc.text(f"The paper: {caption.paper}")
+            doc.text(f"The paper: {in_words_for(params, caption.paper)}")
         run = runs.get(key)
         if run is None:
             doc.text("Not produced in this run: " + ("not requested (`--only`)." if key in skipped
@@ -476,17 +507,17 @@ def build_report(params: Parameters, params_source: str, out_dir: Path, figure_r
             function = FIGURES.get(key)
             if function is not None and inspect.getdoc(function):
                 what = " ".join(inspect.getdoc(function).split("\n\n")[0].split())
-                doc.text(f"Here: {what}")
+                doc.text(f"Here: {in_words_for(params, what)}")
             for path in run.paths:
                 if path.suffix == ".png":
-                    doc.image(path, _relative(path, out_dir), figure_heading(key))
+                    doc.image(path, _relative(path, out_dir), figure_heading(key, params))
             data = [p for p in run.paths if p.suffix != ".png"]
             if data:
                 doc.text("Data: " + ", ".join(f"[{p.name}]({_relative(p, out_dir)})" for p in data)
                          + f". Made in {run.seconds:.1f} s.")
         for c in by_figure.get(key, []):
             doc.text(f"Claim `{c.id}`: {c.status} (measured {_measured(c)}; criterion "
-                     f"{c.criterion or '-'}). {c.spec.text}")
+                     f"{c.criterion or '-'}). {in_words_for(params, c.spec.text)}")
 
     doc.heading(2, "Claims", "claims")
     doc.text("Every statement of the paper the tests check, measured with the package's public "
@@ -494,22 +525,26 @@ def build_report(params: Parameters, params_source: str, out_dir: Path, figure_r
              "Kind `model` rows are physical laws the model must obey. A known deviation is a "
              "claim our reproduction does not confirm; the tests assert that it still fails.")
     doc.table(["claim", "figure", "the paper says", "measured", "criterion", "result", "how"],
-              claims_rows(results))
+              claims_rows(results, params))
 
     doc.heading(2, "Errata found by the audit", "errata")
+    def words(text: str) -> str:
+        return in_words_for(params, text)
+
     if errata.errata:
         doc.table(["id", "equation", "class", "reason"],
-                  [[f"`{e.get('id', '-')}`", _equations(e), str(e.get("class", "-")), _reason(e)]
-                   for e in errata.errata])
+                  [[f"`{e.get('id', '-')}`", words(_equations(e)), str(e.get("class", "-")),
+                    words(_reason(e))] for e in errata.errata])
     if errata.conventions:
         doc.text("Conventions (differences of notation, not errors):")
         doc.table(["id", "equation", "reason"],
-                  [[f"`{e.get('id', '-')}`", _equations(e), _reason(e)] for e in errata.conventions])
+                  [[f"`{e.get('id', '-')}`", words(_equations(e)), words(_reason(e))]
+                   for e in errata.conventions])
     if errata.readings:
         doc.text("Readings of OCR glyphs:")
         doc.table(["printed", "read as", "equation", "reason"],
-                  [[str(e.get("printed", "-")), str(e.get("read_as", "-")), _equations(e), _reason(e)]
-                   for e in errata.readings])
+                  [[str(e.get("printed", "-")), str(e.get("read_as", "-")), words(_equations(e)),
+                    words(_reason(e))] for e in errata.readings])
     if errata.note:
         doc.text(errata.note)
     doc.text("The full term-by-term comparison is `derivation/AUDIT.md` (`make audit`); the code "
@@ -524,7 +559,7 @@ def build_report(params: Parameters, params_source: str, out_dir: Path, figure_r
     doc.code(_parameter_file(params), "the parameter file of this run")
 
     doc.heading(2, "Timings", "timings")
-    rows = [[figure_heading(run.key), f"{run.seconds:.1f}", "failed" if run.error else "ok"]
+    rows = [[figure_heading(run.key, params), f"{run.seconds:.1f}", "failed" if run.error else "ok"]
             for run in sorted(figure_runs, key=lambda r: _figure_sort_key(r.key))]
     rows.append(["claims", f"{sum(c.seconds for c in results):.1f}", f"{len(results)} claims"])
     doc.table(["step", "seconds", ""], rows)
@@ -542,13 +577,17 @@ def _write_text(path: Path, text: str) -> Path:
     return write_atomically(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))
 
 
-def claims_json(results: list) -> str:
-    """The claims table as JSON (a list of objects)."""
+def claims_json(results: list, params: Parameters | None = None) -> str:
+    """The claims table as JSON (a list of objects), in the words for
+    ``params`` (`in_words_for`)."""
+    def words(text):
+        return text if text is None else in_words_for(params, text)
+
     return json.dumps([{"id": c.id, "figure": c.spec.figure, "kind": c.spec.kind,
-                        "text": c.spec.text, "value": None if math.isnan(c.value) else c.value,
+                        "text": words(c.spec.text), "value": None if math.isnan(c.value) else c.value,
                         "unit": c.unit, "criterion": c.criterion, "status": c.status,
-                        "expected": c.spec.expected, "deviation": c.spec.deviation,
-                        "detail": c.detail, "error": c.error, "seconds": round(c.seconds, 3)}
+                        "expected": c.spec.expected, "deviation": words(c.spec.deviation),
+                        "detail": words(c.detail), "error": c.error, "seconds": round(c.seconds, 3)}
                        for c in results], indent=2) + "\n"
 
 
@@ -565,7 +604,7 @@ def write_report(doc: Document, results: list, params: Parameters, out_dir: Path
     """Write report.md, report.html, claims.json and parameters.toml into
     ``out_dir`` (each atomically); the paths."""
     return [_write_text(out_dir / "parameters.toml", _parameter_file(params)),
-            _write_text(out_dir / "claims.json", claims_json(results)),
+            _write_text(out_dir / "claims.json", claims_json(results, params)),
             _write_text(out_dir / "report.md", render_markdown(doc)),
             _write_text(out_dir / "report.html", render_html(doc, "wheelshimmy reproduction report"))]
 
