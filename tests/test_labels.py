@@ -105,3 +105,19 @@ def test_a_missing_key_of_a_users_file_names_the_papers_value_in_words(tmp_path,
     err = capsys.readouterr().err
     assert "missing parameter 'K_T' (lb/in; the paper's value: the paper's tire data" in err
     assert FORBIDDEN.search(err) is None
+
+
+def test_an_edited_copy_of_the_paper_file_is_not_called_the_papers(tmp_path, capsys):
+    """paper.toml copied, K_s changed, its name kept: not the paper's gear,
+    so neither "reference case" nor "Table 2"; the paper's own cases (other
+    speeds, trails, irregularities) stay the paper's."""
+    path = tmp_path / "q.toml"
+    path.write_text(Path("parameters/paper.toml").read_text().replace("K_s = 750.0", "K_s = 900.0"))
+    params = Parameters.from_toml(path)
+    assert params.K_s == 900.0 and not params.is_paper
+    assert main(["stability", "--params", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "edited copy of the paper's parameters" in out
+    assert "reference case" not in out.lower() and "table 2" not in out.lower()
+    assert Parameters.paper().replace(V0=2260.0, T=4.5, e1=0.25).is_paper
+    assert not Parameters.paper().replace(C_D=10.0).is_paper

@@ -8,7 +8,7 @@ from __future__ import annotations
 import textwrap
 from itertools import groupby
 
-from .params import DERIVED, FIELD_INFO, Parameters
+from .params import DERIVED, FIELD_INFO, PAPER_NAMES, Parameters
 
 _WIDTH = 88
 
@@ -62,7 +62,7 @@ def params_text(params: Parameters, units: str = "paper") -> str:
     header = f"parameter set: {params.label}\ntire: {params.tire_label}"
     # Without the paper's name: a copy edited into a user's gear must not
     # call itself the paper's reference case.
-    unnamed = params.replace(name="") if params.is_paper else params
+    unnamed = params.replace(name="") if params.name in PAPER_NAMES else params
     lines = [unnamed.toml_text(header=header, units=units), "# derived (not read from files)"]
     for name, derived in DERIVED.items():
         lines.append(f"# {name} = {getattr(params, name)!r} {derived.units}: {derived.meaning} "

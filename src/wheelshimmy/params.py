@@ -113,6 +113,13 @@ PAPER_NAME = "paper reference case"
 PAPER_AS_PRINTED_NAME = "paper as printed (Tables 1 and 2 verbatim)"
 """The name of `Parameters.paper_as_printed`."""
 
+PAPER_NAMES = (PAPER_NAME, PAPER_AS_PRINTED_NAME)
+"""The names that only the paper's parameter sets may carry (`is_paper`)."""
+
+_PAPER_VARIES = ("operating point", "irregularities", "longitudinal")
+"""Groups of fields that the paper's own cases vary: a set named as the
+paper's is still the paper's when only these differ."""
+
 
 _GENERAL_WORDS = ((re.compile(r"\bTables? [12]'s\b", re.I), "the paper's"),
                   (re.compile(r"\bTables 1 and 2\b", re.I), "the paper's gear and tire data"),
@@ -530,14 +537,27 @@ class Parameters:
 
     @property
     def is_paper(self) -> bool:
-        """True for the paper's parameter sets (named `PAPER_NAME` or
-        `PAPER_AS_PRINTED_NAME`): only their outputs say "reference case"
-        and "Table 2"."""
-        return self.name in (PAPER_NAME, PAPER_AS_PRINTED_NAME)
+        """True for the paper's parameter sets: named `PAPER_NAME` or
+        `PAPER_AS_PRINTED_NAME` and with that set's gear and tire (every field
+        but the operating point, the irregularities and the longitudinal
+        loads, which the paper itself varies).  Only their outputs say
+        "reference case" and "Table 2"; a copy of ``paper.toml`` whose gear
+        or tire was edited but whose name was kept is not the paper's."""
+        if self.name == PAPER_NAME:
+            original = Parameters.paper()
+        elif self.name == PAPER_AS_PRINTED_NAME:
+            original = Parameters.paper_as_printed()
+        else:
+            return False
+        return all(getattr(self, name) == getattr(original, name)
+                   for name, info in FIELD_INFO.items() if info.group not in _PAPER_VARIES)
 
     @property
     def label(self) -> str:
-        """The name for titles and headers ("unnamed parameter set" if none)."""
+        """The name for titles and headers ("unnamed parameter set" if none;
+        an edited copy of the paper's set that kept its name is called so)."""
+        if self.name in PAPER_NAMES and not self.is_paper:
+            return "an edited copy of the paper's parameters (give it a name of its own)"
         return self.name or "unnamed parameter set"
 
     @property
