@@ -106,6 +106,25 @@ def test_nonholonomic_caster_limit(V0, T):
 
 # (e) -------------------------------------------------------------------------
 
+def test_stability_map_at_crawling_speeds_matches_lapack():
+    """As V0 -> 0 C1 of Eq. 22 vanishes and [B] gets an eigenvalue of
+    order 1/V0 (-9e8 1/s at 1e-3 in/s, 1e12 times the slow real one), where
+    Ferrari's roots lost every digit (E_max +292 1/s against LAPACK's
+    -3e-4); the compiled map must give LAPACK's E_max, E_r, omega_s and
+    mode there, at T = 4 in (stable) and T = -5 in (static divergence)."""
+    V0 = np.array([1e-3, 1e-2, 0.1, 1.0])
+    T = np.array([-5.0, 4.0])
+    ds = stability_map(PAPER, V0, T)
+    for j, t in enumerate(T):
+        for i, v in enumerate(V0):
+            mode = shimmy_mode(PAPER, v, t)
+            scale = max(abs(z) for z in mode.eigenvalues if z.imag != 0)
+            assert abs(ds["E_max"].values[j, i] - mode.E_max) <= 1e-6 * abs(mode.E_max)
+            assert abs(ds["E_r"].values[j, i] - mode.E_r) <= 1e-9 * scale
+            assert abs(ds["omega_s"].values[j, i] - mode.omega_s) <= 1e-9 * scale
+            assert Instability(int(ds["instability"].values[j, i])) == mode.instability
+
+
 def test_stability_map_equals_shimmy_mode_pointwise():
     """The compiled map (roots of the characteristic polynomial) against
     LAPACK, to 1e-12 relative to the modulus of the shimmy eigenvalue

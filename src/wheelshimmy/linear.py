@@ -359,6 +359,24 @@ def _quartic_shimmy_roots(c3, c2, c1, c0):
 
 
 @numba.njit(cache=True)
+def _roots_match(c3, c2, c1, c0, r1, r2, E_r, omega_s, rtol=1e-6):
+    """Whether the roots r1, r2, E_r +- i omega_s give back the quartic's
+    coefficients (Vieta: the four elementary symmetric functions) to
+    ``rtol`` of the size of their terms."""
+    m2 = E_r * E_r + omega_s * omega_s
+    terms = ((-(r1 + r2 + 2.0 * E_r), c3, abs(r1) + abs(r2) + 2.0 * abs(E_r)),
+             (r1 * r2 + 2.0 * E_r * (r1 + r2) + m2, c2,
+              abs(r1 * r2) + 2.0 * abs(E_r) * (abs(r1) + abs(r2)) + m2),
+             (-(2.0 * E_r * r1 * r2 + (r1 + r2) * m2), c1,
+              2.0 * abs(E_r * r1 * r2) + (abs(r1) + abs(r2)) * m2),
+             (r1 * r2 * m2, c0, abs(r1 * r2) * m2))
+    for value, coefficient, size in terms:
+        if abs(value - coefficient) > rtol * max(size, abs(coefficient)):
+            return False
+    return True
+
+
+@numba.njit(cache=True)
 def _point_stability(B, E_max, instability, E_r, omega_s):
     """E_r, omega_s of the shimmy pair of [B] (Ferrari on its characteristic
     polynomial), E_max over all eigenvalues and the unstable mode (an
@@ -371,7 +389,15 @@ def _point_stability(B, E_max, instability, E_r, omega_s):
         E_r[0], omega_s[0], E_max[0], instability[0] = np.nan, np.nan, np.nan, 0
         return False
     c3, c2, c1, c0 = _characteristic_polynomial(B)
-    ok, _, r2, er, om = _quartic_shimmy_roots(c3, c2, c1, c0)
+    ok, r1, r2, er, om = _quartic_shimmy_roots(c3, c2, c1, c0)
+    if ok and not _roots_match(c3, c2, c1, c0, r1, r2, er, om):
+        ok = False  # Ferrari lost the roots (eigenvalues ~1e12 apart, V0 -> 0): LAPACK
+        z = np.linalg.eigvals(B.astype(np.complex128))
+        tol = 1e-8 * np.abs(z).max()
+        upper = z[z.imag > tol]
+        if upper.size == 1 and (np.abs(z.imag) <= tol).sum() == 2:
+            ok, er, om = True, upper[0].real, upper[0].imag
+            r2 = z[np.abs(z.imag) <= tol].real.max()
     if ok:
         E_r[0], omega_s[0] = er, om
         real = r2 > er
