@@ -292,7 +292,9 @@ def test_longitudinal_command_reports_both_claims_reproduced(tmp_path):
 @pytest.mark.parametrize("args, names", [
     (("--T", "5", "--a", "200"), "--V-start"),
     (("--T", "5", "--V-start", "900", "--V-end", "100", "--a", "200"), "a = 200"),
-    (("--T", "5", "--V-start", "-5", "--V-end", "100", "--a", "200"), "speeds"),
+    (("--T", "5", "--V-start", "-5", "--V-end", "100", "--a", "200"), "--V-start = -5"),
+    (("--T", "4.5", "--V-start", "100", "--V-end", "0", "--a", "-300"), "--V-end = 0 is out of range"),
+    (("--T", "4.5", "--V-start", "100", "--V-end", "nan", "--a", "-300"), "--V-end = nan"),
     (("--fractions", "0.1,x"), "--fractions"),
 ])
 def test_longitudinal_command_rejects_bad_input_in_one_line(args, names):

@@ -313,7 +313,7 @@ def shimmy_vectors(params: Parameters, V: float, T: float):
 def _check_speeds(V) -> np.ndarray:
     V = np.atleast_1d(np.asarray(V, dtype=float))
     if not np.all(np.isfinite(V) & (V > 0)):
-        raise ValueError(f"speeds must be finite and > 0 in/s, got {V[~(np.isfinite(V) & (V > 0))][0]!r}")
+        raise ValueError(f"speeds must be finite and > 0 in/s, got {float(V[~(np.isfinite(V) & (V > 0))][0])!r}")
     return V
 
 

@@ -70,6 +70,11 @@ def _longitudinal(args: argparse.Namespace, params: Parameters) -> int:
     if any(given) and not all(given):
         missing = [f"--{n.replace('_', '-')}" for n, g in zip(_PATH_OPTIONS, given) if not g]
         raise UsageError(f"a custom path needs --T, --V-start, --V-end and --a: missing {', '.join(missing)}")
+    for name in ("V_start", "V_end"):
+        value = getattr(args, name)
+        if value is not None and not (math.isfinite(value) and value > 0):
+            raise UsageError(f"--{name.replace('_', '-')} = {value:g} is out of range: must be a finite "
+                             f"speed > 0 in/s (C1 of Eq. 22 vanishes at V0 = 0)")
     if not (math.isfinite(args.window) and args.window > 0):
         raise UsageError(f"--window = {args.window!r} is out of range: must be a finite time > 0 s")
     sections = [REPORT_TITLE, params.header, ""]
