@@ -2,6 +2,7 @@
 (exactly without noise; within the reported standard errors with noise,
 whose size is checked against the covariance of the known noise), the
 extrapolation warning, the written parameter file, bad data refused."""
+import re
 from pathlib import Path
 
 import numpy as np
@@ -147,6 +148,25 @@ def test_bad_data_refused_with_row_and_reason(tmp_path, capsys, case):
     lines = captured.err.splitlines()
     assert len(lines) == 1 and words in lines[0], captured.err
     assert not out.exists()
+
+
+def test_fit_outside_the_domain_says_it_is_the_fit(tmp_path, capsys):
+    """Positive measurements whose straight line crosses zero below N_ref:
+    C = 1e-3 - 9e-7 (N - 1000) rad/lb is negative at 3100 lb (closed form
+    C_f = 1e-3 - 9e-7 * 2100 = -8.9e-4), so the fitted tire is refused, the
+    message says that it is the fit of that file, and nothing is written."""
+    data = tmp_path / "falling.csv"
+    data.write_text("N,V,C\n1000,1000,0.001\n1500,1000,0.00055\n2000,1000,0.0001\n")
+    gear = tmp_path / "gear.toml"
+    gear.write_text(Parameters.paper().toml_text())
+    before = gear.read_text()
+    assert main(["fit-tire", str(data), "--params", str(gear), "--write", str(gear)]) == 2
+    lines = capsys.readouterr().err.splitlines()
+    assert len(lines) == 1, lines
+    assert "fit of falling.csv" in lines[0] and "measured loads 1000-2000 lb" in lines[0]
+    fitted = float(re.search(r"C_f = (\S+) is out of range: must be > 0", lines[0]).group(1))
+    assert fitted == pytest.approx(1e-3 - 9e-7 * 2100, rel=1e-9)
+    assert gear.read_text() == before
 
 
 def test_missing_data_file(capsys, tmp_path):

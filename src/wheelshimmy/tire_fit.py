@@ -254,8 +254,14 @@ def fit_tire(data: TireData, N_ref: float) -> TireFit:
 
 def fitted_parameters(params: Parameters, fit: TireFit, name: str, tire_source: str) -> Parameters:
     """``params`` with the fitted coefficients (the constants not measured
-    keep their values), validated like any parameter set."""
-    return params.replace(**fit.coefficients(), name=name, tire_source=tire_source)
+    keep their values), validated like any parameter set; a fit that
+    leaves the model's domain (a coefficient out of range, a tire constant
+    <= 0 at the operating point) raises `TireDataError` saying so."""
+    try:
+        return params.replace(**fit.coefficients(), name=name, tire_source=tire_source)
+    except ParameterError as err:
+        raise TireDataError(f"{tire_source} (about N_ref = {fit.N_ref:g} lb, measured loads "
+                            f"{fit.load_range[0]:g}-{fit.load_range[1]:g} lb) gives {err}") from None
 
 
 def operating_loads(params: Parameters) -> tuple[float, float]:
