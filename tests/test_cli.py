@@ -40,6 +40,20 @@ def test_help():
         assert name in result.stdout
 
 
+def test_a_reader_that_stops_early_is_not_an_error():
+    """``wheelshimmy params | head -1``: the reader closes the pipe
+    (here before the command writes, so that the write surely fails); no
+    error message (was 'error: [Errno 32] Broken pipe', status 2 as for bad
+    input), status 141 (128 + SIGPIPE, as the shell's tools)."""
+    process = subprocess.Popen([sys.executable, "-m", "wheelshimmy", "params"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    process.stdout.close()
+    status = process.wait(timeout=120)
+    stderr = process.stderr.read().decode()
+    process.stderr.close()
+    assert status == 141 and stderr == "", (status, stderr)
+
+
 def test_console_script():
     script = Path(sys.executable).parent / "wheelshimmy"
     if not script.exists():

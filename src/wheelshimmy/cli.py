@@ -338,6 +338,10 @@ def compile_notice(name: str):
 
 # -- main -------------------------------------------------------------------------
 
+EXIT_BROKEN_PIPE = 141
+"""Exit status when the reader of stdout closed it (128 + SIGPIPE, as the shell's tools)."""
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; the exit status."""
     _NOTES.clear()
@@ -354,6 +358,13 @@ def main(argv: list[str] | None = None) -> int:
     try:
         with compile_notice(_compile_key(args)):
             status = args.run(args, params)
+        sys.stdout.flush()
+    except BrokenPipeError:
+        # The reader of stdout stopped (``wheelshimmy ... | head``): no error
+        # message; stdout goes to devnull so that Python's own flush at exit
+        # cannot fail again; the shell's status for SIGPIPE.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_BROKEN_PIPE
     except (ParameterError, UsageError) as err:
         return _fail(str(err))
     except OSError as err:
