@@ -183,6 +183,18 @@ def test_cli_writes_the_trajectory(tmp_path):
     assert "N" in data.dtype.names
 
 
+def test_cli_says_why_it_gives_no_growth_rate(tmp_path):
+    """At V0 = 1e7 in/s the slowest mode of [B] is real (E_max = -0.099
+    1/s), so psi creeps without oscillating and `growth_rate` has nothing
+    to fit: the command says so (it printed nothing, as if the line had
+    been forgotten), with growth_rate's own reason."""
+    result = run_cli("simulate", "--t-end", "0.2", "--V0", "1e7", "--out", tmp_path / "r.csv",
+                     cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    line, = [l for l in result.stdout.splitlines() if l.startswith("psi")]
+    assert line.startswith("psi: no growth rate fitted (psi does not oscillate after t_skip")
+
+
 @pytest.mark.parametrize("args, name", [
     (("--t-end", "0"), "--t-end"),
     (("--t-end", "1", "--V0", "-3"), "V0"),

@@ -104,8 +104,8 @@ def _simulate(args: argparse.Namespace, params: Parameters) -> int:
             fit = growth_rate(result)
             print(f"psi after t = {fit.t_skip:.4g} s: rate {fit.rate:.6g} 1/s, "
                   f"frequency {fit.frequency:.6g} rad/s")
-        except ValueError:
-            pass
+        except ValueError as err:
+            print(f"psi: no growth rate fitted ({err})")
     print(out)
     if plot is not None:
         _plot(result, outputs, plot)
