@@ -196,7 +196,11 @@ def test_check_names_the_unused_values_too(tmp_path, capsys):
     status, out, err = main("check", "--params", path, "--speeds", "0:3000:41", capsys=capsys)
     assert status == 0
     assert len(err.splitlines()) == 1
-    assert "delta_p = 1 in" in err and "beta = 0.01 rad" in err
+    assert "beta = 0.01 rad" in err
+    # delta_p is read: with lam it adds the road's resonance (2 pi V0/lam = 2 omega_s)
+    assert "delta_p" not in err
+    status, flat_out, _ = main("check", "--speeds", "0:3000:41", capsys=capsys)
+    assert len(out.splitlines()) > len(flat_out.splitlines())
 
 
 def test_floquet_derives_the_load_from_the_file(capsys):

@@ -384,5 +384,5 @@ def _check(args: argparse.Namespace, params: Parameters) -> int:
     except ValueError as err:
         raise UsageError(str(err)) from None
     print(result.to_json() if args.json else format_check(result), end="")
-    note_unused(params, "check")
+    note_unused(params, "check", used=("delta_p",))   # the road-resonance row (with lam)
     return 0
