@@ -163,10 +163,8 @@ def run_without_events(params, t_end, x0, t_eval):
     return status, t_eval[:filled], x_out[:filled], counts
 
 
-def scipy_crossing(params, quantity, t_stop, x0):
-    """The zero of ``quantity`` on a fine SciPy Radau run of the generated rhs:
-    bisection (brentq) on its dense output; the run integrates a little past
-    the crossing (or until it fails at a singular boundary)."""
+def scipy_kernels(params):
+    """``(fun, jac)`` of the generated rhs and jacobian for SciPy's solve_ivp."""
     p = params.vector(full_model.PARAM_NAMES)
 
     def fun(t, x):
@@ -178,6 +176,15 @@ def scipy_crossing(params, quantity, t_stop, x0):
         out = np.empty((8, 8))
         full_model.jacobian(t, np.ascontiguousarray(x), p, out)
         return out
+
+    return fun, jac
+
+
+def scipy_crossing(params, quantity, t_stop, x0):
+    """The zero of ``quantity`` on a fine SciPy Radau run of the generated rhs:
+    bisection (brentq) on its dense output; the run integrates a little past
+    the crossing (or until it fails at a singular boundary)."""
+    fun, jac = scipy_kernels(params)
 
     sol = solve_ivp(fun, (0.0, t_stop * 1.01), x0, method="Radau", jac=jac, rtol=1e-11,
                     atol=1e-13, dense_output=True)
@@ -260,17 +267,7 @@ def test_a_vanishing_C1_is_an_event_not_a_newton_failure(changes):
 
 
 def scipy_crossing_or_failure(params, t_stop):
-    p = params.vector(full_model.PARAM_NAMES)
-
-    def fun(t, x):
-        out = np.empty(8)
-        full_model.rhs(t, np.ascontiguousarray(x), p, out)
-        return out
-
-    def jac(t, x):
-        out = np.empty((8, 8))
-        full_model.jacobian(t, np.ascontiguousarray(x), p, out)
-        return out
+    fun, jac = scipy_kernels(params)
 
     sol = solve_ivp(fun, (0.0, 1.01 * t_stop), steady_rolling(params, 0.01), method="Radau",
                     jac=jac, rtol=1e-11, atol=1e-13)

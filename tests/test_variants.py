@@ -44,6 +44,18 @@ def _call(function, t, x, p, shape):
     return out
 
 
+def _central_differences(module, t, x, p):
+    """d(rhs)/dx of ``module`` at (t, x) by central differences (step 1e-6 max(1, |x_j|))."""
+    fd = np.empty((8, 8))
+    for j in range(8):
+        h = 1e-6 * max(1.0, abs(x[j]))
+        up, down = x.copy(), x.copy()
+        up[j] += h
+        down[j] -= h
+        fd[:, j] = (_call(module.rhs, t, up, p, 8) - _call(module.rhs, t, down, p, 8)) / (2 * h)
+    return fd
+
+
 # -- the registry ---------------------------------------------------------------------
 def test_registry_lists_every_generated_variant():
     assert models.names()[0] == models.DEFAULT == "paper"
@@ -280,13 +292,7 @@ def test_unilateral_jacobian_matches_central_differences(lift):
         if abs(_call(uni.event, t, x, p, 1)[0]) < 1e-3:
             continue                                   # too close to the switch
         J = _call(uni.jacobian, t, x, p, (8, 8))
-        fd = np.empty((8, 8))
-        for j in range(8):
-            h = 1e-6 * max(1.0, abs(x[j]))
-            up, down = x.copy(), x.copy()
-            up[j] += h
-            down[j] -= h
-            fd[:, j] = (_call(uni.rhs, t, up, p, 8) - _call(uni.rhs, t, down, p, 8)) / (2 * h)
+        fd = _central_differences(uni, t, x, p)
         scale = np.abs(J).max(axis=1, keepdims=True)
         assert np.all(np.abs(J - fd) <= 1e-6 * scale + 1e-9)
 
@@ -500,13 +506,7 @@ def test_friction_jacobian_matches_central_differences(scale):
     for t, x, params in _friction_cases(25, scale):
         p = params.vector(fr.PARAM_NAMES)
         J = _call(fr.jacobian, t, x, p, (8, 8))
-        fd = np.empty((8, 8))
-        for j in range(8):
-            h = 1e-6 * max(1.0, abs(x[j]))
-            up, down = x.copy(), x.copy()
-            up[j] += h
-            down[j] -= h
-            fd[:, j] = (_call(fr.rhs, t, up, p, 8) - _call(fr.rhs, t, down, p, 8)) / (2 * h)
+        fd = _central_differences(fr, t, x, p)
         scale_ = np.abs(J).max(axis=1, keepdims=True)
         assert np.all(np.abs(J - fd) <= 1e-6 * scale_ + 1e-9)
 
