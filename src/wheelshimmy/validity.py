@@ -397,14 +397,6 @@ def check_shimmy_cycle(params, V0, T, delta_N, omega, case: str = "A") -> LoadCy
     N0 = params.N0
     amplitude = np.abs(delta_N)
     low = N0 - amplitude
-    bad = ~(low > 0)
-    if bad.any():
-        i = np.flatnonzero(bad.ravel())[0]
-        raise LoadRangeError(
-            f"normal load N0 - |delta_N| = {low.ravel()[i]:.6g} lb is out of range: the tire "
-            f"leaves the road during the cycle (N0 = {N0:.6g} lb, delta_N = "
-            f"{delta_N.ravel()[i]:.6g} lb, V0 = {V0.ravel()[i]:.6g} in/s, T = {T.ravel()[i]:.6g} in, "
-            f"case {case})", "N")
 
     def where(i):
         return (f"(N0 = {N0:.6g} lb, delta_N = {delta_N.ravel()[i]:.6g} lb, V0 = "
