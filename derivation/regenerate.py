@@ -10,8 +10,26 @@ carries ``VARIANT`` and ``OPTIONS`` and a banner line naming them.
 ``generated/__init__.py`` lists the variants (``VARIANTS``) and re-exports
 the paper variant's modules, so ``from wheelshimmy.generated import
 full_model`` is the paper's model.  Output is byte-identical from run to run.
+
+Templates
+---------
+Compiled code that is not derived but must be bound to one variant's
+kernels (an integrator that calls ``full_model.rhs``) is written once as a
+template, ``derivation/templates/<module>.py.in``, and rendered for every
+variant into ``generated/<name>/<module>.py``: numba caches a function on
+disk only if the compiled functions it calls are module globals, not
+arguments, so each variant needs its own module-level entry points.  A
+template's first line lists the hand-written sources it binds
+(``# binds: numerics/radau.py``, paths under ``src/wheelshimmy/``); the
+rendered module's banner carries the sha256 of the template and of those
+sources, so the golden test fails when they change without a regenerate
+(and the numba cache of the rendered module, keyed on its file, is then
+renewed with it).  In the body ``$variant`` is the variant's name.
+``--templates-only`` re-renders just these modules (no SymPy derivation,
+well under a second).
 """
 import argparse
+import string
 import sys
 import time
 from pathlib import Path
@@ -29,7 +47,38 @@ INPUTS = sorted(Path(__file__).resolve().parent / name for name in (
     "symbols.py", "variants.py", "model.py", "linearise.py", "loads.py", "codegen.py",
     "regenerate.py"))
 MODULES = ("full_model", "reduced_model", "loads")
-"""The modules of every variant's package."""
+"""The derived modules of every variant's package."""
+TEMPLATES = Path(__file__).resolve().parent / "templates"
+PACKAGE = ROOT / "src" / "wheelshimmy"
+BINDS = "# binds:"
+
+
+def templates() -> list:
+    """The template files, sorted by name."""
+    return sorted(TEMPLATES.glob("*.py.in"))
+
+
+def template_sources(spec, inputs_hash):
+    """The rendered templates of ``spec``'s package: path -> text."""
+    sources = {}
+    for path in templates():
+        first, _, body = path.read_text(encoding="utf-8").partition("\n")
+        if not first.startswith(BINDS):
+            raise ValueError(f"{path}: the first line must be '{BINDS} <sources under src/wheelshimmy>'")
+        bound = [PACKAGE / name.strip() for name in first[len(BINDS):].split(",") if name.strip()]
+        for source in bound:
+            if not source.is_file():
+                raise ValueError(f"{path}: binds {source}, which does not exist")
+        digest = codegen.inputs_hash([path] + bound)
+        head = codegen.render_package_init(".", {}, [], inputs_hash, _variant(spec))
+        head = head[:head.index('"""')]
+        binds = ", ".join(p.relative_to(PACKAGE).as_posix() for p in bound)
+        head += (f"# Template derivation/templates/{path.name} binding {binds}; "
+                 f"sha256 {digest}\n")
+        module = path.name[:-len(".py.in")]
+        sources[f"{spec.name}/{module}.py"] = head + string.Template(body).substitute(
+            variant=spec.name)
+    return sources
 
 
 def _used(exprs, exclude=()):
@@ -179,23 +228,35 @@ def _is_generated(path):
         return fh.readline() == f"# {codegen.BANNER}.\n"
 
 
+def _is_template(path):
+    with path.open(encoding="utf-8") as fh:
+        return any(line.startswith("# Template derivation/templates/") for line in fh.readlines()[:5])
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=GENERATED,
                         help="folder to write into (default: generated/)")
-    out = parser.parse_args(argv).out
+    parser.add_argument("--templates-only", action="store_true",
+                        help="re-render only the template modules (derivation/templates/)")
+    args = parser.parse_args(argv)
+    out = args.out
     start = time.perf_counter()
     digest = codegen.inputs_hash(INPUTS)
     out.mkdir(parents=True, exist_ok=True)
-    sources = {"__init__.py": package_init_source(digest)}
+    sources = {} if args.templates_only else {"__init__.py": package_init_source(digest)}
     for spec in variants.REGISTERED:
         began = time.perf_counter()
-        sources.update(variant_sources(spec, digest))
-        print(f"derived {spec.name} in {time.perf_counter() - began:.1f} s")
+        if not args.templates_only:
+            sources.update(variant_sources(spec, digest))
+            print(f"derived {spec.name} in {time.perf_counter() - began:.1f} s")
+        sources.update(template_sources(spec, digest))
     for name, text in sources.items():
         changed = codegen.write_if_changed(out / name, text)
         print(f"{'wrote' if changed else 'unchanged'} {out / name}")
     for path in sorted(out.rglob("*.py")):
+        if args.templates_only and not _is_template(path):
+            continue
         if path.relative_to(out).as_posix() not in sources and _is_generated(path):
             path.unlink()
             print(f"removed {path} (no longer generated)")

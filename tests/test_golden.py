@@ -79,3 +79,17 @@ def test_banner_names_current_inputs_hash(name):
         spec = next(s_ for s_ in variants.REGISTERED if s_.name == name.split("/")[0])
         assert lines[2] == f"# Variant {spec.name}: " + ", ".join(
             f"{k} = {v}" for k, v in spec.options().items())
+
+
+@pytest.mark.parametrize("spec", variants.REGISTERED, ids=lambda spec: spec.name)
+def test_rendered_templates_are_committed(spec):
+    """The template modules (derivation/templates/) are cheap to render: this
+    catches a template or a bound numerics source edited without
+    ``python -m derivation.regenerate --templates-only`` in seconds."""
+    digest = codegen.inputs_hash(regenerate.INPUTS)
+    for name, text in regenerate.template_sources(spec, digest).items():
+        committed = GENERATED / name
+        assert committed.exists(), f"generated/{name} is missing; run `make regenerate`"
+        assert committed.read_text(encoding="utf-8") == text, (
+            f"generated/{name} is stale (its template or a source it binds changed); run "
+            "`python -m derivation.regenerate --templates-only`")

@@ -21,6 +21,7 @@ from scipy.optimize import brentq
 
 from wheelshimmy import Parameters
 from wheelshimmy import simulate as sim
+from wheelshimmy.numerics import radau
 from wheelshimmy.generated import full_model, reduced_model
 from wheelshimmy.longitudinal import PlanePath, acceleration_run
 from wheelshimmy.simulate import (EVENT_RTOL, EVENT_XTOL, LeftDomainError, domain_values,
@@ -75,7 +76,7 @@ def _textbook_events(t, x, p, q, out):
 @numba.njit          # not cached: numba would not see a change of simulate.py
 def _textbook_integrate(p, x0, t_end, t_out, rtol, atol, ev_direction, ev_terminal, x_out,
                         x_stop, ev_t, ev_x, ev_which, counts):
-    return sim._radau_integrate(_textbook_rhs, _textbook_jacobian, _textbook_events, p, p, x0,
+    return radau.integrate(_textbook_rhs, _textbook_jacobian, _textbook_events, p, p, x0,
                                 0.0, t_end, t_out, rtol, atol, 0, 1e300, math.inf, 0.0,
                                 10_000_000, ev_direction, ev_terminal, x_out, x_stop, ev_t,
                                 ev_x, ev_which, counts)
@@ -87,7 +88,7 @@ def textbook(problem, x0, t_end, direction, terminal, rtol=1e-12, events=True):
     x_out, x_stop = np.empty((t_out.size, x0.size)), np.empty(x0.size)
     n_ev = len(direction) if events else 0
     ev_t, ev_x, ev_which = np.empty(8), np.empty((8, x0.size)), np.empty(8, dtype=np.int64)
-    counts = np.zeros(sim._N_COUNTS, dtype=np.int64)
+    counts = np.zeros(radau.N_COUNTS, dtype=np.int64)
     status, filled, t_stop, _, found = _textbook_integrate(
         np.array([float(problem)]), x0, t_end, t_out, rtol, np.full(x0.size, 1e-2 * rtol),
         np.array(direction[:n_ev], dtype=float), np.array(terminal[:n_ev], dtype=np.bool_),
@@ -133,7 +134,7 @@ def test_a_boundary_where_the_rhs_is_singular_is_found_when_the_step_collapses()
         # y there as SciPy's Radau finds it (up to where its step size collapses)
         assert abs(run["x_stop"][0] - lag_at_the_boundary()) < 1e-6
         # found beyond the last accepted step, within the failed trial step
-        assert run["counts"][sim._EVENTS] > run["counts"][sim._STEPS] + 1
+        assert run["counts"][radau.EVENTS] > run["counts"][radau.STEPS] + 1
     # without events the integrator fails there (the step size collapses)
     bare = textbook(1, [0.0, 1.0], 2.0, [-1, -1], [True, True], rtol=1e-8, events=False)
     assert bare["status"] == sim.STEP_TOO_SMALL
@@ -154,7 +155,7 @@ def test_events_do_not_change_the_steps():
 def run_without_events(params, t_end, x0, t_eval):
     """The same compiled integrator with no event functions."""
     x_out, x_stop = np.empty((t_eval.size, 8)), np.empty(8)
-    counts = np.zeros(sim._N_COUNTS, dtype=np.int64)
+    counts = np.zeros(radau.N_COUNTS, dtype=np.int64)
     rtol, atol = sim._checked_tolerances(sim.DEFAULT_RTOL, sim.DEFAULT_ATOL)
     status, filled, t_stop, _ = sim._radau5(
         params.vector(full_model.PARAM_NAMES), params.vector(reduced_model.PARAM_NAMES), x0,
@@ -257,7 +258,7 @@ def test_a_vanishing_C1_is_an_event_not_a_newton_failure(changes):
     t_eval = np.linspace(0.0, 0.5, 501)
     status, t, x, counts = run_without_events(params, 0.5, steady_rolling(params, 0.01), t_eval)
     assert status == sim.STEP_TOO_SMALL
-    assert counts[sim._REASON] in (sim._NEWTON_DIVERGED, sim._NEWTON_NONFINITE)
+    assert counts[radau.REASON] in (radau.NEWTON_DIVERGED, radau.NEWTON_NONFINITE)
     assert np.array_equal(t, result.t[:-1]) and np.array_equal(x, result.x[:-1])
     # SciPy's Radau on the same kernels (rtol 1e-11) collapses at the same instant
     _, sol = scipy_crossing_or_failure(params, exit_.t)
@@ -320,8 +321,8 @@ def test_reference_runs_take_the_same_steps_as_without_events():
     status, t, x, counts = run_without_events(params, 0.5, x0, t_eval)
     assert result.success and status == sim.SUCCESS
     assert np.array_equal(result.x, x)
-    assert result.stats["steps"] == counts[sim._STEPS]
-    assert result.stats["rhs"] == counts[sim._RHS]
+    assert result.stats["steps"] == counts[radau.STEPS]
+    assert result.stats["rhs"] == counts[radau.RHS_CALLS]
     assert result.stats["events"] == result.stats["steps"] + 1     # one check per step
     # the reference case lies inside the domain all along
     values = np.array([list(domain_values(params, ti, xi).values())

@@ -59,6 +59,12 @@ class Model:
         """One line: the name and each option with its meaning."""
         return self.description
 
+    def module(self, name: str) -> ModuleType:
+        """The variant's generated module ``name`` (a derived one such as
+        ``full_model``, or one rendered from ``derivation/templates/``, such as
+        the variant's compiled integrators), imported on first use."""
+        return importlib.import_module(f"{generated.__name__}.{self.name}.{name}")
+
 
 def names() -> tuple:
     """The registered variants' names, the paper's first."""
