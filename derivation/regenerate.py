@@ -29,6 +29,8 @@ renewed with it).  In the body ``$variant`` is the variant's name.
 well under a second).
 """
 import argparse
+import concurrent.futures
+import os
 import string
 import sys
 import time
@@ -223,6 +225,29 @@ def package_init_source(inputs_hash):
         [f"from .{variants.PAPER.name} import {', '.join(MODULES)}  # noqa: F401"], inputs_hash)
 
 
+def _derived(spec, inputs_hash):
+    began = time.perf_counter()
+    return spec.name, variant_sources(spec, inputs_hash), time.perf_counter() - began
+
+
+def _derive_all(inputs_hash, jobs):
+    """Every variant's derived modules; the variants are independent, so with
+    ``jobs`` > 1 they are derived in that many processes (the output does not
+    depend on it: each derivation starts from the same frames and symbols, and
+    SymPy's caches only memoise)."""
+    sources = {}
+    if jobs > 1:
+        with concurrent.futures.ProcessPoolExecutor(jobs) as pool:
+            done = list(pool.map(_derived, variants.REGISTERED,
+                                 [inputs_hash] * len(variants.REGISTERED)))
+    else:
+        done = [_derived(spec, inputs_hash) for spec in variants.REGISTERED]
+    for name, files, seconds in done:
+        sources.update(files)
+        print(f"derived {name} in {seconds:.1f} s")
+    return sources
+
+
 def _is_generated(path):
     with path.open(encoding="utf-8") as fh:
         return fh.readline() == f"# {codegen.BANNER}.\n"
@@ -237,6 +262,8 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=GENERATED,
                         help="folder to write into (default: generated/)")
+    parser.add_argument("--jobs", type=int, default=min(len(variants.REGISTERED), os.cpu_count() or 1),
+                        help="variants derived in parallel processes (default: one per core)")
     parser.add_argument("--templates-only", action="store_true",
                         help="re-render only the template modules (derivation/templates/)")
     args = parser.parse_args(argv)
@@ -245,11 +272,9 @@ def main(argv=None):
     digest = codegen.inputs_hash(INPUTS)
     out.mkdir(parents=True, exist_ok=True)
     sources = {} if args.templates_only else {"__init__.py": package_init_source(digest)}
+    if not args.templates_only:
+        sources.update(_derive_all(digest, args.jobs))
     for spec in variants.REGISTERED:
-        began = time.perf_counter()
-        if not args.templates_only:
-            sources.update(variant_sources(spec, digest))
-            print(f"derived {spec.name} in {time.perf_counter() - began:.1f} s")
         sources.update(template_sources(spec, digest))
     for name, text in sources.items():
         changed = codegen.write_if_changed(out / name, text)
