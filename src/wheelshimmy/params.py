@@ -104,6 +104,23 @@ the parameters beyond the paper (K_psi = 0 and the model variants' laws),
 so that files written for the paper's model stay valid.  Every other key
 is required."""
 
+PAPER_MODEL = "paper"
+"""The name of the paper's model variant (``wheelshimmy.generated.DEFAULT``),
+the model of every parameter set and file that names none."""
+
+MODEL_PARAMETERS: dict[str, tuple[str, str]] = {
+    "mu": ("lateral_force", "friction"),
+    "C_kappa": ("spin", "rolling"),
+    "f_r": ("spin", "rolling"),
+    "M_b": ("spin", "rolling"),
+}
+"""The parameters of the model options: field -> (option, value) of the law
+that reads it.  In a file they may sit in the ``[model]`` table (where
+`Parameters.toml_text` writes them when the model is not the paper's) or at
+the top level (files for the paper's model, and files written before the
+table existed), never both.  ``K_psi``, the steering stiffness of every
+variant, belongs to the gear: top level only."""
+
 _FIT = "depends on the tire: fit it from measurements (wheelshimmy fit-tire)"
 _DN = "N - N_ref"
 
@@ -442,6 +459,12 @@ class Parameters:
     tire_source: str = field(default="", compare=False)
     """Where the tire constants come from, for labels: "Table 2" for the
     paper's sets, else the file they were read from (``mine.toml [tire]``)."""
+    model: str = PAPER_MODEL
+    """The model variant the set is meant for (a name of
+    ``wheelshimmy.models.names()``): a file's ``[model]`` table, default
+    the paper's.  It is what the command line resolves ``--model`` against
+    and what `to_toml` writes back; the analyses take the model as their
+    own ``model`` argument (``wheelshimmy.models.get(params.model)``)."""
 
     def __post_init__(self) -> None:
         for name, info in FIELD_INFO.items():
@@ -449,10 +472,13 @@ class Parameters:
             object.__setattr__(self, name, value)
         for name, info in FIELD_INFO.items():
             _check_rule(name, getattr(self, name), info)
-        for name in ("name", "tire_source"):
+        for name in ("name", "tire_source", "model"):
             if not isinstance(getattr(self, name), str):
                 raise ParameterError(
                     f"{name} = {getattr(self, name)!r} has the wrong type: expected a string")
+        if self.model != PAPER_MODEL and self.model not in registered_variants():
+            raise ParameterError(f"model = {self.model!r} is not a registered variant: one of "
+                                 f"{', '.join(registered_variants())}")
         self._check_tire_not_flattened()
         self._check_tire_constants()
 
@@ -580,9 +606,10 @@ class Parameters:
     def replace(self, **changes) -> Parameters:
         """A copy with some fields changed, validated like a new instance.
 
-        The name and tire source are kept unless given (``name=...``)."""
+        The name, tire source and model are kept unless given (``name=...``,
+        ``model="friction"``)."""
         for name in changes:
-            if name not in FIELD_INFO and name not in ("name", "tire_source"):
+            if name not in FIELD_INFO and name not in ("name", "tire_source", "model"):
                 raise ParameterError(f"unknown parameter {name!r}: not a field of Parameters")
         return dataclasses.replace(self, **changes)
 
@@ -602,7 +629,12 @@ class Parameters:
         Keys are exactly the field names, all required; ``nu`` may be given
         instead as ``nu_deg`` (degrees), exactly one of the two.  The tire
         constants may sit in a ``[tire]`` table (as `fit-tire` writes it).
-        Any value may be a quantity with units, a string such as
+        A ``[model]`` table names the model variant (default: the paper's):
+        its options ``contact``, ``lateral_force``, ``spin`` (the values of
+        ``wheelshimmy.models``; an option left out is the paper's) or its
+        ``name``, and the parameters of its laws (`MODEL_PARAMETERS`: mu,
+        C_kappa, f_r, M_b, which may instead sit at the top level, never
+        both); options that match no registered variant are refused.  Any value may be a quantity with units, a string such as
         ``"131 kN/m"`` (converted with pint, see `wheelshimmy.units`);
         plain numbers are in paper units, or in SI units (``si_units`` of
         `FIELD_INFO`) when the file says ``units = "SI"``.  An optional
@@ -631,7 +663,9 @@ class Parameters:
         (pint's conversion; they read back to about 1e-15 relative).
         ``header`` lines are written as leading comments.  With
         ``tire_table=True`` the tire constants go into a ``[tire]`` table at
-        the end.
+        the end.  A model other than the paper's is written as a ``[model]``
+        table (its options and the parameters of its laws, before ``[tire]``);
+        the paper's model has none, as the files written before it existed.
         """
         Path(path).write_text(self.toml_text(nu_deg=nu_deg, header=header, units=units,
                                              tire_table=tire_table), encoding="utf-8")
@@ -649,7 +683,8 @@ class Parameters:
         system = "SI units (m, kg, s, N, rad)" if si else "paper units (in, lb, s, rad)"
         lines += [f"# wheelshimmy parameters, {system}.",
                   "# Every key is required except those beyond the paper (default: the paper's",
-                  "# model); nu may be given instead as nu_deg (degrees).",
+                  "# model); nu may be given instead as nu_deg (degrees); a [model] table names",
+                  "# the model variant (default: the paper's; wheelshimmy models lists them).",
                   '# Any value may be a quantity with units instead, e.g. K_s = "131 kN/m".',
                   "# The meaning of every field: wheelshimmy params --explain."]
         if si:
@@ -659,10 +694,15 @@ class Parameters:
         else:
             lines += ['# name = "my gear"     # names the set in outputs (default: the file stem)']
         tire = [name for name in FIELD_INFO if tire_table and FIELD_INFO[name].group.startswith("tire")]
+        in_model = [name for name in MODEL_PARAMETERS if self.model != PAPER_MODEL]
+        top = [name for name in FIELD_INFO if name not in tire and name not in in_model]
         group = None
-        for name in [name for name in FIELD_INFO if name not in tire] + tire:
+        for name in top + in_model + tire:
             info = FIELD_INFO[name]
-            if info.group != group:
+            if name in in_model and group != "model":
+                group = "model"
+                lines += ["", *self._model_table_head()]
+            elif name not in in_model and info.group != group:
                 group = info.group
                 lines += ["", f"# -- {group}"] + (["[tire]"] if name in tire else [])
             key, value, info_used = name, getattr(self, name), info
@@ -678,6 +718,17 @@ class Parameters:
             source = f"{info.source}; " if self.is_paper else ""
             lines.append(f"{assignment:<26} # {shown}; {source}{info_used.rule.text}")
         return "\n".join(lines) + "\n"
+
+    def _model_table_head(self) -> list[str]:
+        """The first lines of the ``[model]`` table: its options."""
+        options = registered_variants()[self.model]
+        allowed = option_values()
+        lines = [f"# -- model variant {self.model!r} (wheelshimmy models; --model on the "
+                 "command line overrides it)",
+                 "[model]"]
+        for option, value in options.items():
+            lines.append(f"{f'{option} = {_toml_string(value)}':<26} # {' | '.join(allowed[option])}")
+        return lines
 
     def _nu_in_degrees(self) -> float:
         degrees = math.degrees(self.nu)
@@ -788,6 +839,16 @@ def _fields_from_table(table: dict) -> dict:
         args["name"] = table.pop("name")
         if not isinstance(args["name"], str) or not args["name"].strip():
             raise ParameterError(f"name = {args['name']!r} has the wrong type: expected a non-empty string")
+    model = table.pop("model", None)
+    if model is not None:
+        if not isinstance(model, dict):
+            raise ParameterError(f"model = {model!r} has the wrong type: expected the table [model]")
+        args["model"] = _model_name(model)
+        for key, value in model.items():
+            if key in MODEL_PARAMETERS:
+                if key in table:
+                    raise ParameterError(f"{key} is given twice: at the top and in [model]")
+                table[key] = value
     tire = table.pop("tire", None)
     if tire is not None:
         if not isinstance(tire, dict):
@@ -817,6 +878,72 @@ def _fields_from_table(table: dict) -> dict:
                 f"the {info.meaning}")
         args[name] = _value_in_paper_units(name, table[name], info, system)
     return args
+
+
+def registered_variants() -> dict[str, dict[str, str]]:
+    """The registered model variants: name -> options (``wheelshimmy.models``,
+    the generated code only), the paper's first."""
+    from . import models
+
+    return {name: dict(models.get(name).options) for name in models.names()}
+
+
+def option_values() -> dict[str, list[str]]:
+    """Each model option and the values the registered variants give it, the
+    paper's first."""
+    values: dict[str, list[str]] = {}
+    for options in registered_variants().values():
+        for option, value in options.items():
+            values.setdefault(option, [])
+            if value not in values[option]:
+                values[option].append(value)
+    return values
+
+
+def _variants_in_words() -> str:
+    return "; ".join(f"{name} ({', '.join(f'{k} = {v}' for k, v in options.items())})"
+                     for name, options in registered_variants().items())
+
+
+def _model_name(table: dict) -> str:
+    """The registered variant a ``[model]`` table names: by ``name``, or by
+    its options (an option left out is the paper's), or both if they agree."""
+    registered = registered_variants()
+    allowed = option_values()
+    for key in table:
+        if key == "K_psi":
+            raise ParameterError("[model] K_psi belongs at the top level: the steering stiffness "
+                                 "of every model variant")
+        if key != "name" and key not in allowed and key not in MODEL_PARAMETERS:
+            raise ParameterError(f"[model] {key!r} is not a model option or a variant's parameter "
+                                 f"(options: name, {', '.join(allowed)}; parameters: "
+                                 f"{', '.join(MODEL_PARAMETERS)})")
+    for key in ("name", *allowed):
+        if key in table and not isinstance(table[key], str):
+            raise ParameterError(f"[model] {key} = {table[key]!r} has the wrong type: expected a "
+                                 f"string")
+    name = table.get("name")
+    if name is not None and name not in registered:
+        raise ParameterError(f"[model] name = {name!r} is not a registered variant: one of "
+                             f"{', '.join(registered)}")
+    given = {option: table[option] for option in allowed if option in table}
+    for option, value in given.items():
+        if value not in allowed[option]:
+            raise ParameterError(f"[model] {option} = {value!r} is not one of "
+                                 f"{', '.join(allowed[option])}")
+    if name is not None:
+        for option, value in given.items():
+            if registered[name][option] != value:
+                raise ParameterError(f"[model] name = {name!r} has {option} = "
+                                     f"{registered[name][option]}, not {value!r}: give the name "
+                                     f"or the options")
+        return name
+    wanted = {option: given.get(option, registered[PAPER_MODEL][option]) for option in allowed}
+    for variant, options in registered.items():
+        if options == wanted:
+            return variant
+    raise ParameterError(f"[model] {', '.join(f'{k} = {v}' for k, v in wanted.items())} is not a "
+                         f"registered variant: the registered ones are {_variants_in_words()}")
 
 
 def _toml_string(text: str) -> str:
