@@ -41,7 +41,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
-from .cli import UsageError, command, note_unused, number
+from .cli import ANALYSIS, UsageError, command, model_kwargs, note_unused, number, print_json
 from .linear import (EigenstructureError, Instability, NoResonanceError, eigenstability,
                      resonance_speed, shimmy_mode, stability_map)
 from .params import Parameters
@@ -347,6 +347,15 @@ def _speed_range(text: str) -> tuple[float, float, int]:
     return low, high, points
 
 
+JSON_UNITS = {
+    "T": "in", "N0": "lb", "R_e": "in", "speed_range": "in/s",
+    "speeds_evaluated": "[first and last speed in/s, number of speeds]", "C_D": "in lb s",
+    "resonances.V0": "in/s", "resonances.E_r": "1/s", "margin.max_E_max": "1/s",
+    "margin.V0": "in/s", "margin.unstable": "[from in/s, to in/s, modes]", "damper.margin": "1/s",
+    "damper.C_D": "in lb s", "damper.max_E_max": "1/s", "damper.V0": "in/s"}
+"""The units of the keys of ``check --json`` (dotted: a key inside a key)."""
+
+
 def _arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--speeds", type=_speed_range, default=(0.0, 3000.0, DEFAULT_POINTS),
                         metavar="LOW:HIGH[:N]",
@@ -359,11 +368,11 @@ def _arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--margin", type=float, default=DEFAULT_MARGIN, metavar="PER_S",
                         help=f"stability margin for the damper: max E_max <= -margin "
                              f"(1/s, default {DEFAULT_MARGIN:g})")
-    parser.add_argument("--json", action="store_true", help="print JSON instead of the table")
 
 
 @command("check", "design check over an operating speed range: resonance speeds, the smallest "
-         "stability margin (E_max of all eigenvalues) and the smallest steering damper C_D", _arguments)
+         "stability margin (E_max of all eigenvalues) and the smallest steering damper C_D", _arguments,
+         model=ANALYSIS, json=True)
 def _check(args: argparse.Namespace, params: Parameters) -> int:
     low, high, points = args.speeds
     try:
@@ -380,9 +389,13 @@ def _check(args: argparse.Namespace, params: Parameters) -> int:
                              + {"--road-wavelength": " > 0 (in)", "--margin": " >= 0 (1/s)"}.get(name, " (in)"))
     try:
         result = design_check(params, (low, high), points=points, trail=args.trail,
-                              road_wavelength=args.road_wavelength, margin=args.margin)
+                              road_wavelength=args.road_wavelength, margin=args.margin,
+                              **model_kwargs(args.model))
     except ValueError as err:
         raise UsageError(str(err)) from None
-    print(result.to_json() if args.json else format_check(result), end="")
+    if args.json:
+        print_json(args, params, asdict(result), units=JSON_UNITS)
+    else:
+        print(format_check(result), end="")
     note_unused(params, "check", used=("delta_p",))   # the road-resonance row (with lam)
     return 0

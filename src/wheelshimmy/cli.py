@@ -19,12 +19,23 @@ arguments are parsed.  The helpers the commands share live here too:
   both are printed after the command's own output, and dropped when the
   command ends in a usage error (whose one line is then all of stderr);
 * while numba compiles kernels (a cold cache), one line says so and about
-  how long it takes (`COMPILE_SECONDS`).
+  how long it takes (`COMPILE_SECONDS`);
+* the model variant (`wheelshimmy.models`): a command registered with
+  ``model=ANALYSIS`` gets ``--model NAME`` (default: the ``[model]`` table
+  of ``--params``, else the paper's; the option overrides the file), the
+  resolved `Model` arrives as ``args.model`` and the analyses are called
+  with ``**model_kwargs(args.model)``; a command registered with
+  ``model=PAPER_ONLY`` refuses a file whose model is not the paper's;
+* ``json=True`` gives a command ``--json``: `print_json` writes its
+  results as one JSON document on stdout.
 """
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import enum
 import importlib
+import json
 import math
 import os
 import re
@@ -34,8 +45,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
+from . import models
 from .figures import FIGURES, make_figures
-from .params import FIELD_INFO, UNIT_SYSTEMS, Parameters, ParameterError
+from .params import FIELD_INFO, MODEL_PARAMETERS, UNIT_SYSTEMS, Parameters, ParameterError
 
 PROG = "wheelshimmy"
 
@@ -61,14 +73,26 @@ class UsageError(Exception):
     """A command-line value found wrong after parsing (exit status 2)."""
 
 
+ANALYSIS = "analysis"
+"""`Command.model`: the command analyses a model, takes ``--model NAME``."""
+KEEPS = "keeps"
+"""`Command.model`: the command analyses no model and keeps the file's (fit-tire)."""
+PAPER_ONLY = "paper only"
+"""`Command.model`: the command computes the paper's model only (the paper's
+figures and claims) and refuses a file whose ``[model]`` names another."""
+
+
 @dataclass(frozen=True)
 class Command:
-    """A subcommand: ``run(args, params)`` returns the exit status."""
+    """A subcommand: ``run(args, params) -> int`` returns the exit status;
+    ``model`` is `ANALYSIS`, `KEEPS` or `PAPER_ONLY`; ``json``: it takes ``--json``."""
 
     name: str
     help: str
     run: Callable[[argparse.Namespace, Parameters], int]
     add_arguments: Callable[[argparse.ArgumentParser], None]
+    model: str = PAPER_ONLY
+    json: bool = False
 
 
 COMMANDS: dict[str, Command] = {}
@@ -79,14 +103,162 @@ def _no_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def command(name: str, help: str,
-            add_arguments: Callable[[argparse.ArgumentParser], None] = _no_arguments):
-    """Decorator: register ``run(args, params) -> int`` as subcommand ``name``."""
+            add_arguments: Callable[[argparse.ArgumentParser], None] = _no_arguments, *,
+            model: str = PAPER_ONLY, json: bool = False):
+    """Decorator: register ``run(args, params) -> int`` as subcommand ``name``;
+    ``model=ANALYSIS`` adds ``--model``, ``json=True`` adds ``--json``."""
+    if model not in (ANALYSIS, KEEPS, PAPER_ONLY):
+        raise ValueError(f"command {name!r}: model = {model!r} is not one of ANALYSIS, KEEPS, PAPER_ONLY")
+
     def register(run):
         if name in COMMANDS:
             raise ValueError(f"command {name!r} is registered twice")
-        COMMANDS[name] = Command(name, help, run, add_arguments)
+        COMMANDS[name] = Command(name, help, run, add_arguments, model, json)
         return run
     return register
+
+
+# -- model variants -----------------------------------------------------------
+
+def _model_name(text: str) -> models.Model:
+    """``--model NAME``: the registered variant (`models.get`)."""
+    try:
+        return models.get(text)
+    except models.UnknownModelError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
+
+
+MODEL_HELP = ("model variant, one of " + ", ".join(models.names()) + " (wheelshimmy models "
+              "describes them); default: the [model] table of --params, else the paper's; "
+              "overrides the file's [model] table")
+
+JSON_HELP = ("print the results as one JSON document on stdout (numbers as numbers, NaN and "
+             "infinities as null with the reason under \"nulls\", units in \"units\"); notes "
+             "and warnings stay on stderr, output files are written as without it")
+
+
+def model_kwargs(model: models.Model | None) -> dict:
+    """The keyword arguments that pass ``model`` to an analysis: ``{}`` for
+    the paper's model (or None), else ``{"model": model}``."""
+    if model is None or model.name == models.DEFAULT:
+        return {}
+    return {"model": model}
+
+
+def _resolve_model(cmd: Command, args: argparse.Namespace, params: Parameters) -> Parameters:
+    """``params`` with the model of ``--model`` (or the file's), which is
+    set as ``args.model`` (a `Model`); `UsageError` for a command that
+    computes the paper's model only and a file naming another."""
+    if cmd.model == ANALYSIS and args.model is not None:
+        params = params.replace(model=args.model.name)
+    if cmd.model == PAPER_ONLY and params.model != models.DEFAULT:
+        raise UsageError(f"{cmd.name} computes the paper's figures and claims with the paper's "
+                         f"model, but --params {args.params} names the model {params.model!r} "
+                         "([model] table): give a file without it")
+    args.model = models.get(params.model)
+    if cmd.model == ANALYSIS:
+        _note_model_parameters(params, args.model)
+    return params
+
+
+def _note_model_parameters(params: Parameters, model: models.Model) -> None:
+    """`note` the values of the model options' parameters (`MODEL_PARAMETERS`)
+    that differ from their defaults and that ``model`` does not read."""
+    defaults = Parameters()
+    unread = [name for name in MODEL_PARAMETERS if getattr(params, name) != getattr(defaults, name)
+              and name not in model.full_model.PARAM_NAMES]
+    if unread:
+        given = ", ".join(f"{name} = {getattr(params, name):g}" for name in unread)
+        laws = " and ".join(dict.fromkeys(" = ".join(MODEL_PARAMETERS[name]) for name in unread))
+        note(f"{given} {'is' if len(unread) == 1 else 'are'} not used: the model {model.name!r} "
+             f"does not read {'it' if len(unread) == 1 else 'them'} (the law {laws} does)")
+
+
+# -- JSON ---------------------------------------------------------------------------
+
+def print_json(args: argparse.Namespace, params: Parameters, results: dict, *,
+               units: dict[str, str], reasons: dict[str, str] | None = None) -> None:
+    """Print ``results`` (a dict) as one JSON document on stdout, with the
+    command, the model (name, options) and the parameter set (name, tire,
+    file) beside them, and ``units`` (key -> units of the quantities).
+
+    numpy numbers and arrays, tuples, dataclasses, enums (their name),
+    complex numbers (``{"real", "imag"}``) and paths become JSON; a NaN or an
+    infinity becomes null and its path (``"E_i[3]"``) is listed under
+    ``"nulls"`` with the reason: ``reasons[path]`` (paths without their list
+    indices: ``"E_i"``, ``"runs.rate"``), else the reason of the nearest
+    enclosing key given, else the value it stood for; a None whose path is
+    in ``reasons`` is listed there too (a result that does not exist, and
+    why)."""
+    meta = {"command": " ".join(filter(None, (args.command, getattr(args, "quantity", None)))),
+            "model": {"name": args.model.name, "options": dict(args.model.options),
+                      "description": args.model.description},
+            "parameters": {"name": params.label, "tire": params.tire_label,
+                           "file": None if args.params is None else str(args.params)},
+            "units": dict(units)}
+    clash = sorted(set(meta) & set(results) | ({"nulls"} & set(results)))
+    if clash:
+        raise ValueError(f"results may not use the keys {clash} of print_json")
+    nulls: dict[str, str] = {}
+    body = _jsonable(results, "", nulls, reasons or {})
+    document = {**meta, **body, "nulls": nulls}
+    print(json.dumps(document, indent=2, allow_nan=False))
+
+
+def _reason(path: str, reasons: dict[str, str], *, enclosing: bool) -> str | None:
+    """The reason for a null at ``path``: ``reasons`` of the path with its
+    list indices left out (``"runs.rate"`` for ``"runs[2].rate"``), or with
+    ``enclosing`` of the nearest enclosing key given; None if none is."""
+    here = re.sub(r"\[\d+\]", "", path)
+    while here:
+        if here in reasons:
+            return reasons[here]
+        if not enclosing:
+            return None
+        here = here.rpartition(".")[0]
+    return None
+
+
+def _jsonable(value, path: str, nulls: dict, reasons: dict):
+    """``value`` as JSON-ready Python (see `print_json`)."""
+    import numpy as np
+
+    def child(key):
+        return f"{path}.{key}" if path else str(key)
+
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        value = {f.name: getattr(value, f.name) for f in dataclasses.fields(value)}
+    if isinstance(value, dict) or hasattr(value, "keys") and hasattr(value, "items"):
+        return {str(k): _jsonable(v, child(k), nulls, reasons) for k, v in value.items()}
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v, f"{path}[{i}]", nulls, reasons) for i, v in enumerate(value)]
+    if isinstance(value, enum.Enum):
+        return value.name.lower()
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if isinstance(value, (complex, np.complexfloating)):
+        return {"real": _jsonable(value.real, child("real"), nulls, reasons),
+                "imag": _jsonable(value.imag, child("imag"), nulls, reasons)}
+    if isinstance(value, (float, np.floating)):
+        value = float(value)
+        if not math.isfinite(value):
+            nulls[path] = _reason(path, reasons, enclosing=True) or f"{value} (not a JSON number)"
+            return None
+        return value
+    if isinstance(value, os.PathLike):
+        return os.fspath(value)
+    if value is None:
+        reason = _reason(path, reasons, enclosing=False)
+        if reason is not None:
+            nulls[path] = reason
+        return None
+    if isinstance(value, str):
+        return value
+    raise TypeError(f"{path}: {type(value).__name__} has no JSON form")
 
 
 # -- parsing: one-line errors, values that start with a minus ------------------
@@ -124,6 +296,10 @@ def build_parser() -> argparse.ArgumentParser:
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for cmd in COMMANDS.values():
         sub = subparsers.add_parser(cmd.name, help=cmd.help, description=cmd.help, parents=[common])
+        if cmd.model == ANALYSIS:
+            sub.add_argument("--model", metavar="NAME", type=_model_name, help=MODEL_HELP)
+        if cmd.json:
+            sub.add_argument("--json", action="store_true", help=JSON_HELP)
         cmd.add_arguments(sub)
         sub.set_defaults(run=cmd.run)
     return parser
@@ -162,9 +338,9 @@ def note(message: str) -> None:
 
 
 PERFECT_WHEEL_UNUSED: tuple[str, ...] = ("beta", "e1", "e2", "e3", "delta_p", "a")
-"""Fields that the perfect wheel's [B] (Eq. 24, `generated.reduced_model`)
-does not read: the irregularities and the acceleration (checked against
-its PARAM_NAMES in `note_unused`)."""
+"""Fields that the perfect wheel's [B] (Eq. 24, the ``reduced_model`` of the
+model of the parameters) does not read: the irregularities and the
+acceleration (checked against its PARAM_NAMES in `note_unused`)."""
 
 
 def note_unused(params: Parameters, what: str, swept: tuple[str, ...] = (), used: tuple[str, ...] = (),
@@ -173,8 +349,7 @@ def note_unused(params: Parameters, what: str, swept: tuple[str, ...] = (), used
     [B] of Eq. 24 does not read, for a command ``what`` ("stability",
     "check", ...) that evaluates only [B]; ``used`` are fields the command
     reads elsewhere (e.g. e1 for the load of ``floquet``)."""
-    from .generated import reduced_model
-
+    reduced_model = models.get(params.model).reduced_model
     unused = [name for name in PERFECT_WHEEL_UNUSED
               if name not in reduced_model.PARAM_NAMES and name not in used]
     given = [f"{name} = {getattr(params, name):g} {FIELD_INFO[name].units}"
@@ -356,6 +531,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     warnings = plausibility_warnings(args, params)
     try:
+        params = _resolve_model(COMMANDS[args.command], args, params)
         with compile_notice(_compile_key(args)):
             status = args.run(args, params)
         sys.stdout.flush()
@@ -429,9 +605,24 @@ def _params_arguments(parser: argparse.ArgumentParser) -> None:
                              "units = \"SI\")")
 
 
-@command("params", "print the resolved parameters (TOML) and the derived quantities",
-         _params_arguments)
+@command("params", "print the resolved parameters (TOML, with the [model] table of a model "
+         "other than the paper's) and the derived quantities", _params_arguments, model=ANALYSIS)
 def _params(args: argparse.Namespace, params: Parameters) -> int:
     from .glossary import explain_text, params_text
     print(explain_text(params) if args.explain else params_text(params, args.units), end="")
+    return 0
+
+
+# -- models -------------------------------------------------------------------
+
+@command("models", "list the registered model variants, one line each: the name and each "
+         "option with its meaning", model=KEEPS, json=True)
+def _models(args: argparse.Namespace, params: Parameters) -> int:
+    variants = models.list()
+    if args.json:
+        print(json.dumps([{"name": m.name, "options": dict(m.options), "description": m.description}
+                          for m in variants], indent=2))
+    else:
+        for model in variants:
+            print(model.describe())
     return 0

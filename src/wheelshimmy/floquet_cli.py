@@ -8,7 +8,7 @@ import argparse
 import math
 import sys
 
-from .cli import UsageError, command, note_unused, number
+from .cli import ANALYSIS, UsageError, command, model_kwargs, note_unused, number, print_json
 from .floquet import CASE_DESCRIPTIONS, CASES, FloquetResult, LiouvilleError, shimmy_exponents
 from .linear import shimmy_mode
 from .loads import normal_load
@@ -49,14 +49,15 @@ def _format_rate(value: float) -> str:
 
 
 @command("floquet", "Floquet growth-decay rates E_i (Eq. 31) of Eq. 24 with the normal load "
-         "N(t) = N0 + delta_N cos(omega t), and the verdict", _floquet_arguments)
+         "N(t) = N0 + delta_N cos(omega t), and the verdict", _floquet_arguments, model=ANALYSIS,
+         json=True)
 def _floquet(args: argparse.Namespace, params: Parameters) -> int:
     V0 = params.V0 if args.V0 is None else args.V0
     T = params.T if args.T is None else args.T
     if not (args.e_tol > 0 and math.isfinite(args.e_tol)):
         raise UsageError(f"--e-tol = {number(args.e_tol)} is out of range: must be > 0 (1/s)")
     try:
-        mode = shimmy_mode(params, V0, T)
+        mode = shimmy_mode(params, V0, T, **model_kwargs(args.model))
     except ValueError as err:
         raise UsageError(str(err)) from None
     if args.full_model:
@@ -73,9 +74,22 @@ def _floquet(args: argparse.Namespace, params: Parameters) -> int:
         note_unused(params, "floquet", reason="uses Eq. 24 with the load of --delta-N (default 0)")
     try:
         result = shimmy_exponents(params, V0, T, delta_N, omega, args.case or "A",
-                                  e_tol=args.e_tol)
+                                  e_tol=args.e_tol, **model_kwargs(args.model))
     except (LiouvilleError, RuntimeError, FloatingPointError) as err:
         return _failed(err)
+    if args.json:
+        print_json(args, params, {
+            "system": "Eq. 24 with N(t) = N0 + delta_N cos(omega t)",
+            "case": result.case, "case_description": CASE_DESCRIPTIONS[result.case],
+            "load_from": "the irregularities of --params" if load is not None else "--delta-N",
+            "irregularities": described if load is not None else None,
+            "V0_in_per_s": result.V0, "T_in": result.T, "N0_lb": result.N0,
+            "delta_N_lb": result.delta_N, "omega_rad_per_s": result.omega,
+            "omega_over_omega_s": result.omega / mode.omega_s, "period_s": result.period,
+            **_rates(result.floquet, result.e_change, mode),
+            "mu1_sign_change_N_lb": result.mu1_zero},
+            units=JSON_UNITS, reasons=_reasons(load is None))
+        return 0
     print(params.header)
     if load is not None:
         print(f"load from the irregularities of --params: {described} -> delta_N = {delta_N:.6g} lb "
@@ -150,6 +164,39 @@ def _print_mu1_note(mu1_zero: float, N_min: float) -> None:
         print(note)
 
 
+JSON_UNITS = {"V0_in_per_s": "in/s", "T_in": "in", "N0_lb": "lb", "delta_N_lb": "lb",
+              "omega_rad_per_s": "rad/s", "omega_over_omega_s": "1", "period_s": "s",
+              "E_max_per_s": "1/s", "E_i_per_s": "1/s", "exponent_floor_per_s": "1/s",
+              "liouville_error": "1 (relative)", "E_max_change_per_s": "1/s",
+              "E_r_per_s": "1/s", "omega_s_rad_per_s": "rad/s", "mu1_sign_change_N_lb": "lb",
+              "orbit.N_min_lb": "lb", "orbit.N_max_lb": "lb", "orbit.F_x_lb": "lb",
+              "orbit.omega_c_rad_per_s": "rad/s", "orbit.period_s": "s", "e1_in": "in", "e3_in": "in"}
+"""The units of the keys of ``floquet --json`` (dotted: a key inside a key)."""
+
+
+def _reasons(by_hand: bool) -> dict[str, str]:
+    """The reasons of the nulls ``floquet --json`` may hold."""
+    reasons = {"E_i_per_s": "-inf: the multiplier underflowed (a fast, well-damped mode; rates "
+                            "below exponent_floor_per_s are round-off anyway)",
+               "mu1_sign_change_N_lb": "mu1 (Eq. 22) keeps its sign over the load cycle"}
+    if by_hand:
+        reasons["irregularities"] = "the load is that of --delta-N (default 0)"
+    return reasons
+
+
+def _rates(floquet: FloquetResult, change: float, mode) -> dict:
+    """The rates, their checks, the perfect wheel's rates and the verdict (JSON)."""
+    return {"E_max_per_s": floquet.e_max, "E_i_per_s": list(floquet.exponents),
+            "exponent_floor_per_s": floquet.exponent_floor,
+            "liouville_error": floquet.liouville_error,
+            "magnus_steps_per_period": floquet.n_steps, "E_max_change_per_s": change,
+            "perfect_wheel": {"E_r_per_s": mode.E_r, "omega_s_rad_per_s": mode.omega_s,
+                              "E_max_per_s": mode.E_max},
+            "stable": bool(floquet.e_max < 0),
+            "verdict": "stable (E_max < 0: the shimmy decays)" if floquet.e_max < 0
+            else "unstable (E_max >= 0: the shimmy grows)"}
+
+
 def _print_rates(floquet: FloquetResult, change: float, reference: str, mode, case: str) -> None:
     """The rates, their checks, the perfect wheel's rates (``case``: the
     words for it, `Parameters.perfect_case`) and the verdict."""
@@ -178,11 +225,23 @@ def _full_model(args: argparse.Namespace, wheel: Parameters, mode) -> int:
         raise UsageError(f"{', '.join(given)} cannot be combined with --full-model (the load "
                          "follows from the irregularities e1, e3 of --params)")
     try:
-        result = orbit_exponents(wheel, e_tol=args.e_tol)
+        result = orbit_exponents(wheel, e_tol=args.e_tol, **model_kwargs(args.model))
     except (LiouvilleError, RuntimeError, FloatingPointError) as err:
         return _failed(err)
     orbit, floquet = result.orbit, result.floquet
     N = orbit.N[:-1]
+    if args.json:
+        print_json(args, wheel, {
+            "system": "full model (Eq. 21) along its rolling orbit",
+            "V0_in_per_s": wheel.V0, "T_in": wheel.T, "N0_lb": wheel.N0,
+            "e1_in": wheel.e1, "e3_in": wheel.e3,
+            "orbit": {"period_s": orbit.period, "omega_c_rad_per_s": 2.0 * math.pi / orbit.period,
+                      "omega_c_over_omega_s": 2.0 * math.pi / orbit.period / mode.omega_s,
+                      "N_min_lb": N.min(), "N_max_lb": N.max(), "F_x_lb": orbit.F_x},
+            **_rates(floquet, result.change, mode),
+            "mu1_sign_change_N_lb": orbit.mu1_zero},
+            units=JSON_UNITS, reasons=_reasons(False))
+        return 0
     print(wheel.header)
     print(f"full model (Eq. 21) along its rolling orbit: e1 = {wheel.e1:g} in, "
           f"e3 = {wheel.e3:g} in")

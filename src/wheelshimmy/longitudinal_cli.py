@@ -13,11 +13,11 @@ import argparse
 import math
 import sys
 
-from .cli import UsageError, command, output_file
+from .cli import ANALYSIS, UsageError, command, model_kwargs, output_file, print_json
 from .figures import write_atomically
 from .longitudinal import (BRAKING_FRACTIONS, LANDING, REPORT_TITLE, TAKE_OFF, PlanePath,
-                           WindowError, acceleration_report, acceleration_run, braking_grid,
-                           braking_report)
+                           WindowError, acceleration_report, acceleration_run,
+                           acceleration_summary, braking_grid, braking_report, braking_summary)
 from .params import Parameters
 from .simulate import LeftDomainError
 from .simulate_cli import EXIT_LEFT_DOMAIN
@@ -63,7 +63,7 @@ def _arguments(parser: argparse.ArgumentParser) -> None:
 
 @command("longitudinal", "results of ref. [15]: constant acceleration (full-model runs against the "
          "quasi-static E_r) and braking-traction forces (change of E_r over the V0-T plane)",
-         _arguments)
+         _arguments, model=ANALYSIS, json=True)
 def _longitudinal(args: argparse.Namespace, params: Parameters) -> int:
     out = None if args.out is None else output_file("--out", args.out)
     given = [getattr(args, name) is not None for name in _PATH_OPTIONS]
@@ -78,17 +78,20 @@ def _longitudinal(args: argparse.Namespace, params: Parameters) -> int:
     if not (math.isfinite(args.window) and args.window > 0):
         raise UsageError(f"--window = {args.window!r} is out of range: must be a finite time > 0 s")
     sections = [REPORT_TITLE, params.header, ""]
+    model = model_kwargs(args.model)
+    runs = grid = None
     try:
         if args.only != "braking":
             if all(given):
                 paths = [PlanePath("custom path", args.T, args.V_start, args.V_end, args.a)]
             else:
                 paths = [TAKE_OFF, LANDING]
-            runs = [acceleration_run(params, path, psi0=args.psi0, window=args.window)
+            runs = [acceleration_run(params, path, psi0=args.psi0, window=args.window, **model)
                     for path in paths]
             sections += [acceleration_report(params, runs), ""]
         if args.only != "acceleration":
-            sections += [braking_report(params, braking_grid(params, args.fractions)), ""]
+            grid = braking_grid(params, args.fractions, **model)
+            sections += [braking_report(params, grid, **model), ""]
     except LeftDomainError as err:
         print(f"wheelshimmy: stopped: {err}; no report", file=sys.stderr)
         return EXIT_LEFT_DOMAIN
@@ -97,7 +100,39 @@ def _longitudinal(args: argparse.Namespace, params: Parameters) -> int:
     except (ValueError, ArithmeticError) as err:
         raise UsageError(str(err)) from None
     text = "\n".join(sections)
-    print(text, end="")
+    if args.json:
+        _print_json(args, params, runs, grid, out)
+    else:
+        print(text, end="")
     if out is not None:
         write_atomically(out, lambda tmp: tmp.write_text(text))
     return 0
+
+
+def _print_json(args: argparse.Namespace, params: Parameters, runs, grid, out) -> None:
+    """``longitudinal --json``: each acceleration run's summary and windowed
+    rates, each braking fraction's summary on the grid (`cli.print_json`)."""
+    acceleration = None if runs is None else [{
+        "path": run.path, "psi0_rad": run.psi0,
+        "summary": {**{k: v for k, v in vars(summary).items() if k != "path"},
+                    "holds": summary.holds},
+        "windows": {"t_s": run.windows.t, "V_in_per_s": run.path.V_start + run.path.a * run.windows.t,
+                    "rate_per_s": run.windows.rate, "E_r_per_s": run.E_r_windows,
+                    "tolerance_per_s": run.tolerance}}
+        for run, summary in ((run, acceleration_summary(run)) for run in runs)]
+    braking = None if grid is None else {
+        "V0_in_per_s": grid["V0"].values, "T_in": grid["T"].values,
+        "fractions": grid["fraction"].values, "summaries": braking_summary(grid)}
+    print_json(args, params, {"acceleration": acceleration, "braking": braking,
+                              "report_file": out}, units={
+        "path": "T in, V_start in/s, V_end in/s, a in/s^2",
+        "summary": "max_deviation, max_adiabatic, max_load_shift, E_r_swing 1/s; N_accelerated lb; "
+                   "crossing_speed, simulated_crossing_speed in/s; envelope_error, log_growth 1",
+        "summaries": "F_x lb; max_change, reversed_max 1/s; reversed_V0_max in/s; "
+                     "relative_change 1", "psi0_rad": "rad", "t_s": "s", "V_in_per_s": "in/s",
+        "rate_per_s": "1/s", "E_r_per_s": "1/s", "tolerance_per_s": "1/s",
+        "V0_in_per_s": "in/s", "T_in": "in", "fractions": "F_x/N0"},
+        reasons={"acceleration": "--only braking", "braking": "--only acceleration",
+                 "report_file": "no --out given",
+                 "acceleration.summary.crossing_speed": "E_r keeps its sign along the path",
+                 "acceleration.summary.simulated_crossing_speed": "the simulated rate keeps its sign"})

@@ -8,7 +8,7 @@ from contextlib import nullcontext
 
 import numpy as np
 
-from .cli import UsageError, command, note_unused, output_file
+from .cli import ANALYSIS, UsageError, command, model_kwargs, note_unused, output_file, print_json
 from .params import Parameters
 from .sweep import QUANTITIES, StaleStoreError, local_executor, run_sweep
 from .validity import Status
@@ -116,7 +116,7 @@ def _executor(args: argparse.Namespace):
 
 
 @command("sweep", "sweep a grid of V0, T (delta_N, omega) and Parameters fields; resumable; "
-         "NetCDF out", _sweep_arguments)
+         "NetCDF out", _sweep_arguments, model=ANALYSIS, json=True)
 def _sweep(args: argparse.Namespace, params: Parameters) -> int:
     out = output_file("--out", f"sweep-{args.quantity}.nc" if args.out is None else args.out)
     store = out.with_name(out.name + ".chunks")
@@ -146,12 +146,16 @@ def _sweep(args: argparse.Namespace, params: Parameters) -> int:
         with _executor(args) as executor:
             run = run_sweep(args.quantity, axes, params, executor=executor, out=out,
                             chunk_points=args.chunk_points, resume=not args.restart,
-                            keep_chunks=args.keep_chunks, progress=None, **options)
+                            keep_chunks=args.keep_chunks, progress=None, **options,
+                            **model_kwargs(args.model))
     except (StaleStoreError, ValueError) as err:
         raise UsageError(str(err)) from None
     if args.quantity in ("shimmy", "floquet"):
         note_unused(params, f"sweep {args.quantity}", swept=tuple(name for name, _ in args.settings))
     dataset = run.dataset
+    if args.json:
+        _print_json(args, params, run, out)
+        return 0
     shape = " x ".join(f"{d}({n})" for d, n in dataset.sizes.items())
     if run.from_output:
         print(f"{out}: {args.quantity} on {shape}: already complete (read back)")
@@ -164,3 +168,26 @@ def _sweep(args: argparse.Namespace, params: Parameters) -> int:
     if failed:
         print(f"note: points not computed (NaN, see the status variable): {', '.join(failed)}")
     return 0
+
+
+def _print_json(args: argparse.Namespace, params: Parameters, run, out) -> None:
+    """``sweep --json``: the swept grid and every variable of the Dataset
+    written to ``out`` (NaN where a point was not computed: its ``status``
+    says why), and what this run did (`cli.print_json`)."""
+    dataset = run.dataset
+    variables = {name: {"dims": list(var.dims), "values": var.values,
+                        **{key: var.attrs[key] for key in ("long_name", "description")
+                           if key in var.attrs}}
+                 for name, var in dataset.data_vars.items()}
+    print_json(args, params, {
+        "out_file": out, "quantity": args.quantity,
+        "coords": {name: dataset[name].values for name in dataset.dims},
+        "variables": variables,
+        "status_codes": {int(code): Status(code).name.lower() for code in Status},
+        "run": {"chunks": run.chunks, "chunks_computed": run.chunks_computed,
+                "chunks_reused": run.chunks_reused, "points_computed": run.points_computed,
+                "seconds": run.seconds, "from_output": run.from_output}},
+        units={name: var.attrs["units"] for name, var in dataset.variables.items()
+               if "units" in var.attrs} | {"run.seconds": "s"},
+        reasons={"variables": "not computed at this point: see the variable status there "
+                              "(status_codes)"})

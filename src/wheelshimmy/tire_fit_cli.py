@@ -7,7 +7,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .cli import command
+from .cli import KEEPS, command
 from .params import FIELD_INFO, Parameters
 from .tire_fit import (COEFFICIENTS, UNITS, extrapolation_warnings, fit_tire,
                        fitted_parameters, read_tire_data)
@@ -25,7 +25,7 @@ def _arguments(parser: argparse.ArgumentParser) -> None:
 
 
 @command("fit-tire", "fit the load (and, for C1, speed) dependence of Eq. 22 to measured tire "
-         "constants by least squares", _arguments)
+         "constants by least squares", _arguments, model=KEEPS)
 def _fit_tire(args: argparse.Namespace, params: Parameters) -> int:
     data = read_tire_data(args.data)
     fit = fit_tire(data, params.N_ref if args.N_ref is None else args.N_ref)
