@@ -156,10 +156,51 @@ CASES = [
     ("unknown-command", GOOD, ("nonsense",), "nonsense"),
     ("no-command", GOOD, (), "COMMAND"),
     ("params-unknown-option", GOOD, ("params", "--bogus"), "--bogus"),
+    # model variants: --model, the [model] table, --json with bad other arguments
+    ("unknown-model", GOOD, STABILITY + ("--model", "bogus"),
+     "--model: model 'bogus' is not a registered variant: one of paper, unilateral, friction, rolling"),
+    ("model-option-without-value", GOOD, CHECK + ("--model",), "--model"),
+    ("model-table-bad-option-value", GOOD + '[model]\ncontact = "sticky"\n', STABILITY,
+     "[model] contact = 'sticky' is not one of paper, unilateral"),
+    ("model-table-unknown-key", GOOD + "[model]\ngrip = 1.0\n", CHECK,
+     "[model] 'grip' is not a model option or a variant's parameter"),
+    ("model-table-unregistered-options", GOOD + '[model]\ncontact = "unilateral"\nspin = "rolling"\n',
+     SIMULATE, "contact = unilateral, lateral_force = linear, spin = rolling is not a registered "
+     "variant: the registered ones are paper (contact = paper, lateral_force = linear, spin = free)"),
+    ("model-table-wrong-type", GOOD + "model = 1\n", FLOQUET, "model = 1 has the wrong type"),
+    ("model-table-option-wrong-type", GOOD + "[model]\nspin = true\n", FLOQUET,
+     "[model] spin = True has the wrong type"),
+    ("model-table-name-and-options-disagree", GOOD + '[model]\nname = "friction"\nspin = "rolling"\n',
+     SWEEP, "[model] name = 'friction' has spin = free, not 'rolling'"),
+    ("model-table-unknown-name", GOOD + '[model]\nname = "sticky"\n', LONGITUDINAL,
+     "[model] name = 'sticky' is not a registered variant"),
+    ("model-parameter-given-twice", GOOD + '[model]\nlateral_force = "friction"\nmu = 0.5\n', CHECK,
+     "mu is given twice: at the top and in [model]"),
+    ("model-parameter-negative", replace("mu = 0.8", "mu = -0.8"), STABILITY, "mu = -0.8 is out of range"),
+    ("model-table-steering-stiffness", GOOD + "[model]\nK_psi = 1.0\n", STABILITY,
+     "[model] K_psi belongs at the top level"),
+    ("reproduce-with-a-variant", GOOD + '[model]\nname = "friction"\n', REPRODUCE,
+     "reproduce computes the paper's figures and claims with the paper's model"),
+    ("figures-with-a-variant", GOOD + '[model]\nspin = "rolling"\n',
+     ("figures", "--params", "{file}", "--only", "9", "--out", "{out}"), "names the model 'rolling'"),
+    ("json-with-a-bad-speed", GOOD, STABILITY + ("--json", "--V0", "-100"), "V0 = -100.0"),
+    ("json-with-a-bad-t-end", GOOD, ("simulate", "--params", "{file}", "--t-end", "0", "--json",
+                                     "--out", "{out}.csv"), "--t-end = 0.0"),
+    ("json-with-an-unknown-model", GOOD, CHECK + ("--json", "--model", "fast"), "--model"),
+    ("json-with-a-bad-margin", GOOD, CHECK + ("--json", "--margin", "-1"), "--margin = -1.0"),
+    ("json-with-a-bad-grid", GOOD, ("sweep", "shimmy", "--json", "--V0", "1:2:x", "--out", "{out}.nc"),
+     "--V0"),
+    ("json-floquet-full-model-with-delta-N", GOOD, FLOQUET + ("--json", "--full-model", "--delta-N", "1"),
+     "--delta-N"),
+    ("json-longitudinal-partial-path", GOOD, LONGITUDINAL + ("--json", "--T", "4"), "--V-start"),
+    ("json-on-a-command-without-it", GOOD, ("params", "--params", "{file}", "--json"), "--json"),
+    ("model-on-a-command-without-it", GOOD, ("reproduce", "--model", "friction", "--out", "{out}"),
+     "--model"),
 ]
 
 SUBPROCESS = {"broken-toml", "missing-file", "out-is-a-file", "simulate-plot-missing-parent",
-              "speeds-negative", "unknown-option", "sweep-out-missing-parent", "no-command"}
+              "speeds-negative", "unknown-option", "sweep-out-missing-parent", "no-command",
+              "unknown-model", "json-with-a-bad-speed"}
 """Cases run as a user would (``python -m wheelshimmy``); the others run in-process."""
 
 

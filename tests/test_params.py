@@ -396,3 +396,99 @@ def test_c1_vanishes_near_2153_lb_at_1000_in_per_s():
     Parameters(N0=root + 1.0, V0=V0, mu1f=2e4)
     _raises(rf"^tire constant C1 = .* for N0 > {root:.6g} lb", N0=root - 1.0, V0=V0, mu1f=2e4)
     _raises("^tire constant mu1 = ", N0=root + 1.0, V0=V0)
+
+
+# -- the [model] table (issue 12) -------------------------------------------------
+
+from wheelshimmy import models  # noqa: E402
+from wheelshimmy.params import MODEL_PARAMETERS, PAPER_MODEL  # noqa: E402
+
+
+def _with_model_table(tmp_path, table_lines, top=None):
+    lines = [line for line in _paper_lines()
+             if not (top is None and line.startswith(tuple(f"{n} " for n in MODEL_PARAMETERS)))]
+    return _write(tmp_path, lines + ["", "[model]", *table_lines])
+
+
+def test_the_papers_model_is_the_default_and_has_no_table():
+    assert PAPER_MODEL == models.DEFAULT and Parameters.paper().model == PAPER_MODEL
+    assert "\n[model]\n" not in Parameters.paper().toml_text()
+
+
+def test_model_parameters_are_those_the_variants_read():
+    """Each option's parameters (MODEL_PARAMETERS) are read by exactly the
+    variants whose option has that value (the generated PARAM_NAMES)."""
+    for name in models.names():
+        model = models.get(name)
+        for field, (option, value) in MODEL_PARAMETERS.items():
+            assert (field in model.full_model.PARAM_NAMES) == (model.options[option] == value), \
+                (name, field)
+
+
+@pytest.mark.parametrize("table, expected", [
+    (['lateral_force = "friction"', "mu = 0.5"], ("friction", {"mu": 0.5})),
+    (['name = "rolling"', "M_b = 200.0", 'C_kappa = "100 kN"'],
+     ("rolling", {"M_b": 200.0, "C_kappa": 100e3 / 4.4482216152605})),
+    (['contact = "unilateral"', 'name = "unilateral"', 'spin = "free"'], ("unilateral", {})),
+    (['contact = "paper"'], ("paper", {})),
+    ([], ("paper", {})),
+])
+def test_model_table_names_a_variant(tmp_path, table, expected):
+    params = Parameters.from_toml(_with_model_table(tmp_path, table))
+    name, values = expected
+    assert params.model == name
+    for field, value in values.items():
+        assert getattr(params, field) == pytest.approx(value, rel=1e-12)
+    defaults = Parameters()
+    for field in MODEL_PARAMETERS:
+        if field not in values:
+            assert getattr(params, field) == getattr(defaults, field)
+
+
+@pytest.mark.parametrize("table, match", [
+    (['contact = "sticky"'], r"\[model\] contact = 'sticky' is not one of paper, unilateral"),
+    (['name = "bogus"'], r"\[model\] name = 'bogus' is not a registered variant: one of paper, "),
+    (["spin = 1"], r"\[model\] spin = 1 has the wrong type: expected a string"),
+    (['name = "friction"', 'spin = "rolling"'], r"name = 'friction' has spin = free, not 'rolling'"),
+    (['contact = "unilateral"', 'lateral_force = "friction"'],
+     r"contact = unilateral, lateral_force = friction, spin = free is not a registered variant: "
+     r"the registered ones are paper \(contact = paper, lateral_force = linear, spin = free\)"),
+    (["stiffness = 1.0"], r"\[model\] 'stiffness' is not a model option or a variant's parameter"),
+    (["K_psi = 10.0"], r"\[model\] K_psi belongs at the top level"),
+    (["mu = -0.5"], r"mu = -0.5 is out of range: must be > 0"),
+])
+def test_bad_model_table(tmp_path, table, match):
+    assert re.search(match, _toml_error(_with_model_table(tmp_path, table)))
+
+
+def test_a_variant_parameter_is_given_once(tmp_path):
+    path = _with_model_table(tmp_path, ['lateral_force = "friction"', "mu = 0.5"], top=True)
+    assert "mu is given twice: at the top and in [model]" in _toml_error(path)
+    path = _write(tmp_path, _paper_lines() + ["model = 3"])
+    assert "model = 3 has the wrong type: expected the table [model]" in _toml_error(path)
+
+
+@pytest.mark.parametrize("name", models.names())
+@pytest.mark.parametrize("units", ["paper", "SI"])
+def test_model_table_round_trips(tmp_path, name, units):
+    params = Parameters.paper().replace(model=name, mu=0.6, C_kappa=3e4, f_r=0.015, M_b=-50.0,
+                                        K_psi=1e3, name="gear")
+    path = tmp_path / "p.toml"
+    params.to_toml(path, units=units, tire_table=True)
+    back = Parameters.from_toml(path)
+    assert back.model == name
+    if units == "paper":
+        assert back == params
+    else:
+        for field in ("mu", "C_kappa", "f_r", "M_b", "K_psi"):
+            assert getattr(back, field) == pytest.approx(getattr(params, field), rel=1e-14)
+    text = path.read_text()
+    assert ("\n[model]\n" in text) == (name != PAPER_MODEL)
+    if name != PAPER_MODEL:
+        assert text.index("\n[model]\n") < text.index("\n[tire]\n")
+
+
+def test_model_field_is_validated():
+    with pytest.raises(ParameterError, match="model = 'bogus' is not a registered variant"):
+        Parameters.paper().replace(model="bogus")
+    assert Parameters.paper().replace(model="rolling") != Parameters.paper()
