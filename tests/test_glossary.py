@@ -23,7 +23,7 @@ def test_every_field_has_complete_metadata(name):
 
 def test_every_dataclass_field_is_described_or_a_label():
     fields = {f.name for f in dataclasses.fields(Parameters)}
-    assert fields - set(FIELD_INFO) == {"name", "tire_source"}
+    assert fields - set(FIELD_INFO) == {"name", "tire_source", "model"}   # model: the [model] table
 
 
 @pytest.mark.parametrize("name", list(DERIVED))
