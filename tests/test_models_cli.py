@@ -82,6 +82,8 @@ ENTRY_POINTS = [
     (("floquet", "--delta-N", "100"), "wheelshimmy.floquet_cli", "shimmy_mode"),
     (("floquet", "--delta-N", "100"), "wheelshimmy.floquet_cli", "shimmy_exponents"),
     (("floquet", "--full-model"), "wheelshimmy.orbit", "orbit_exponents"),
+    (("floquet", "--params", Path(__file__).resolve().parents[1] / "parameters" / "unbalanced.toml"),
+     "wheelshimmy.floquet_cli", "normal_load"),
     (("longitudinal", "--only", "acceleration"), "wheelshimmy.longitudinal_cli", "acceleration_run"),
     (("longitudinal", "--only", "braking"), "wheelshimmy.longitudinal_cli", "braking_grid"),
     (("sweep", "shimmy", "--V0", "1000", "--T", "4", "--out", "{tmp}/s.nc"),
@@ -94,8 +96,8 @@ ENTRY_POINTS = [
 def test_model_reaches_the_analysis(argv, module, name, tmp_path, capsys, monkeypatch):
     """--model friction arrives as model=<the friction Model>; --model paper
     (the default) passes no model argument (the analyses' default)."""
-    argv = [a.format(tmp=tmp_path) for a in argv]
-    if name in ("shimmy_exponents", "orbit_exponents"):
+    argv = [str(a).format(tmp=tmp_path) for a in argv]
+    if name in ("shimmy_exponents", "orbit_exponents", "normal_load"):
         from wheelshimmy.linear import shimmy_mode
         monkeypatch.setattr("wheelshimmy.floquet_cli.shimmy_mode",
                             lambda params, V0, T, **kwargs: shimmy_mode(params, V0, T))

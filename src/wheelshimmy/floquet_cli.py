@@ -143,7 +143,7 @@ def _load_of_irregularities(args: argparse.Namespace, params: Parameters, V0: fl
                          "tire at different frequencies, but N(t) of Eq. 31 has one: give --delta-N "
                          "and --omega, or keep one source")
     wheel = params.replace(V0=V0)
-    loads = [normal_load(wheel, source) for source in present]
+    loads = [normal_load(wheel, source, **model_kwargs(args.model)) for source in present]
     phasor = sum(load.delta_N * complex(math.cos(load.phase), math.sin(load.phase)) for load in loads)
     return abs(phasor), loads[0].omega, words
 
