@@ -180,7 +180,7 @@ CASES = [
     ("model-table-steering-stiffness", GOOD + "[model]\nK_psi = 1.0\n", STABILITY,
      "[model] K_psi belongs at the top level"),
     ("reproduce-with-a-variant", GOOD + '[model]\nname = "friction"\n', REPRODUCE,
-     "reproduce computes the paper's figures and claims with the paper's model"),
+     "reproduce computes the paper's model only (the paper's figures and claims), but --params"),
     ("figures-with-a-variant", GOOD + '[model]\nspin = "rolling"\n',
      ("figures", "--params", "{file}", "--only", "9", "--out", "{out}"), "names the model 'rolling'"),
     ("json-with-a-bad-speed", GOOD, STABILITY + ("--json", "--V0", "-100"), "V0 = -100.0"),

@@ -134,6 +134,11 @@ def test_params_writes_the_model_table_of_model(tmp_path, capsys):
     assert back.model == "friction" and back == Parameters.paper().replace(model="friction")
 
 
+def test_the_header_names_a_variant_model():
+    assert Parameters.paper().header == "parameter set: paper reference case; tire: Table 2"
+    assert Parameters.paper().replace(model="rolling").header.endswith("; tire: Table 2; model: rolling")
+
+
 def test_a_variant_parameter_the_model_does_not_read_is_noted(tmp_path, capsys):
     path = tmp_path / "mu.toml"
     path.write_text(Parameters.paper().toml_text().replace("mu = 0.8 ", "mu = 0.5 "))

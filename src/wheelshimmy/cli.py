@@ -120,7 +120,7 @@ def command(name: str, help: str,
 
 # -- model variants -----------------------------------------------------------
 
-def _model_name(text: str) -> models.Model:
+def _model_option(text: str) -> models.Model:
     """``--model NAME``: the registered variant (`models.get`)."""
     try:
         return models.get(text)
@@ -152,8 +152,8 @@ def _resolve_model(cmd: Command, args: argparse.Namespace, params: Parameters) -
     if cmd.model == ANALYSIS and args.model is not None:
         params = params.replace(model=args.model.name)
     if cmd.model == PAPER_ONLY and params.model != models.DEFAULT:
-        raise UsageError(f"{cmd.name} computes the paper's figures and claims with the paper's "
-                         f"model, but --params {args.params} names the model {params.model!r} "
+        raise UsageError(f"{cmd.name} computes the paper's model only (the paper's figures and "
+                         f"claims), but --params {args.params} names the model {params.model!r} "
                          "([model] table): give a file without it")
     args.model = models.get(params.model)
     if cmd.model == ANALYSIS:
@@ -297,7 +297,7 @@ def build_parser() -> argparse.ArgumentParser:
     for cmd in COMMANDS.values():
         sub = subparsers.add_parser(cmd.name, help=cmd.help, description=cmd.help, parents=[common])
         if cmd.model == ANALYSIS:
-            sub.add_argument("--model", metavar="NAME", type=_model_name, help=MODEL_HELP)
+            sub.add_argument("--model", metavar="NAME", type=_model_option, help=MODEL_HELP)
         if cmd.json:
             sub.add_argument("--json", action="store_true", help=JSON_HELP)
         cmd.add_arguments(sub)

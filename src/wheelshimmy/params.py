@@ -600,8 +600,10 @@ class Parameters:
 
     @property
     def header(self) -> str:
-        """The line that names the set and its tire in outputs."""
-        return f"parameter set: {self.label}; tire: {self.tire_label}"
+        """The line that names the set, its tire and (when it is not the
+        paper's) its model variant in outputs."""
+        model = "" if self.model == PAPER_MODEL else f"; model: {self.model}"
+        return f"parameter set: {self.label}; tire: {self.tire_label}{model}"
 
     def replace(self, **changes) -> Parameters:
         """A copy with some fields changed, validated like a new instance.
