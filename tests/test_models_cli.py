@@ -285,3 +285,35 @@ def test_print_json_turns_nan_and_inf_into_null_with_reasons(capsys):
     assert doc["model"]["name"] == "unilateral" and doc["parameters"]["file"] is None
     with pytest.raises(ValueError, match="units"):
         cli.print_json(args, Parameters.paper(), {"units": 1}, units={})
+
+
+def test_simulate_json_of_a_run_that_leaves_the_domain(tmp_path, capsys):
+    """Status 3 still prints the document (the CSV is written): where the
+    motion left the domain is the domain_exit of the Python API's run."""
+    from wheelshimmy.simulate import simulate, steady_rolling
+
+    P = Parameters.paper().replace(V0=2000.0, delta_p=5.0, lam=200.0, name="road")
+    path = tmp_path / "road.toml"
+    P.to_toml(path)
+    status, out, _ = main("simulate", "--params", path, "--t-end", "0.05", "--out", tmp_path / "r.csv",
+                          "--json", capsys=capsys)
+    assert status == 3
+    doc = json.loads(out)
+    assert doc["outcome"] == "left the validity domain" and doc["status"] == 3
+    run = simulate(P, 0.05, steady_rolling(P, 0.01), n_out=51)
+    assert doc["domain_exit"]["quantity"] == run.domain_exit.quantity
+    assert doc["domain_exit"]["t"] == pytest.approx(run.domain_exit.t, rel=1e-9)
+    assert doc["nulls"]["growth_of_psi"].endswith("the run did not reach --t-end")
+
+
+def test_sweep_json_gives_null_where_a_point_has_no_shimmy_pair(tmp_path, capsys):
+    from wheelshimmy.linear import eigenstability
+    from wheelshimmy.validity import Status
+
+    doc, _ = document("sweep", "shimmy", "--V0", "2000", "--T", "-5", "--out", tmp_path / "n.nc",
+                      capsys=capsys)
+    assert doc["variables"]["E_r"]["values"] == [[None]]
+    assert doc["variables"]["status"]["values"] == [[int(Status.EIGENSTRUCTURE)]]
+    assert "status" in doc["nulls"]["variables.E_r.values[0][0]"]
+    E_max = eigenstability(Parameters.paper(), 2000.0, -5.0).E_max
+    assert doc["variables"]["E_max"]["values"][0][0] == pytest.approx(E_max, rel=1e-12)
