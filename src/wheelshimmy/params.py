@@ -636,8 +636,9 @@ class Parameters:
         ``wheelshimmy.models``; an option left out is the paper's) or its
         ``name``, and the parameters of its laws (`MODEL_PARAMETERS`: mu,
         C_kappa, f_r, M_b, which may instead sit at the top level, never
-        both); options that match no registered variant are refused.  Any value may be a quantity with units, a string such as
-        ``"131 kN/m"`` (converted with pint, see `wheelshimmy.units`);
+        both); options that match no registered variant are refused.  Any
+        value may be a quantity with units, a string such as ``"131 kN/m"``
+        (converted with pint, see `wheelshimmy.units`);
         plain numbers are in paper units, or in SI units (``si_units`` of
         `FIELD_INFO`) when the file says ``units = "SI"``.  An optional
         ``name`` names the set (default: the file stem).  Any problem raises
