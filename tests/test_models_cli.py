@@ -317,3 +317,17 @@ def test_sweep_json_gives_null_where_a_point_has_no_shimmy_pair(tmp_path, capsys
     assert "status" in doc["nulls"]["variables.E_r.values[0][0]"]
     E_max = eigenstability(Parameters.paper(), 2000.0, -5.0).E_max
     assert doc["variables"]["E_max"]["values"][0][0] == pytest.approx(E_max, rel=1e-12)
+
+
+def test_fit_tire_keeps_the_files_model_table(tmp_path, capsys):
+    """fit-tire fits Eq. 22 (the same in every variant) and writes the file
+    back with its [model] table and the parameters of its laws."""
+    gear = tmp_path / "gear.toml"
+    Parameters.paper().replace(model="friction", mu=0.55, name="gear").to_toml(gear)
+    written = tmp_path / "fitted.toml"
+    data = Path(__file__).resolve().parents[1] / "parameters" / "tire-example.csv"
+    status, _, err = main("fit-tire", data, "--params", gear, "--write", written, capsys=capsys)
+    assert status == 0, err
+    back = Parameters.from_toml(written)
+    assert back.model == "friction" and back.mu == 0.55
+    assert back.C_f == pytest.approx(Parameters.paper().C_f, rel=1e-9)   # the example is the paper's tire
