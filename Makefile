@@ -10,8 +10,10 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install -e '.[derive,plots,dev,docs]'
 	touch $@
 
+# Two pytest workers (pytest-xdist; the CI machine has 2 cores), each test
+# file on one worker (--dist loadfile: a file's module fixtures run once).
 test: $(STAMP)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n 2 --dist loadfile
 	$(MAKE) docs
 
 # HTML documentation in build/docs (warnings are errors; the notebooks run

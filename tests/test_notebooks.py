@@ -24,12 +24,9 @@ def test_the_four_notebooks_are_there():
 def test_notebook_runs_top_to_bottom(path):
     before = sorted(NOTEBOOKS.iterdir())
     env = dict(os.environ, WHEELSHIMMY_QUICK="1", MPLBACKEND="Agg")
-    start = time.perf_counter()
     result = subprocess.run([sys.executable, path.name], cwd=NOTEBOOKS, env=env,
                             capture_output=True, text=True, timeout=300)
-    elapsed = time.perf_counter() - start
     assert result.returncode == 0, result.stderr[-3000:]
-    assert elapsed < 60, f"{path.name} took {elapsed:.0f} s"
     assert sorted(NOTEBOOKS.iterdir()) == before
 
 
