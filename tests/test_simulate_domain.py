@@ -2,18 +2,16 @@
 first instant the normal load N or a tire constant C, C1, K1, C_L, mu1 of
 Eq. 22 reaches zero, located within the step.
 
-Checked against independent computations: the event location of the
-generic integrator on textbook problems with known crossing times
-(y'' = -y; a tire-lag-like equation whose right-hand side is singular at
-the boundary, crossing at t = 1), the closed-form zeros of Eq. 22 (linear
-in N), SciPy's Radau on the same generated kernels (bisection on its dense
-output), and a run of the same integrator without events (the steps before
-the event are the same, bitwise)."""
+Checked against independent computations (the event location of the
+generic integrator on textbook problems is tests/test_numerics_radau.py):
+the closed-form zeros of Eq. 22 (linear in N), SciPy's Radau on the same
+generated kernels (bisection on its dense output), and a run of the same
+integrator without events (the steps before the event are the same,
+bitwise)."""
 import math
 import subprocess
 import sys
 
-import numba
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
@@ -31,123 +29,6 @@ PAPER = Parameters.paper()
 ROAD = dict(delta_p=5.0, lam=200.0, V0=2000.0)           # the issue's road case
 LOAD_FREE_TIRE = dict(C_v=0.0, C1v=0.0, C1vv=0.0, mu1v=0.0, K1v=0.0, CLv=0.0)
 """Tire constants independent of the load: only N = 0 bounds the domain."""
-
-
-# -- the generic integrator on textbook problems ------------------------------------------
-# One right-hand side for both problems (p[0] selects), so that the integrator
-# is compiled once for the test.
-#   p[0] = 0: y'' = -y, y(0) = 1, y'(0) = 0: y = cos t;
-#             events: y (either way, recorded), y' - 1/2 (upward, terminal: t = 7 pi/6).
-#   p[0] = 1: y' = (sin t - y)/sqrt(z), z' = -1, z(0) = 1: z = 1 - t, a lag whose
-#             time constant sqrt(z) vanishes at t = 1 (as C1 of Eq. 22), where the
-#             right-hand side is singular and beyond which it is not defined (NaN); event
-#             z (downward, terminal), found when the step size collapses in front of it.
-
-@numba.njit(cache=True, error_model="numpy")
-def _textbook_rhs(t, x, p, out):
-    if p[0] == 0.0:
-        out[0] = x[1]
-        out[1] = -x[0]
-    else:
-        out[0] = (math.sin(t) - x[0]) / math.sqrt(x[1])
-        out[1] = -1.0
-
-
-@numba.njit(cache=True, error_model="numpy")
-def _textbook_jacobian(t, x, p, out):
-    if p[0] == 0.0:
-        out[0, 0], out[0, 1], out[1, 0], out[1, 1] = 0.0, 1.0, -1.0, 0.0
-    else:
-        out[0, 0] = -1.0 / math.sqrt(x[1])
-        out[0, 1] = -0.5 * (math.sin(t) - x[0]) / x[1] ** 1.5
-        out[1, 0], out[1, 1] = 0.0, 0.0
-
-
-@numba.njit(cache=True)
-def _textbook_events(t, x, p, q, out):
-    if p[0] == 0.0:
-        out[0] = x[0]
-        out[1] = x[1] - 0.5
-    else:
-        out[0] = x[1]
-        out[1] = 1.0                     # never crosses
-
-
-@numba.njit          # not cached: numba would not see a change of simulate.py
-def _textbook_integrate(p, x0, t_end, t_out, rtol, atol, ev_direction, ev_terminal, x_out,
-                        x_stop, ev_t, ev_x, ev_which, counts):
-    return radau.integrate(_textbook_rhs, _textbook_jacobian, _textbook_events, p, p, x0,
-                                0.0, t_end, t_out, rtol, atol, 0, 1e300, math.inf, 0.0,
-                                10_000_000, ev_direction, ev_terminal, x_out, x_stop, ev_t,
-                                ev_x, ev_which, counts)
-
-
-def textbook(problem, x0, t_end, direction, terminal, rtol=1e-12, events=True):
-    x0 = np.array(x0, dtype=float)
-    t_out = np.linspace(0.0, t_end, 101)
-    x_out, x_stop = np.empty((t_out.size, x0.size)), np.empty(x0.size)
-    n_ev = len(direction) if events else 0
-    ev_t, ev_x, ev_which = np.empty(8), np.empty((8, x0.size)), np.empty(8, dtype=np.int64)
-    counts = np.zeros(radau.N_COUNTS, dtype=np.int64)
-    status, filled, t_stop, _, found = _textbook_integrate(
-        np.array([float(problem)]), x0, t_end, t_out, rtol, np.full(x0.size, 1e-2 * rtol),
-        np.array(direction[:n_ev], dtype=float), np.array(terminal[:n_ev], dtype=np.bool_),
-        x_out, x_stop, ev_t, ev_x, ev_which, counts)
-    return dict(status=status, t=t_out[:filled], x=x_out[:filled], t_stop=t_stop, x_stop=x_stop,
-                ev_t=ev_t[:found], ev_x=ev_x[:found], ev_which=ev_which[:found], counts=counts)
-
-
-def test_events_of_the_harmonic_oscillator_at_their_exact_times():
-    run = textbook(0, [1.0, 0.0], 10.0, [0, 1], [False, True])
-    assert run["status"] == sim.EVENT
-    # y = cos t is zero at pi/2 (recorded, not terminal); y' = -sin t rises through
-    # 1/2 at 7 pi/6 (terminal) -- before the next zero of y at 3 pi/2
-    assert list(run["ev_which"]) == [0, 1]
-    exact = np.array([math.pi / 2, 7 * math.pi / 6])
-    assert np.allclose(run["ev_t"], exact, rtol=0, atol=1e-11)
-    assert run["t_stop"] == run["ev_t"][-1]
-    assert np.allclose(run["ev_x"], [[0.0, -1.0], [-math.sqrt(3) / 2, 0.5]], atol=1e-11)
-    assert np.array_equal(run["x_stop"], run["ev_x"][-1])
-    # the samples stop at the terminal event
-    assert run["t"][-1] <= run["t_stop"] < run["t"][-1] + 0.1 + 1e-12
-    assert np.allclose(run["x"][:, 0], np.cos(run["t"]), atol=1e-10)
-    # located to the event tolerance: the event function at the returned state
-    # (|g'| = 1 here) is zero to EVENT_XTOL + EVENT_RTOL t
-    assert abs(run["ev_x"][0, 0]) <= EVENT_XTOL + EVENT_RTOL * math.pi / 2 + 1e-15
-    assert abs(run["ev_x"][1, 1] - 0.5) <= 2 * (EVENT_XTOL + EVENT_RTOL * 4)
-
-
-def lag_at_the_boundary():
-    sol = solve_ivp(lambda t, x: [(math.sin(t) - x[0]) / math.sqrt(max(x[1], 0.0)), -1.0],
-                    (0.0, 1.0), [0.0, 1.0], method="Radau", rtol=1e-12, atol=1e-14)
-    assert sol.t[-1] > 1.0 - 1e-9
-    return sol.y[0, -1]
-
-
-def test_a_boundary_where_the_rhs_is_singular_is_found_when_the_step_collapses():
-    for rtol in (1e-8, 1e-12):
-        run = textbook(1, [0.0, 1.0], 2.0, [-1, -1], [True, True], rtol=rtol)
-        assert run["status"] == sim.EVENT, run
-        assert list(run["ev_which"]) == [0]
-        assert abs(run["t_stop"] - 1.0) < 1e-13
-        assert abs(run["x_stop"][1]) < 1e-13
-        # y there as SciPy's Radau finds it (up to where its step size collapses)
-        assert abs(run["x_stop"][0] - lag_at_the_boundary()) < 1e-6
-        # found beyond the last accepted step, within the failed trial step
-        assert run["counts"][radau.EVENTS] > run["counts"][radau.STEPS] + 1
-    # without events the integrator fails there (the step size collapses)
-    bare = textbook(1, [0.0, 1.0], 2.0, [-1, -1], [True, True], rtol=1e-8, events=False)
-    assert bare["status"] == sim.STEP_TOO_SMALL
-    assert abs(bare["t_stop"] - 1.0) < 1e-12
-
-
-def test_events_do_not_change_the_steps():
-    with_events = textbook(0, [1.0, 0.0], 3.0, [0, 1], [False, False])
-    without = textbook(0, [1.0, 0.0], 3.0, [0, 1], [False, False], events=False)
-    assert with_events["status"] == without["status"] == sim.SUCCESS
-    assert with_events["ev_t"].size == 1                       # pi/2 only before t = 3
-    assert np.array_equal(with_events["x"], without["x"])
-    assert np.array_equal(with_events["counts"][:5], without["counts"][:5])
 
 
 # -- the full model ----------------------------------------------------------------------
