@@ -1,15 +1,20 @@
 """Simulation of the full model: checked against eigenvalues computed
 independently (LAPACK on the analytic Jacobian and on [B]), an analytic
 solution (the vertical suspension oscillator), SciPy's Radau on the same
-kernels, and synthetic signals of known rate and frequency."""
+kernels, synthetic signals of known rate and frequency, and the generic
+integrator called directly on the paper's kernels (the variant's cached
+integrators take the same steps, bitwise)."""
 import math
+import os
 import subprocess
 import sys
 
+import numba
 import numpy as np
 import pytest
 
-from wheelshimmy import Parameters
+from wheelshimmy import Parameters, models
+from wheelshimmy.numerics import radau
 from wheelshimmy.generated import full_model, reduced_model
 from wheelshimmy.simulate import (SimulationResult, growth_rate, simulate, simulate_batch,
                                   steady_rolling)
@@ -104,6 +109,49 @@ def test_radau5_agrees_with_scipy_radau_on_the_same_kernels():
     assert ours.success and scipy.success
     scale = np.abs(ours.x).max(axis=0) + 1e-6
     assert np.all(np.abs(ours.x - scipy.x).max(axis=0) / scale < 1e-6)
+
+
+@numba.njit(cache=True)
+def _no_events(t, x, p, q, out):
+    pass
+
+
+@numba.njit          # not cached: numba would not see a change of numerics/radau.py
+def _paper_integrate(p, x0, t_end, t_out, rtol, atol, x_out, x_stop, counts):
+    """numerics.radau.integrate on the paper's generated kernels, no events."""
+    ev_t, ev_x, ev_which = np.empty(0), np.empty((0, 8)), np.empty(0, dtype=np.int64)
+    return radau.integrate(full_model.rhs, full_model.jacobian, _no_events, p, p, x0, 0.0,
+                           t_end, t_out, rtol, atol, 2, 0.5, math.inf, 0.0, 10_000_000,
+                           np.empty(0), np.empty(0, dtype=np.bool_), x_out, x_stop, ev_t, ev_x,
+                           ev_which, counts)
+
+
+def test_the_paper_variants_integrators_take_the_steps_of_the_generic_integrator():
+    # the unstable reference case (E_r = +5.5 1/s) and a wobbling wheel; the domain
+    # events of simulate() never change the steps
+    for params in (PAPER.replace(V0=1000.0, T=4.0), PAPER.replace(beta=0.01, V0=800.0)):
+        t_eval = np.linspace(0.0, 0.3, 301)
+        result = simulate(params, 0.3, t_eval=t_eval, model=models.get("paper"))
+        x_out, x_stop = np.empty((301, 8)), np.empty(8)
+        counts = np.zeros(radau.N_COUNTS, dtype=np.int64)
+        status, filled, *_ = _paper_integrate(
+            params.vector(full_model.PARAM_NAMES), steady_rolling(params, 0.01), 0.3, t_eval,
+            1e-8, np.full(8, 1e-10), x_out, x_stop, counts)
+        assert status == result.status == 0 and filled == 301
+        assert np.array_equal(result.x, x_out)
+        assert result.stats["steps"] == counts[radau.STEPS]
+        assert result.stats["rhs"] == counts[radau.RHS_CALLS]
+
+
+def test_a_fresh_process_with_a_warm_cache_does_not_compile():
+    code = ("from wheelshimmy import Parameters; from wheelshimmy.simulate import simulate; "
+            "r = simulate(Parameters.paper(), 0.05); r.all_outputs()")
+    exec(code)                                            # warms the cache (if cold)
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          env={**os.environ, "NUMBA_DEBUG_CACHE": "1"}, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    assert "index saved" not in proc.stdout and "data saved" not in proc.stdout, proc.stdout
+    assert "integrators.radau5" in proc.stdout and "data loaded" in proc.stdout
 
 
 def test_batch_equals_single_runs():

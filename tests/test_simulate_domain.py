@@ -17,10 +17,10 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from wheelshimmy import Parameters
+from wheelshimmy import Parameters, models
 from wheelshimmy import simulate as sim
 from wheelshimmy.numerics import radau
-from wheelshimmy.generated import full_model, reduced_model
+from wheelshimmy.generated import full_model
 from wheelshimmy.longitudinal import PlanePath, acceleration_run
 from wheelshimmy.simulate import (EVENT_RTOL, EVENT_XTOL, LeftDomainError, domain_values,
                                   simulate, simulate_batch, steady_rolling)
@@ -34,14 +34,16 @@ LOAD_FREE_TIRE = dict(C_v=0.0, C1v=0.0, C1vv=0.0, mu1v=0.0, K1v=0.0, CLv=0.0)
 # -- the full model ----------------------------------------------------------------------
 
 def run_without_events(params, t_end, x0, t_eval):
-    """The same compiled integrator with no event functions."""
+    """The same compiled integrator with the validity domain unchecked
+    (``q[0] = 0``: the domain's event values are constant)."""
     x_out, x_stop = np.empty((t_eval.size, 8)), np.empty(8)
     counts = np.zeros(radau.N_COUNTS, dtype=np.int64)
     rtol, atol = sim._checked_tolerances(sim.DEFAULT_RTOL, sim.DEFAULT_ATOL)
-    status, filled, t_stop, _ = sim._radau5(
-        params.vector(full_model.PARAM_NAMES), params.vector(reduced_model.PARAM_NAMES), x0,
-        0.0, t_end, t_eval, rtol, atol, 0.5, math.inf, 0.0, 10_000_000, np.empty(0), x_out,
-        x_stop, counts)
+    p, q = sim._vectors(params, models.get(), check=False)
+    ev_t, ev_x, ev_which = np.empty(4), np.empty((4, 8)), np.empty(4, dtype=np.int64)
+    status, filled, t_stop, _, _ = models.get().module("integrators").radau5(
+        p, q, x0, 0.0, t_end, t_eval, rtol, atol, 0.5, math.inf, 0.0, 10_000_000, x_out,
+        x_stop, ev_t, ev_x, ev_which, counts)
     return status, t_eval[:filled], x_out[:filled], counts
 
 

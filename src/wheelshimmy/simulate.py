@@ -1,8 +1,10 @@
 """Time simulation of the full 8-state model ``U(x) x' = f(x, t)`` (Eq. 21).
 
-The model is evaluated only through the generated kernels
-(``wheelshimmy.generated.full_model``): ``rhs`` (``x' = U^-1 f``) and its
-analytic ``jacobian``.  `simulate` integrates one run, `simulate_batch` many
+The model is evaluated only through the generated kernels of the model
+variant (a `wheelshimmy.models.Model`, the paper's by default):
+``full_model.rhs`` (``x' = U^-1 f``) and its analytic ``jacobian``, called
+by the variant's compiled integrators (``model.module("integrators")``,
+rendered from ``derivation/templates/integrators.py.in``).  `simulate` integrates one run, `simulate_batch` many
 (a parameter sweep, in parallel), `growth_rate` measures the exponential
 rate and the frequency of ``psi(t)``.
 
@@ -47,9 +49,9 @@ The validity domain, as events
 ------------------------------
 The model holds while the normal load N > 0 and the tire constants C, C1,
 K1, C_L, mu1 of Eq. 22 stay > 0 at the instantaneous load and speed
-(design.md).  These six quantities (`DOMAIN_QUANTITIES`, `_domain_events`:
-the generated ``outputs`` and ``tire_constants``) are terminal events of the
-integrator: after each accepted step their values are compared with those
+(design.md).  These six quantities (`DOMAIN_QUANTITIES`, the variant's
+``integrators.events``: the generated ``outputs`` and ``tire_constants``)
+are terminal events of the integrator: after each accepted step their values are compared with those
 at the start of the step, and a zero crossing is located on the step's
 collocation polynomial by Brent's method to `EVENT_XTOL` + `EVENT_RTOL` |t|.
 Where the right-hand side is singular at the boundary (it divides by C1)
@@ -63,28 +65,54 @@ per step and never changes the steps taken.
 
 The integrator (`wheelshimmy.numerics.radau.integrate`) takes the
 right-hand side, the Jacobian and the event functions as arguments and
-knows nothing of the model; `_radau5` and `_radau5_batch` pass the full
-model's kernels.
+knows nothing of the model; each variant's ``integrators`` module
+(``radau5``, ``radau5_batch``, ``events``, ``outputs_along``) binds its
+kernels into it at module level, so that numba caches the compiled
+integrator on disk per variant (design.md, "Numba caching and variants":
+a closure or a compiled function passed as an argument would not be
+cached).
+
+Phases: contact = unilateral
+----------------------------
+For the variant whose tire can leave the ground N = 0 is part of the
+domain.  The tire deflection delta (its ``full_model.event``) is watched
+as an event: a downward zero is a lift-off, an upward one a touchdown; the
+run stops the integrator there, restarts from the located state (the
+right-hand side changes law: airborne N = F_t = M_t = 0) and then watches
+delta in the other direction, so a run is a loop over its phases inside one
+compiled call.  The tire constants of Eq. 22 are checked only in contact
+(airborne the tire's relaxation uses them at N0, ``derivation.model``), N
+is never an exit, and a sign change of mu1 in contact is recorded and named
+in the message, not an exit: Eq. 24 stays regular there, the aligning
+torque only turns the wheel away from the slip for a while (as issue 11
+allows it inside a load cycle, ``validity.Mu1SignChange``).  C, C1, K1 and
+C_L stay terminal in contact: the right-hand side divides by C1 and C_L.
+With the paper's Eq. 22 this matters: at 2000 in/s C1 vanishes at
+N = 2180 lb and is negative at small loads (-5.3e-3 s/rad at N = 0), so a
+motion that unloads the tire that far stops at C1 before it lifts off, or
+at its first touchdown; a tire whose constants do not change sign at small
+loads flies and lands (see the tests).  The result's ``events`` and
+``phases`` list the located instants and the flight phases.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numba
 import numpy as np
 
-from .generated import full_model, reduced_model
+from . import models
 from .numerics.radau import (BOUND_EXCEEDED, EVENT, EVENT_RTOL, EVENT_XTOL, EVENTS, JAC_CALLS,
                              LU_CALLS, MAX_STEPS, N_COUNTS, NEWTON_DIVERGED,
                              NEWTON_NONFINITE, NONFINITE, REASON, REJECTED, RHS_CALLS,
-                             RHS_NOT_FINITE, SINGULAR, STEP_TOO_SMALL, STEPS, SUCCESS,
-                             integrate)
+                             RHS_NOT_FINITE, SINGULAR, STEP_TOO_SMALL, STEPS, SUCCESS)
 from .params import Parameters
 
 __all__ = [
     "STATE_NAMES",
     "SimulationResult",
+    "LocatedEvent",
     "DomainExit",
     "LeftDomainError",
     "DOMAIN_QUANTITIES",
@@ -96,7 +124,8 @@ __all__ = [
     "growth_rate",
 ]
 
-STATE_NAMES = full_model.STATE_NAMES
+STATE_NAMES = models.get().full_model.STATE_NAMES
+"""The state names of every variant (design.md "State vectors")."""
 _PSI = STATE_NAMES.index("psi")
 _N_STATES = len(STATE_NAMES)
 
@@ -104,11 +133,6 @@ DEFAULT_RTOL = 1e-8
 DEFAULT_ATOL = 1e-10
 DEFAULT_DT_OUT = 1e-3
 """Spacing (s) of the output samples when neither ``t_eval`` nor ``n_out`` is given."""
-
-# ---------------------------------------------------------------------------
-# The model's entry points: the full model's kernels and the validity domain
-# as terminal events (module-level, so that numba caches them on disk).
-# ---------------------------------------------------------------------------
 
 # Status codes of `SimulationResult`: those of `integrate`, read for the model.
 DIVERGED_PSI = BOUND_EXCEEDED
@@ -118,92 +142,57 @@ LEFT_DOMAIN = EVENT
 # The validity domain (design.md): these must stay > 0 along the motion.
 DOMAIN_QUANTITIES = ("N", "C", "C1", "K1", "C_L", "mu1")
 """The normal load N (Eq. 4) and the tire constants of Eq. 22 that must stay
-positive, in the order of the domain events."""
+positive, in the order of the domain events (``integrators.DOMAIN_QUANTITIES``
+of every variant)."""
 DOMAIN_UNITS = {"N": "lb", "C": "rad/lb", "C1": "s/rad", "K1": "lb/in", "C_L": "lb s/in",
                 "mu1": "in lb/rad"}
 _N_DOMAIN = len(DOMAIN_QUANTITIES)
-_N_OUTPUTS = len(full_model.OUTPUT_NAMES)
-_OUT_N = full_model.OUTPUT_NAMES.index("N")
-_TC_C, _TC_C1, _TC_MU1, _TC_K1, _TC_CL = (reduced_model.TIRE_CONSTANT_NAMES.index(name)
-                                          for name in ("C", "C1", "mu1", "K1", "C_L"))
-assert _N_OUTPUTS == len(reduced_model.TIRE_CONSTANT_NAMES) == _N_DOMAIN   # out is their scratch
-_P_V0 = full_model.PARAM_NAMES.index("V0")
-_P_A = full_model.PARAM_NAMES.index("a")
-_DOMAIN_DIRECTION = np.full(_N_DOMAIN, -1.0)
+_EVENT_CAPACITY = 256
+"""Located events recorded per call of the compiled integrator at first (a run
+with more is repeated with room for all of them)."""
 
 
-@numba.njit(cache=True)
-def _domain_events(t, x, p, q, out):
-    """The quantities that must stay > 0 for the model to hold
-    (`DOMAIN_QUANTITIES`): the normal load N (lb, Eq. 4, from the generated
-    ``outputs``) and the tire constants C, C1, K1, C_L, mu1 of Eq. 22 at that
-    load and the speed ``V0 + a t`` (the generated ``tire_constants``, which
-    takes ``q``, the reduced model's parameter vector).  ``out`` (6,) serves
-    as the scratch space of both (no allocation: this runs once per step)."""
-    full_model.outputs(t, x, p, out)
-    N = out[_OUT_N]
-    reduced_model.tire_constants(p[_P_V0] + p[_P_A] * t, N, q, out)
-    C, C1, mu1, K1, C_L = out[_TC_C], out[_TC_C1], out[_TC_MU1], out[_TC_K1], out[_TC_CL]
-    out[0], out[1], out[2], out[3], out[4], out[5] = N, C, C1, K1, C_L, mu1
+def _model(model) -> models.Model:
+    """``model`` (None: the paper's) as a `models.Model`."""
+    if model is None:
+        return models.get()
+    if isinstance(model, models.Model):
+        return model
+    return models.get(model)
 
 
-@numba.njit(cache=True)
-def _radau5(p, q, x0, t0, t_end, t_out, rtol, atol, max_psi, h_max, h_first, max_steps,
-            ev_direction, x_out, x_stop, counts):
-    """`integrate` on the full model (Eq. 21) with the validity
-    domain's terminal events (``ev_direction``: all -1, or empty for none).
-    Returns (status, samples filled, time of the last state, last step size);
-    a start outside the domain returns `EVENT` at ``t0`` at once."""
-    n_ev = ev_direction.size
-    ev_terminal = np.ones(n_ev, dtype=np.bool_)
-    ev_t = np.empty(n_ev)
-    ev_x = np.empty((n_ev, x0.size))
-    ev_which = np.empty(n_ev, dtype=np.int64)
-    if n_ev > 0:
-        g = np.empty(n_ev)
-        _domain_events(t0, x0, p, q, g)
-        for i in range(n_ev):
-            if not g[i] > 0.0:
-                for c in range(counts.size):
-                    counts[c] = 0
-                counts[REASON] = i
-                x_stop[:] = x0
-                return EVENT, 0, t0, 0.0
-    status, k, t, h, _ = integrate(
-        full_model.rhs, full_model.jacobian, _domain_events, p, q, x0, t0, t_end, t_out, rtol,
-        atol, _PSI, max_psi, h_max, h_first, max_steps, ev_direction, ev_terminal, x_out,
-        x_stop, ev_t, ev_x, ev_which, counts)
-    return status, k, t, h
-
-
-@numba.njit(cache=True, parallel=True)
-def _radau5_batch(P, Q, X0, t_end, T_out, rtol, atol, max_psi, h_max, max_steps, ev_direction,
-                  X_out, X_stop, status, filled, t_stop, counts):
-    """`_radau5` for every row of P (parameter vectors), in parallel."""
-    for i in numba.prange(P.shape[0]):
-        s, k, ts, _ = _radau5(P[i], Q[i], X0[i], 0.0, t_end[i], T_out[i], rtol, atol, max_psi,
-                              h_max, 0.0, max_steps, ev_direction, X_out[i], X_stop[i],
-                              counts[i])
-        status[i] = s
-        filled[i] = k
-        t_stop[i] = ts
-
-
-@numba.njit(cache=True)
-def _outputs_along(t, x, p, out):
-    row = np.empty(out.shape[1])
-    for k in range(t.size):
-        full_model.outputs(t[k], x[k], p, row)
-        out[k, :] = row
+def _vectors(params: Parameters, model: models.Model, check: bool = True):
+    """The full model's parameter vector ``p`` and the events' ``q`` =
+    ``[check, *reduced_model parameters]`` (``integrators`` docstring)."""
+    p = params.vector(model.full_model.PARAM_NAMES)
+    q = np.concatenate([[1.0 if check else 0.0], params.vector(model.reduced_model.PARAM_NAMES)])
+    return p, q
 
 
 # ---------------------------------------------------------------------------
 # Results
 # ---------------------------------------------------------------------------
 
+@dataclass(frozen=True)
+class LocatedEvent:
+    """An event located during a run (within `EVENT_XTOL` + `EVENT_RTOL` |t|).
+
+    ``name``: the event function (a phase event of the model's
+    ``EVENT_NAMES``, e.g. ``"delta"``, or a quantity of `DOMAIN_QUANTITIES`);
+    ``kind``: ``"lift-off"`` / ``"touchdown"`` (the tire deflection delta
+    falls / rises through zero), ``"mu1 sign change"`` (recorded, the run
+    goes on), or ``"domain exit"`` (the run stopped there); ``t`` (s) and
+    ``x`` (8,) the time and state there."""
+
+    name: str
+    kind: str
+    t: float
+    x: np.ndarray
+
+
 @dataclass(frozen=True, eq=False)
 class SimulationResult:
-    """A simulated trajectory of the full model.
+    """A simulated trajectory of the full model of ``model`` (a `models.Model`).
 
     ``t`` (n,) in s and ``x`` (n, 8) in the order `STATE_NAMES`; when the
     run stopped early (``status != 0``) the last row is the state at the
@@ -214,7 +203,12 @@ class SimulationResult:
     left the model's validity domain: ``domain_exit`` says which quantity,
     when, and its value.  ``message`` says which, when and why.  ``stats``:
     accepted and rejected steps, right-hand-side, Jacobian and event-function
-    evaluations, LU factorisations.
+    evaluations, LU factorisations.  ``events``: the located events in time
+    order (`LocatedEvent`: lift-offs and touchdowns of a variant with
+    contact = unilateral, recorded sign changes of mu1, the domain exit);
+    ``phases``: the (start, end) times (s) of each flight phase (the tire
+    off the ground; a flight at the start or the end of the run starts at
+    ``t[0]`` or ends at the last time); empty for a model without phases.
     """
 
     t: np.ndarray
@@ -225,6 +219,9 @@ class SimulationResult:
     t_end: float
     stats: dict
     domain_exit: DomainExit | None = None
+    model: models.Model = field(default_factory=models.get)
+    events: tuple = ()
+    phases: tuple = ()
 
     @property
     def success(self) -> bool:
@@ -249,19 +246,25 @@ class SimulationResult:
         return self.x[:, STATE_NAMES.index(name)]
 
     def outputs(self, name: str) -> np.ndarray:
-        """The samples of auxiliary quantity ``name`` (`full_model.OUTPUT_NAMES`:
-        N, F_t, M_t, gamma, delta, road), from the generated ``outputs``."""
-        if name not in full_model.OUTPUT_NAMES:
-            raise ValueError(
-                f"output {name!r} is not one of {', '.join(full_model.OUTPUT_NAMES)}")
-        return self.all_outputs()[:, full_model.OUTPUT_NAMES.index(name)]
+        """The samples of auxiliary quantity ``name`` (the model's
+        ``full_model.OUTPUT_NAMES``: N, F_t, M_t, gamma, delta, road, and
+        F_x, kappa for spin = rolling), from the generated ``outputs``."""
+        names = self.model.full_model.OUTPUT_NAMES
+        if name not in names:
+            raise ValueError(f"output {name!r} is not one of {', '.join(names)}")
+        return self.all_outputs()[:, names.index(name)]
 
     def all_outputs(self) -> np.ndarray:
-        """Every auxiliary quantity at every sample, shape (n, 6)."""
-        out = np.empty((self.t.size, len(full_model.OUTPUT_NAMES)))
-        _outputs_along(self.t, np.ascontiguousarray(self.x),
-                       self.params.vector(full_model.PARAM_NAMES), out)
-        return out
+        """Every auxiliary quantity at every sample, shape (n, len(OUTPUT_NAMES))."""
+        return _outputs(self.model, self.params, self.t, self.x)
+
+
+def _outputs(model, params, t, x) -> np.ndarray:
+    out = np.empty((np.size(t), len(model.full_model.OUTPUT_NAMES)))
+    model.module("integrators").outputs_along(
+        np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(x, dtype=float),
+        params.vector(model.full_model.PARAM_NAMES), out)
+    return out
 
 
 class LeftDomainError(ArithmeticError):
@@ -349,11 +352,13 @@ def steady_rolling(params: Parameters, psi: float = 0.0) -> np.ndarray:
 METHODS = ("radau5", "scipy-Radau", "scipy-BDF", "scipy-LSODA")
 
 
-def simulate(params: Parameters, t_end: float, x0=None, *, rtol: float = DEFAULT_RTOL,
-             atol=DEFAULT_ATOL, max_psi: float = 0.5, method: str = "radau5",
-             t_eval=None, n_out: int | None = None, max_step: float = math.inf,
-             max_steps: int = 10_000_000, progress: bool = False) -> SimulationResult:
-    """Integrate the full model (Eq. 21) from ``t = 0`` to ``t_end`` (s).
+def simulate(params: Parameters, t_end: float, x0=None, *, model=None,
+             rtol: float = DEFAULT_RTOL, atol=DEFAULT_ATOL, max_psi: float = 0.5,
+             method: str = "radau5", t_eval=None, n_out: int | None = None,
+             max_step: float = math.inf, max_steps: int = 10_000_000,
+             progress: bool = False) -> SimulationResult:
+    """Integrate the full model (Eq. 21) of ``model`` (a `models.Model` or
+    a registered name; None: the paper's) from ``t = 0`` to ``t_end`` (s).
 
     ``x0`` (8,) defaults to steady rolling with ``psi = 0.01 rad``
     (`steady_rolling`).  Output samples: ``t_eval`` (increasing, within
@@ -368,12 +373,18 @@ def simulate(params: Parameters, t_end: float, x0=None, *, rtol: float = DEFAULT
     zero -- located within the step (`EVENT_XTOL`); the trajectory is kept
     up to and including that instant and ``domain_exit`` says which
     quantity, when, and its value.  A start outside the domain stops at
-    ``t = 0``.  ``method``: ``"radau5"``
-    (compiled Radau IIA, see the module docstring) or ``"scipy-Radau"``,
-    ``"scipy-BDF"``, ``"scipy-LSODA"`` (SciPy's ``solve_ivp`` on the same
-    generated kernels).  ``progress=True`` shows a progress bar (the run is
-    done in pieces; radau5 only).
+    ``t = 0``.  For a model with phases (contact = unilateral) N = 0 is a
+    phase change, not an exit: lift-off and touchdown are located events,
+    the run restarts at each, the tire constants are checked only in
+    contact and a sign change of mu1 there is recorded, not an exit (module
+    docstring); ``events`` and ``phases`` of the result list them.
+    ``method``: ``"radau5"`` (compiled Radau IIA, see the module docstring)
+    or ``"scipy-Radau"``, ``"scipy-BDF"``, ``"scipy-LSODA"`` (SciPy's
+    ``solve_ivp`` on the same generated kernels; models without phases).
+    ``progress=True`` shows a progress bar (the run is done in pieces;
+    radau5 only).
     """
+    model = _model(model)
     x0 = steady_rolling(params, 0.01) if x0 is None else _checked_x0(x0)
     t_end = _checked_t_end(t_end)
     t_eval = _output_times(t_end, t_eval, n_out)
@@ -382,47 +393,62 @@ def simulate(params: Parameters, t_end: float, x0=None, *, rtol: float = DEFAULT
     max_step = _checked_positive("max_step", max_step, allow_inf=True)
     if method not in METHODS:
         raise ValueError(f"method = {method!r} is not one of {', '.join(METHODS)}")
-    p = params.vector(full_model.PARAM_NAMES)
-    q = params.vector(reduced_model.PARAM_NAMES)
+    p, q = _vectors(params, model)
     if method != "radau5":
-        return _simulate_scipy(params, p, q, x0, t_end, t_eval, rtol, atol, max_psi, max_step,
-                               method.removeprefix("scipy-"))
+        if model.event_names:
+            raise ValueError(f"method = {method!r} does not restart at the phase events of "
+                             f"model {model.name} ({', '.join(model.event_names)}); use radau5")
+        return _simulate_scipy(model, params, p, q, x0, t_end, t_eval, rtol, atol, max_psi,
+                               max_step, method.removeprefix("scipy-"))
+    integrators = model.module("integrators")
     pieces = _progress_pieces(t_end, t_eval) if progress else [(t_end, t_eval.size)]
     x_out = np.empty((t_eval.size, _N_STATES))
     counts = np.zeros(N_COUNTS, dtype=np.int64)
     totals = np.zeros(N_COUNTS, dtype=np.int64)
     x_stop = np.empty(_N_STATES)
     t_start, y, h, filled, status = 0.0, x0, 0.0, 0, SUCCESS
+    located = []
     bar = _progress_bar(t_end) if progress else None
     for t_piece, k_piece in pieces:
-        status, k, t_last, h = _radau5(p, q, y, t_start, t_piece, t_eval[filled:k_piece],
-                                       rtol, atol, max_psi, max_step, h, max_steps,
-                                       _DOMAIN_DIRECTION, x_out[filled:k_piece], x_stop, counts)
+        capacity = _EVENT_CAPACITY
+        while True:
+            ev_t, ev_x = np.empty(capacity), np.empty((capacity, _N_STATES))
+            ev_which = np.empty(capacity, dtype=np.int64)
+            status, k, t_last, h_last, found = integrators.radau5(
+                p, q, y, t_start, t_piece, t_eval[filled:k_piece], rtol, atol, max_psi,
+                max_step, h, max_steps - int(totals[STEPS]), x_out[filled:k_piece], x_stop,
+                ev_t, ev_x, ev_which, counts)
+            if found <= capacity:
+                break
+            capacity = int(found)                   # run the piece again with room for all
         filled += k
         totals += counts
+        located += [(int(ev_which[i]), float(ev_t[i]), ev_x[i].copy()) for i in range(found)]
         if bar is not None:
             bar.update(t_last - t_start)
-        t_start, y = t_last, x_stop.copy()
+        t_start, y, h = t_last, x_stop.copy(), h_last
         if status != SUCCESS:
             break
     if bar is not None:
         bar.close()
     totals[REASON] = counts[REASON]
-    return _result(params, t_eval, x_out, filled, status, t_start, x_stop, t_end,
-                   max_psi, max_steps, totals)
+    return _result(model, params, t_eval, x_out, filled, status, t_start, x_stop, t_end,
+                   max_psi, max_steps, totals, x0, located)
 
 
-def simulate_batch(params_list, t_end, x0=None, *, t_eval, rtol: float = DEFAULT_RTOL,
-                   atol=DEFAULT_ATOL, max_psi: float = 0.5, max_step: float = math.inf,
+def simulate_batch(params_list, t_end, x0=None, *, t_eval, model=None,
+                   rtol: float = DEFAULT_RTOL, atol=DEFAULT_ATOL, max_psi: float = 0.5,
+                   max_step: float = math.inf,
                    max_steps: int = 10_000_000) -> list[SimulationResult]:
-    """`simulate` (method radau5) for each of ``params_list``, in parallel
-    (numba ``prange`` over the runs).
+    """`simulate` (method radau5) of ``model`` (None: the paper's) for each of
+    ``params_list``, in parallel (numba ``prange`` over the runs).
 
     ``t_end``: scalar or one per run; ``x0``: None (steady rolling with
     ``psi = 0.01``), (8,) or (n, 8); ``t_eval``: (m,) shared or (n, m), one
     row of output times per run, each within [0, t_end of that run].  Each
     run stops where it leaves the validity domain, as in `simulate`.
     """
+    model = _model(model)
     params_list = list(params_list)
     n = len(params_list)
     if n == 0:
@@ -447,18 +473,31 @@ def simulate_batch(params_list, t_end, x0=None, *, t_eval, rtol: float = DEFAULT
     rtol, atol = _checked_tolerances(rtol, atol)
     max_psi = _checked_positive("max_psi", max_psi)
     max_step = _checked_positive("max_step", max_step, allow_inf=True)
-    P = np.array([par.vector(full_model.PARAM_NAMES) for par in params_list])
-    Q = np.array([par.vector(reduced_model.PARAM_NAMES) for par in params_list])
+    vectors = [_vectors(par, model) for par in params_list]
+    P = np.array([v[0] for v in vectors])
+    Q = np.array([v[1] for v in vectors])
     X_out = np.empty((n, T_out.shape[1], _N_STATES))
     X_stop = np.empty((n, _N_STATES))
     status = np.empty(n, dtype=np.int64)
     filled = np.empty(n, dtype=np.int64)
     t_stop = np.empty(n)
+    found = np.zeros(n, dtype=np.int64)
     counts = np.zeros((n, N_COUNTS), dtype=np.int64)
-    _radau5_batch(P, Q, X0, t_end, T_out, rtol, atol, max_psi, max_step, max_steps,
-                  _DOMAIN_DIRECTION, X_out, X_stop, status, filled, t_stop, counts)
-    return [_result(params_list[i], T_out[i], X_out[i], filled[i], status[i], t_stop[i],
-                    X_stop[i], t_end[i], max_psi, max_steps, counts[i]) for i in range(n)]
+    capacity = _EVENT_CAPACITY
+    integrators = model.module("integrators")
+    while True:
+        EV_t, EV_x = np.empty((n, capacity)), np.empty((n, capacity, _N_STATES))
+        EV_which = np.empty((n, capacity), dtype=np.int64)
+        integrators.radau5_batch(P, Q, X0, t_end, T_out, rtol, atol, max_psi, max_step,
+                                 max_steps, X_out, X_stop, EV_t, EV_x, EV_which, status, filled,
+                                 t_stop, found, counts)
+        if found.max() <= capacity:
+            break
+        capacity = int(found.max())
+    return [_result(model, params_list[i], T_out[i], X_out[i], filled[i], status[i], t_stop[i],
+                    X_stop[i], t_end[i], max_psi, max_steps, counts[i], X0[i],
+                    [(int(EV_which[i, k]), float(EV_t[i, k]), EV_x[i, k].copy())
+                     for k in range(found[i])]) for i in range(n)]
 
 
 def growth_rate(result: SimulationResult, t_skip: float | None = None, *,
@@ -599,8 +638,36 @@ def _progress_bar(t_end: float):
                 bar_format="{l_bar}{bar}| {n:.3g}/{total:.3g} s simulated [{elapsed}]")
 
 
-def _result(params, t_eval, x_out, filled, status, t_stop, x_stop, t_end, max_psi,
-            max_steps, counts) -> SimulationResult:
+def _located_events(model, params, x0, located):
+    """The `LocatedEvent` s, the flight phases that ended, and the start of
+    the one still going on (or None), from the compiled integrator's records
+    (index into the model's ``integrators.EVENT_LABELS``, t, x) of a run
+    from ``x0`` at t = 0; phase events alternate (lift-off, touchdown, ...)."""
+    integrators = model.module("integrators")
+    labels = integrators.EVENT_LABELS
+    in_flight = {}
+    if model.event_names:
+        g = _event_values(model, params, 0.0, x0)
+        in_flight = {name: not g[_N_DOMAIN + j] > 0.0 for j, name in enumerate(model.event_names)}
+    events, phases, start = [], [], (0.0 if any(in_flight.values()) else None)
+    for which, t, x in located:
+        name = labels[which]
+        if which >= _N_DOMAIN:
+            landing = in_flight[name]
+            kind = "touchdown" if landing else "lift-off"
+            in_flight[name] = not landing
+            if landing:
+                phases.append((start, t))
+            else:
+                start = t
+        else:
+            kind = "mu1 sign change" if not integrators.TERMINAL[which] else "domain exit"
+        events.append(LocatedEvent(name, kind, t, x))
+    return events, phases, (start if any(in_flight.values()) else None)
+
+
+def _result(model, params, t_eval, x_out, filled, status, t_stop, x_stop, t_end, max_psi,
+            max_steps, counts, x0=None, located=()) -> SimulationResult:
     filled = int(filled)
     t, x = t_eval[:filled].copy(), x_out[:filled].copy()
     if status != SUCCESS and (filled == 0 or t_stop > t[-1]):
@@ -609,31 +676,55 @@ def _result(params, t_eval, x_out, filled, status, t_stop, x_stop, t_end, max_ps
     stats = {"steps": int(counts[STEPS]), "rejected": int(counts[REJECTED]),
              "rhs": int(counts[RHS_CALLS]), "jacobian": int(counts[JAC_CALLS]), "lu": int(counts[LU_CALLS]),
              "events": int(counts[EVENTS])}
-    exit_ = (domain_exit(params, float(t_stop), x_stop, DOMAIN_QUANTITIES[int(counts[REASON])])
+    events, phases, flying = (_located_events(model, params, x0, located) if x0 is not None
+                              else ([], [], None))
+    if flying is not None:
+        phases.append((flying, float(max(t_stop, t[-1] if t.size else 0.0))))
+    exit_ = (domain_exit(params, float(t_stop), x_stop, DOMAIN_QUANTITIES[int(counts[REASON])],
+                         model=model)
              if status == LEFT_DOMAIN else None)
     message = _message(int(status), float(t_stop), x_stop, t_end, max_psi, max_steps,
                        int(counts[REASON]), stats["steps"], exit_)
+    if phases:
+        message += (f"; {len(phases)} flight phase{'s' if len(phases) > 1 else ''} "
+                    f"(tire off the ground {sum(b - a for a, b in phases):.6g} s in all)")
+    signs = [e for e in events if e.kind == "mu1 sign change"]
+    if signs:
+        message += (f"; mu1 (Eq. 22) changed sign {len(signs)} times in contact (first at "
+                    f"t = {signs[0].t:.6g} s): the aligning torque turned the wheel away from "
+                    "the slip for a while")
     return SimulationResult(t=t, x=x, params=params, status=int(status), message=message,
-                            t_end=float(t_end), stats=stats, domain_exit=exit_)
+                            t_end=float(t_end), stats=stats, domain_exit=exit_, model=model,
+                            events=tuple(events), phases=tuple(phases))
 
 
-def domain_values(params: Parameters, t: float, x) -> dict[str, float]:
+def _event_values(model, params, t, x):
+    """Every event value of ``model`` at (t, x) with the validity domain checked."""
+    integrators = model.module("integrators")
+    g = np.empty(integrators.N_EVENTS)
+    p, q = _vectors(params, model)
+    integrators.events(float(t), np.ascontiguousarray(x, dtype=float), p, q, g)
+    return g
+
+
+def domain_values(params: Parameters, t: float, x, *, model=None) -> dict[str, float]:
     """The quantities of `DOMAIN_QUANTITIES` at time ``t`` (s) and state
     ``x``: N (lb) from the generated ``outputs`` and the tire constants of
     Eq. 22 at that load and the speed ``V0 + a t`` (generated
-    ``tire_constants``); the model holds while all are > 0."""
-    g = np.empty(_N_DOMAIN)
-    _domain_events(float(t), np.ascontiguousarray(x, dtype=float),
-                   params.vector(full_model.PARAM_NAMES),
-                   params.vector(reduced_model.PARAM_NAMES), g)
-    return dict(zip(DOMAIN_QUANTITIES, (float(v) for v in g)))
+    ``tire_constants``); the model holds while all are > 0.  For a model
+    with phases, N is reported as +1 (not checked: N = 0 is a phase change)
+    and, off the ground, every quantity as +1 (checked only in contact)."""
+    g = _event_values(_model(model), params, t, x)
+    return dict(zip(DOMAIN_QUANTITIES, (float(v) for v in g[:_N_DOMAIN])))
 
 
-def domain_exit(params: Parameters, t: float, x, quantity: str) -> DomainExit:
+def domain_exit(params: Parameters, t: float, x, quantity: str, *, model=None) -> DomainExit:
     """The `DomainExit` of ``quantity`` at (t, x): its value, the load and
     speed there and, for a tire constant, the load where it is zero."""
-    values = domain_values(params, t, x)
-    N, V = values["N"], params.V0 + params.a * t
+    model = _model(model)
+    values = domain_values(params, t, x, model=model)
+    N = float(_outputs(model, params, [t], np.atleast_2d(x))[0, model.full_model.OUTPUT_NAMES.index("N")])
+    V = params.V0 + params.a * t
     if quantity == "N":
         return DomainExit("N", t, values["N"], N, V, 0.0, True)
     # Eq. 22 is linear in N: the zero from the values at two loads
@@ -673,20 +764,24 @@ def _message(status, t_stop, x_stop, t_end, max_psi, max_steps, reason, steps,
     return f"failed at t = {t_stop:.6g} s (status {status})"
 
 
-def _simulate_scipy(params, p, q, x0, t_end, t_eval, rtol, atol, max_psi, max_step, method):
-    """SciPy's solve_ivp on the generated rhs and Jacobian (cross-check),
-    with the same stops: ``|psi| > max_psi`` and the domain events (as
-    solve_ivp events: crossings within accepted steps only)."""
+def _simulate_scipy(model, params, p, q, x0, t_end, t_eval, rtol, atol, max_psi, max_step,
+                    method):
+    """SciPy's solve_ivp on the generated rhs and Jacobian of ``model``
+    (cross-check), with the same stops: ``|psi| > max_psi`` and the domain
+    events (as solve_ivp events: crossings within accepted steps only)."""
     from scipy.integrate import solve_ivp
+
+    fm = model.full_model
+    integrators = model.module("integrators")
 
     def fun(t, x):
         out = np.empty(_N_STATES)
-        full_model.rhs(t, np.ascontiguousarray(x), p, out)
+        fm.rhs(t, np.ascontiguousarray(x), p, out)
         return out
 
     def jac(t, x):
         out = np.empty((_N_STATES, _N_STATES))
-        full_model.jacobian(t, np.ascontiguousarray(x), p, out)
+        fm.jacobian(t, np.ascontiguousarray(x), p, out)
         return out
 
     def escape(t, x):
@@ -695,19 +790,19 @@ def _simulate_scipy(params, p, q, x0, t_end, t_eval, rtol, atol, max_psi, max_st
 
     def domain_event(i):
         def value(t, x):
-            g = np.empty(_N_DOMAIN)
-            _domain_events(t, np.ascontiguousarray(x), p, q, g)
+            g = np.empty(integrators.N_EVENTS)
+            integrators.events(t, np.ascontiguousarray(x), p, q, g)
             return g[i]
         value.terminal, value.direction = True, -1.0
         return value
 
     counts = np.zeros(N_COUNTS, dtype=np.int64)
-    start = domain_values(params, 0.0, x0)
+    start = domain_values(params, 0.0, x0, model=model)
     outside = [i for i, name in enumerate(DOMAIN_QUANTITIES) if not start[name] > 0]
     if outside:
         counts[REASON] = outside[0]
-        return _result(params, t_eval, np.empty((0, _N_STATES)), 0, LEFT_DOMAIN, 0.0, x0,
-                       t_end, max_psi, 0, counts)
+        return _result(model, params, t_eval, np.empty((0, _N_STATES)), 0, LEFT_DOMAIN, 0.0,
+                       x0, t_end, max_psi, 0, counts)
     sol = solve_ivp(fun, (0.0, t_end), x0, method=method, t_eval=t_eval, rtol=rtol, atol=atol,
                     jac=jac, events=[escape] + [domain_event(i) for i in range(_N_DOMAIN)],
                     max_step=max_step)
@@ -723,9 +818,10 @@ def _simulate_scipy(params, p, q, x0, t_end, t_eval, rtol, atol, max_psi, max_st
     else:
         t_stop = t[-1] if t.size else 0.0
         x_stop = x[-1] if t.size else x0
-        result = _result(params, t, x, t.size, STEP_TOO_SMALL, t_stop, x_stop, t_end,
+        result = _result(model, params, t, x, t.size, STEP_TOO_SMALL, t_stop, x_stop, t_end,
                          max_psi, 0, counts)
         return SimulationResult(t=result.t, x=result.x, params=params, status=STEP_TOO_SMALL,
                                 message=f"failed to converge: scipy {method}: {sol.message}",
-                                t_end=t_end, stats=result.stats)
-    return _result(params, t, x, t.size, status, t_stop, x_stop, t_end, max_psi, 0, counts)
+                                t_end=t_end, stats=result.stats, model=model)
+    return _result(model, params, t, x, t.size, status, t_stop, x_stop, t_end, max_psi, 0,
+                   counts)
