@@ -92,7 +92,29 @@ N = 2180 lb and is negative at small loads (-5.3e-3 s/rad at N = 0), so a
 motion that unloads the tire that far stops at C1 before it lifts off, or
 at its first touchdown; a tire whose constants do not change sign at small
 loads flies and lands (see the tests).  The result's ``events`` and
-``phases`` list the located instants and the flight phases.
+``phases`` list the located instants and the flight phases.  The step
+that contains a lift-off is integrated with the law switching at its trial
+stages beyond delta = 0 (the generated right-hand side picks its phase from
+the state), so the lift-off instant agrees with the paper model's N = 0 to
+about 1e-12 s (measured 8e-13 s on the issue's road case with a load-free
+tire), a few times the event tolerance.
+
+What the friction-limited tire does (measured)
+----------------------------------------------
+At V0 = 1000 in/s, T = 4 in, where Eq. 24 is unstable (E_r = +5.5 1/s),
+the variant lateral_force = friction (mu = 0.8) settles from psi = 0.01
+rad into a bounded periodic shimmy: the cornering force saturates at
+mu N, the patch slides and the energy fed into the steering per cycle no
+longer grows with the amplitude, so the growth stops where it balances the
+damping.  Peak |psi| after 5-8 s (this module's radau5, rtol 1e-8):
+0.738 rad at about 5.5 Hz with no damper; with a steering damper
+C_D = 20 in lb s 0.397 rad, C_D = 50 in lb s 0.250 rad; with a steering
+stiffness K_psi = 5e4 in lb/rad 0.343 rad; K_psi = 2e5 in lb/rad decays
+(the linear shimmy mode is then stable).  These agree with the earlier runs
+of SciPy's Radau on the same kernels (0.738, 0.397, 0.250, 0.343 rad,
+decay) to the digits quoted; |Delta| stays within the largest mu N / K1
+reached, since the sliding patch cannot deflect further while its force
+is limited.
 """
 from __future__ import annotations
 

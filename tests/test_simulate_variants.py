@@ -1,0 +1,179 @@
+"""Simulation of the model variants through their compiled integrators
+(issue 12): the unilateral contact's phases and the friction-limited tire.
+
+Checked against independent routes and physical laws: the paper model's
+run with only the N = 0 event (its lift-off instant), SciPy's Radau on the
+paper's kernels (the instant N(t) crosses zero, by bisection on its dense
+output) and on the friction variant's kernels; N >= 0, no road loads in
+flight; |F_t| <= mu N; the sliding patch's bound on Delta.
+"""
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+
+from wheelshimmy import Parameters, models
+from wheelshimmy.simulate import (EVENT_RTOL, EVENT_XTOL, SUCCESS, simulate, simulate_batch,
+                                  steady_rolling)
+
+PAPER = Parameters.paper()
+ROAD = dict(delta_p=5.0, lam=200.0, V0=2000.0)           # the issue's road case
+LOAD_FREE_TIRE = dict(C_v=0.0, C1v=0.0, C1vv=0.0, mu1v=0.0, K1v=0.0, CLv=0.0)
+"""Tire constants independent of the load, so that none changes sign at small
+loads (with the paper's Eq. 22 C1 vanishes at N = 2187 lb at 2000 in/s:
+see test_with_the_papers_tire_the_unloading_stops_at_C1_in_contact)."""
+UNILATERAL = models.get("unilateral")
+FRICTION = models.get("friction")
+
+
+def scipy_kernels(model, params):
+    p = params.vector(model.full_model.PARAM_NAMES)
+
+    def fun(t, x):
+        out = np.empty(8)
+        model.full_model.rhs(t, np.ascontiguousarray(x), p, out)
+        return out
+
+    def jac(t, x):
+        out = np.empty((8, 8))
+        model.full_model.jacobian(t, np.ascontiguousarray(x), p, out)
+        return out
+
+    return fun, jac
+
+
+def normal_load(model, params, t, x):
+    out = np.empty(len(model.full_model.OUTPUT_NAMES))
+    model.full_model.outputs(t, np.ascontiguousarray(x), params.vector(model.full_model.PARAM_NAMES),
+                             out)
+    return out[model.full_model.OUTPUT_NAMES.index("N")]
+
+
+# -- contact = unilateral ----------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def road_runs():
+    params = PAPER.replace(**LOAD_FREE_TIRE, **ROAD)
+    t_eval = np.linspace(0.0, 0.2, 401)
+    return (params, simulate(params, 0.2, t_eval=t_eval, model=UNILATERAL),
+            simulate(params, 0.2, t_eval=t_eval))           # the paper's: stops at N = 0
+
+
+def test_unilateral_follows_the_paper_model_until_it_lifts_off(road_runs):
+    params, uni, paper = road_runs
+    assert paper.left_domain and paper.domain_exit.quantity == "N"
+    lift_off = uni.events[0]
+    assert lift_off.kind == "lift-off" and lift_off.name == "delta"
+    # the paper model with only the N event (the load-free tire has no other
+    # boundary) stops at the same instant: to a few event tolerances -- the step
+    # that contains the lift-off is not the same, since the unilateral kernels
+    # switch to the airborne law at its trial stages beyond delta = 0 (measured:
+    # 8e-13 s, the tolerance is 1.2e-13 s)
+    assert abs(lift_off.t - paper.domain_exit.t) <= 10 * (EVENT_XTOL + EVENT_RTOL * lift_off.t)
+    before = uni.t < lift_off.t
+    assert before.sum() > 20
+    scale = np.abs(paper.x[:-1]).max()
+    assert np.abs(uni.x[before] - paper.x[:before.sum()]).max() <= 1e-9 * scale
+    # the instant the paper model's N(t) crosses zero on SciPy's Radau (rtol 1e-11)
+    fun, jac = scipy_kernels(models.get("paper"), params)
+    sol = solve_ivp(fun, (0.0, 1.01 * lift_off.t), steady_rolling(params, 0.01), method="Radau",
+                    jac=jac, rtol=1e-11, atol=1e-13, dense_output=True)
+    crossing = brentq(lambda t: normal_load(models.get("paper"), params, t, sol.sol(t)),
+                      0.9 * lift_off.t, sol.t[-1], xtol=1e-15)
+    assert abs(crossing - lift_off.t) < 1e-9
+
+
+def test_unilateral_flies_and_lands_with_N_never_negative(road_runs):
+    params, uni, _ = road_runs
+    assert uni.status == SUCCESS and uni.success, uni.message
+    kinds = [e.kind for e in uni.events]
+    assert kinds[:3] == ["lift-off", "touchdown", "lift-off"]
+    assert set(kinds) <= {"lift-off", "touchdown"}
+    # the flight phases are the intervals between a lift-off and the next touchdown
+    times = [e.t for e in uni.events]
+    assert len(uni.phases) == (len(times) + 1) // 2 >= 2
+    for k, (start, end) in enumerate(uni.phases):
+        assert start == times[2 * k] and end == (times[2 * k + 1] if 2 * k + 1 < len(times)
+                                                  else uni.t[-1])
+        assert end > start
+    assert "flight phase" in uni.message
+    out = uni.all_outputs()
+    names = UNILATERAL.full_model.OUTPUT_NAMES
+    N, F_t, M_t, delta = (out[:, names.index(n)] for n in ("N", "F_t", "M_t", "delta"))
+    assert np.all(N >= 0.0)
+    assert all(normal_load(UNILATERAL, params, e.t, e.x) >= 0.0 for e in uni.events)
+    flying = np.zeros(uni.t.size, dtype=bool)
+    for start, end in uni.phases:
+        flying |= (uni.t > start) & (uni.t < end)
+    assert flying.sum() > 50
+    assert np.all(delta[flying] < 0) and np.all(N[flying] == 0)
+    assert np.all(F_t[flying] == 0) and np.all(M_t[flying] == 0)
+    assert np.all(delta[~flying] > 0)
+    # at each located event the tire deflection is zero to the event tolerance
+    # (|delta'| <= 100 in/s here)
+    for e in uni.events:
+        d = uni.model.module("integrators")
+        g = np.empty(d.N_EVENTS)
+        d.events(e.t, e.x, params.vector(UNILATERAL.full_model.PARAM_NAMES),
+                 np.r_[1.0, params.vector(UNILATERAL.reduced_model.PARAM_NAMES)], g)
+        assert abs(g[-1]) < 100 * 2 * (EVENT_XTOL + EVENT_RTOL * e.t)
+
+
+def test_unilateral_batch_finds_the_phases_of_single_runs(road_runs):
+    params, uni, _ = road_runs
+    batch, = simulate_batch([params], 0.2, t_eval=uni.t, model=UNILATERAL)
+    assert np.array_equal(batch.x, uni.x) and batch.phases == uni.phases
+
+
+def test_with_the_papers_tire_the_unloading_stops_at_C1_in_contact():
+    # Eq. 22 at 2000 in/s: mu1 = 0 at N = 2366 lb (recorded, the run goes on),
+    # C1 = 0 at N = 2187 lb (terminal: the rhs divides by C1) -- before lift-off
+    params = PAPER.replace(**ROAD)
+    result = simulate(params, 0.2, model=UNILATERAL)
+    assert result.left_domain and result.domain_exit.quantity == "C1"
+    V = params.V0
+    N_zero = PAPER.N_ref - (PAPER.C1f + PAPER.C1fv * V) / (PAPER.C1v + PAPER.C1vv * V)
+    assert result.domain_exit.N == pytest.approx(N_zero, abs=1e-6)
+    assert [e.kind for e in result.events] == ["mu1 sign change", "domain exit"]
+    sign_change = result.events[0]
+    assert normal_load(UNILATERAL, params, sign_change.t, sign_change.x) == pytest.approx(
+        PAPER.N_ref - PAPER.mu1f / PAPER.mu1v, abs=1e-6)
+    assert "mu1" in result.message and result.phases == ()
+
+
+# -- lateral_force = friction --------------------------------------------------------------
+
+UNSTABLE = PAPER.replace(V0=1000.0, T=4.0)               # E_r = +5.5 1/s for Eq. 24
+
+
+def test_friction_limited_shimmy_respects_the_friction_bounds():
+    result = simulate(UNSTABLE, 2.5, model=FRICTION, max_psi=3.0)
+    assert result.success, result.message
+    out = result.all_outputs()
+    names = FRICTION.full_model.OUTPUT_NAMES
+    N, F_t = out[:, names.index("N")], out[:, names.index("F_t")]
+    assert np.all(np.abs(F_t) <= UNSTABLE.mu * N)
+    assert np.abs(F_t).max() > 0.99 * UNSTABLE.mu * N.min()          # it saturates
+    # the patch slides: Delta' = (F_t - K1 Delta)/C_L with |F_t| < mu N, so Delta
+    # cannot grow while |Delta| > mu N / K1: |Delta(t)| <= the running maximum of
+    # mu N / K1 (Eq. 22 at the load) since the start (Delta(0) = 0)
+    K1 = np.array([UNSTABLE.tire_constants(n, UNSTABLE.V0).K1 for n in N])
+    reach = np.maximum.accumulate(UNSTABLE.mu * N / K1)
+    assert np.all(np.abs(result.state("Delta")) <= reach * (1 + 1e-9))
+    # a bounded oscillation, not exponential growth (Eq. 24: a factor 15 per 0.5 s)
+    psi = result.state("psi")
+    amplitude = [np.abs(psi[(result.t >= a) & (result.t < a + 0.5)]).max() for a in (1.5, 2.0)]
+    assert 0.3 < amplitude[1] < 1.2 and amplitude[1] / amplitude[0] < 1.2
+
+
+def test_friction_variant_agrees_with_scipy_radau_on_its_kernels():
+    # from a large steer angle, so that the force saturates within the run
+    t_eval = np.linspace(0.0, 0.15, 151)
+    x0 = steady_rolling(UNSTABLE, 0.3)
+    ours = simulate(UNSTABLE, 0.15, x0, t_eval=t_eval, model=FRICTION, rtol=1e-10, atol=1e-12)
+    ref = simulate(UNSTABLE, 0.15, x0, t_eval=t_eval, model=FRICTION, rtol=1e-10, atol=1e-12,
+                   method="scipy-Radau")
+    assert ours.success and ref.success
+    F_t, N = (ours.outputs(name) for name in ("F_t", "N"))
+    assert np.abs(F_t / (UNSTABLE.mu * N)).max() > 0.9           # tanh r, r > 1.4: saturated
+    assert np.abs(ours.x - ref.x).max() <= 1e-7 * np.abs(ref.x).max()
