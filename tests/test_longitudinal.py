@@ -29,7 +29,7 @@ from wheelshimmy.longitudinal import (ESTIMATOR_FLOOR, LANDING, NEGLIGIBLE_RATE,
                                       TAKE_OFF, accelerated_equilibrium, acceleration_run,
                                       adiabatic_correction, braking_effect, critical_trail,
                                       windowed_growth_rates)
-from wheelshimmy.simulate import SimulationResult, steady_rolling
+from wheelshimmy.simulate import SimulationResult, simulate, steady_rolling
 
 PAPER = Parameters.paper()
 
@@ -322,3 +322,30 @@ def test_figures_write_png_csv_and_report(tmp_path):
     data = np.loadtxt(lines[1:], delimiter=",")
     assert data.shape == (201 * 161, 7) and np.all(np.isfinite(data))
     assert list(tmp_path.glob(".*.tmp")) == []
+
+
+@pytest.mark.parametrize("V_start, V_end, a", [(100.0, 900.0, 200.0), (2200.0, 1000.0, -200.0)])
+def test_rolling_wheel_spin_follows_the_ground_speed_through_our_integrator(V_start, V_end, a):
+    """Take-off and landing of ref. [15] with spin = rolling (the variant's compiled
+    integrator), no calibrated F_x: after 0.1 s the spin is within 0.5 % of V/R_e
+    (the slip that accelerates the wheel and holds the rolling resistance is
+    I_ZZw a / (R_e rho C_kappa) + f_r N / C_kappa ~ 3e-3); the paper's free wheel
+    keeps its initial spin and drifts away from V/R_e by far more."""
+    params = Parameters.paper().replace(V0=V_start, a=a, T=5.0)
+    t_end = (V_end - V_start) / a
+    for model, bound in (("rolling", 5e-3), ("paper", None)):
+        run = simulate(params, t_end, model=model, n_out=801)
+        assert run.success, run.message
+        later = run.t > 0.1
+        spin = -run.state("theta_dot")[later] * params.R_e / (V_start + a * run.t[later])
+        if bound is None:
+            assert np.abs(spin - 1).max() > 0.5
+        else:
+            assert np.abs(spin - 1).max() < bound
+
+
+def test_acceleration_run_takes_the_model():
+    run = acceleration_run(PAPER, TAKE_OFF, model="rolling")
+    assert run.result.model.name == "rolling" and run.result.success
+    spin = -run.result.state("theta_dot") * PAPER.R_e / run.V
+    assert np.abs(spin[run.t > 0.1] - 1).max() < 5e-3

@@ -150,3 +150,26 @@ def test_full_model_and_eq24_agree_off_the_parametric_resonance():
             assert full > e24 + 0.2 and e24 > E_r + 0.3
         else:
             assert abs(full - e24) < 0.05 and abs(e24 - E_r) < 0.05
+
+
+def test_rolling_wheel_orbit_needs_no_calibrated_force():
+    """spin = rolling: the slip force holds the spin, so the shooting finds the
+    orbit (and its period) with F_x left alone; the mean slip force balances the
+    rolling resistance -f_r N0 plus the suspension damper's losses, which the free
+    wheel's calibrated F_x measures (the paper model's orbit, an independent run)."""
+    wheel = PAPER.replace(V0=2200.0, T=4.25, e1=0.25)
+    free = rolling_orbit(wheel)
+    rolling = rolling_orbit(wheel, model="rolling")
+    assert rolling.model.name == "rolling" and rolling.params.F_x == wheel.F_x == 0.0
+    assert rolling.residual < 1e-10
+    assert abs(rolling.state("theta")[-1] + 2.0 * math.pi) < 1e-9
+    # a little longer than 2 pi R_e / V0: the wheel slips by ~f_r N0 / C_kappa
+    revolution = 2.0 * math.pi * wheel.R_e / wheel.V0
+    slip = rolling.period / revolution - 1.0
+    assert 0.0 < slip < 2 * wheel.f_r * wheel.N0 / wheel.C_kappa
+    expected = -wheel.f_r * wheel.N0 + free.F_x
+    assert rolling.F_x == pytest.approx(expected, rel=0.03)
+    # the orbit repeats in a run of the rolling model (the spin is held)
+    run = simulate(rolling.params, 4 * rolling.period, rolling.x0,
+                   t_eval=np.arange(5) * rolling.period, rtol=1e-12, atol=1e-13, model="rolling")
+    assert np.allclose(run.state("theta"), -2.0 * math.pi * np.arange(5), atol=1e-8)

@@ -86,7 +86,7 @@ from scipy.integrate import cumulative_trapezoid
 from scipy.optimize import brentq
 
 from .claims import Measurement, claim
-from .generated import full_model, reduced_model
+from . import models
 from .linear import shimmy_mode, stability_map
 from .params import Parameters
 from .simulate import LeftDomainError, SimulationResult, simulate, steady_rolling
@@ -177,8 +177,8 @@ LANDING = PlanePath("landing roll", T=5.0, V_start=2200.0, V_end=1000.0, a=-200.
 """Braking at 0.52 g through the upper branch (E_r = 0 at V0 = 1686 in/s
 for T = 5 in): stable, then unstable."""
 
-_PSI = reduced_model.Y_NAMES.index("psi")
-_PSI_FULL = full_model.STATE_NAMES.index("psi")
+_PSI = models.get().reduced_model.Y_NAMES.index("psi")
+_PSI_FULL = models.get().full_model.STATE_NAMES.index("psi")
 
 
 # -- measuring growth over short windows ------------------------------------------
@@ -291,7 +291,8 @@ def windowed_growth_rates(result: SimulationResult, window: float, step: float |
 # -- the shimmy mode of [B]: vectors, adiabatic correction ---------------------------
 
 def _B(params: Parameters, V: float, T: float) -> np.ndarray:
-    """[B] of Eq. 24 (generated) at speed V, trail T and load ``params.N0``."""
+    """[B] of Eq. 24 (generated, the paper's) at speed V, trail T and load ``params.N0``."""
+    reduced_model = models.get().reduced_model
     B = np.empty((4, 4))
     reduced_model.matrix(float(V), float(T), params.N0, params.vector(reduced_model.PARAM_NAMES), B)
     return B
@@ -353,17 +354,24 @@ def wkb_rate_scale(params: Parameters, V, T: float, a: float, rel_step: float = 
 
 # -- quasi-static effect of a in the full model ----------------------------------------
 
-_ETA, _ETA_DOT = full_model.STATE_NAMES.index("eta"), full_model.STATE_NAMES.index("eta_dot")
-_N_OUT = full_model.OUTPUT_NAMES.index("N")
+_ETA, _ETA_DOT = (models.get().full_model.STATE_NAMES.index(name) for name in ("eta", "eta_dot"))
 
 
-def accelerated_equilibrium(params: Parameters, a: float) -> tuple[np.ndarray, float]:
-    """Steady rolling of the full model under the acceleration ``a``
-    (in/s^2): the suspension deflection at which ``eta'' = 0`` with the
-    d'Alembert force on fork and wheel (Newton's method on the generated
-    rhs and Jacobian, at ``t = 0`` and speed ``params.V0``).  Returns the
-    state (8,) and the normal load N (lb) there; for ``a = 0`` it is
-    `steady_rolling` and N0."""
+def _model(model) -> models.Model:
+    """``model`` (a `models.Model`, a registered name, or None: the paper's)."""
+    if model is None:
+        return models.get()
+    return model if isinstance(model, models.Model) else models.get(model)
+
+
+def accelerated_equilibrium(params: Parameters, a: float, *, model=None) -> tuple[np.ndarray, float]:
+    """Steady rolling of the full model of ``model`` (None: the paper's)
+    under the acceleration ``a`` (in/s^2): the suspension deflection at
+    which ``eta'' = 0`` with the d'Alembert force on fork and wheel
+    (Newton's method on the generated rhs and Jacobian, at ``t = 0`` and
+    speed ``params.V0``).  Returns the state (8,) and the normal load N
+    (lb) there; for ``a = 0`` it is `steady_rolling` and N0."""
+    full_model = _model(model).full_model
     q = params.replace(a=float(a))
     p = q.vector(full_model.PARAM_NAMES)
     x = steady_rolling(q, 0.0)
@@ -379,18 +387,21 @@ def accelerated_equilibrium(params: Parameters, a: float) -> tuple[np.ndarray, f
         raise ArithmeticError(f"no static suspension deflection found for a = {a!r} in/s^2")
     out = np.empty(len(full_model.OUTPUT_NAMES))
     full_model.outputs(0.0, x, p, out)
-    return x, float(out[_N_OUT])
+    return x, float(out[full_model.OUTPUT_NAMES.index("N")])
 
 
-def quasi_static_mode(params: Parameters, V: float, T: float, a: float) -> tuple[complex, np.ndarray]:
+def quasi_static_mode(params: Parameters, V: float, T: float, a: float, *,
+                      model=None) -> tuple[complex, np.ndarray]:
     """The shimmy mode of the full model linearised at speed V, trail T
     about `accelerated_equilibrium` (``a`` held fixed: the instantaneous
     operating point of the accelerating system): its eigenvalue ``lam``
     (the eigenvalue of the generated Jacobian nearest to the shimmy pair of
     [B]) and eigenvector (8,) scaled to ``psi = 1``, and the equilibrium
-    state: ``(lam, vector, x_equilibrium)``."""
+    state: ``(lam, vector, x_equilibrium)``; ``model`` as in
+    `accelerated_equilibrium` ([B] is the paper's)."""
+    full_model = _model(model).full_model
     q = params.replace(V0=float(V), T=float(T), a=float(a))
-    x, _ = accelerated_equilibrium(q, a)
+    x, _ = accelerated_equilibrium(q, a, model=model)
     J = np.empty((8, 8))
     full_model.jacobian(0.0, x, q.vector(full_model.PARAM_NAMES), J)
     eigenvalues, vectors = np.linalg.eig(J)
@@ -398,23 +409,25 @@ def quasi_static_mode(params: Parameters, V: float, T: float, a: float) -> tuple
     return complex(eigenvalues[k]), vectors[:, k] / vectors[_PSI_FULL, k], x
 
 
-def quasi_static_eigenvalue(params: Parameters, V: float, T: float, a: float) -> complex:
+def quasi_static_eigenvalue(params: Parameters, V: float, T: float, a: float, *,
+                            model=None) -> complex:
     """The eigenvalue of `quasi_static_mode`: the E_r + i omega_s that a
     frozen-speed analysis of the accelerating full model gives."""
-    return quasi_static_mode(params, V, T, a)[0]
+    return quasi_static_mode(params, V, T, a, model=model)[0]
 
 
-def shimmy_initial_state(params: Parameters, psi0: float) -> np.ndarray:
+def shimmy_initial_state(params: Parameters, psi0: float, *, model=None) -> np.ndarray:
     """Full-model state (8,) on the shimmy mode at the start of a run:
     steady rolling at ``params.V0`` under the acceleration ``params.a``
     (`accelerated_equilibrium`: the strut deflection that balances the
     d'Alembert force, so the strut starts at rest) plus ``Re(psi0 v)``, ``v``
     the eigenvector of `quasi_static_mode` at ``(params.V0, params.T)``.
     So ``psi = psi0``, ``psi' = Re(lam) psi0`` and the other modes start
-    unexcited; ``theta' = -V0/R_e`` (Eq. 23)."""
+    unexcited; ``theta' = -V0/R_e`` (Eq. 23).  ``model`` as in
+    `accelerated_equilibrium`."""
     if not (math.isfinite(psi0) and psi0 != 0):
         raise ValueError(f"psi0 = {psi0!r} must be a finite nonzero angle (rad)")
-    _, v, x = quasi_static_mode(params, params.V0, params.T, params.a)
+    _, v, x = quasi_static_mode(params, params.V0, params.T, params.a, model=model)
     return x + (psi0 * v).real
 
 
@@ -477,7 +490,7 @@ class AccelerationRun:
 
 
 def acceleration_run(params: Parameters, path: PlanePath, *, psi0: float = 1e-4,
-                     window: float = 0.2, dt: float = 5e-4) -> AccelerationRun:
+                     window: float = 0.2, dt: float = 5e-4, model=None) -> AccelerationRun:
     """Simulate the full model (Eq. 21) with the sprung-mass speed
     ``V_start + a t`` from the shimmy mode at ``V_start`` (`shimmy_initial_state`,
     ``psi = psi0``, small enough to stay linear) until the speed reaches
@@ -488,7 +501,9 @@ def acceleration_run(params: Parameters, path: PlanePath, *, psi0: float = 1e-4,
     is ``1e-6 psi0`` (the lateral states are proportional to psi0).
     Raises `simulate.LeftDomainError` (with the partial run) when the motion
     leaves the model's validity domain on the way, `WindowError` when
-    ``window`` holds fewer than two periods of the shimmy."""
+    ``window`` holds fewer than two periods of the shimmy.  ``model``: the
+    variant simulated (a `models.Model` or a name; None: the paper's); the
+    reference E_r is the paper's [B] (Eq. 24) in every case."""
     for name in ("T", "V_start", "V_end", "a"):
         value = getattr(path, name)
         if not math.isfinite(value):
@@ -500,8 +515,9 @@ def acceleration_run(params: Parameters, path: PlanePath, *, psi0: float = 1e-4,
     run_params = params.replace(V0=path.V_start, T=path.T, a=path.a)
     t_end = path.duration
     n_out = int(round(t_end / dt)) + 1
-    result = simulate(run_params, t_end, shimmy_initial_state(run_params, psi0), n_out=n_out,
-                      atol=1e-6 * abs(psi0))          # the lateral states scale with psi0
+    result = simulate(run_params, t_end, shimmy_initial_state(run_params, psi0, model=model),
+                      n_out=n_out, atol=1e-6 * abs(psi0),   # the lateral states scale with psi0
+                      model=model)
     if result.left_domain:
         raise LeftDomainError(f"the run along the {path.name} left the model's validity "
                               f"domain: {result.domain_exit.describe()}", result)
@@ -520,7 +536,7 @@ def acceleration_run(params: Parameters, path: PlanePath, *, psi0: float = 1e-4,
     windows = windowed_growth_rates(result, window)
     Vw = path.V_start + path.a * windows.t
     E_r_w = np.array([shimmy_mode(params, s, path.T).E_r for s in Vw])
-    _, N_acc = accelerated_equilibrium(run_params, path.a)
+    _, N_acc = accelerated_equilibrium(run_params, path.a, model=model)
     loaded = params.replace(N0=N_acc)
     load_shift = np.array([shimmy_mode(loaded, s, path.T).E_r for s in Vw]) - E_r_w
     wkb = wkb_rate_scale(params, Vw, path.T, path.a)
@@ -528,7 +544,8 @@ def acceleration_run(params: Parameters, path: PlanePath, *, psi0: float = 1e-4,
         path=path, psi0=float(psi0), result=result, t=t, V=V, psi=psi, E_r=E_r, omega_s=omega_s,
         envelope=envelope, peak_t=peak_t, peak_psi=peak_psi, windows=windows, E_r_windows=E_r_w,
         adiabatic=adiabatic_correction(params, Vw, path.T, path.a),
-        quasi_static=np.array([quasi_static_eigenvalue(params, s, path.T, path.a).real for s in Vw]),
+        quasi_static=np.array([quasi_static_eigenvalue(params, s, path.T, path.a, model=model).real
+                               for s in Vw]),
         wkb=wkb, load_shift=load_shift, N_accelerated=N_acc,
         tolerance=wkb + np.abs(load_shift) + ESTIMATOR_FLOOR)
 
@@ -634,9 +651,9 @@ def critical_trail(params: Parameters, V0: float, T_range: tuple[float, float] =
     return float(brentq(E_r, low, high, xtol=1e-10))
 
 
-def standard_runs(params: Parameters) -> list[AccelerationRun]:
-    """`acceleration_run` along `TAKE_OFF` and `LANDING`."""
-    return [acceleration_run(params, path) for path in (TAKE_OFF, LANDING)]
+def standard_runs(params: Parameters, *, model=None) -> list[AccelerationRun]:
+    """`acceleration_run` of ``model`` (None: the paper's) along `TAKE_OFF` and `LANDING`."""
+    return [acceleration_run(params, path, model=model) for path in (TAKE_OFF, LANDING)]
 
 
 # -- the claims, in numbers --------------------------------------------------------------

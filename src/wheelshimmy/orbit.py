@@ -58,8 +58,8 @@ import numpy as np
 from scipy import optimize
 from scipy.interpolate import CubicSpline
 
+from . import models
 from .floquet import FloquetResult, converged_monodromy
-from .generated import full_model
 from .params import ParameterError, Parameters
 from .simulate import STATE_NAMES, simulate
 from .validity import check_load_cycle
@@ -79,9 +79,13 @@ RTOL, ATOL = 1e-12, 1e-13
 class RollingOrbit:
     """The periodic rolling motion of the full model with psi = 0.
 
-    params : the wheel, with ``F_x`` replaced by the force that holds the spin.
-    F_x : that constant contact-point force (lb; < 0 is a rolling resistance).
-    period : P = 2 pi R_e / V0 (s), one wheel revolution.
+    params : the wheel, with ``F_x`` replaced by the force that holds the spin
+        (free spin; unchanged for spin = rolling).
+    F_x : that constant contact-point force (lb; < 0 is a rolling resistance);
+        for spin = rolling the mean of the slip force F_x over the orbit.
+    period : one wheel revolution (s): P = 2 pi R_e / V0 for the free spin,
+        found by the shooting for spin = rolling (the slip that holds the
+        rolling resistance makes the wheel turn a little slower).
     t, x : (SAMPLES + 1,) times (s) over one period from theta = 0 and the
         states (SAMPLES + 1, 8) in `STATE_NAMES` order.
     N : (SAMPLES + 1,) normal load (lb) along the orbit.
@@ -101,6 +105,8 @@ class RollingOrbit:
     residual: float
     evaluations: int
     mu1_zero: float = math.nan
+    model: models.Model = dataclasses.field(default_factory=models.get)
+    """The model variant whose full model the orbit is of."""
 
     def state(self, name: str) -> np.ndarray:
         """The samples of state ``name`` (one of `STATE_NAMES`)."""
@@ -154,12 +160,15 @@ def _start(z) -> np.ndarray:
     return x0
 
 
-def rolling_orbit(params: Parameters, *, samples: int = SAMPLES) -> RollingOrbit:
+def rolling_orbit(params: Parameters, *, samples: int = SAMPLES, model=None) -> RollingOrbit:
     """The full model's periodic rolling orbit (psi = 0) and the F_x holding its spin.
 
+    ``model``: a `models.Model` or a registered name (None: the paper's).
     Shooting over one wheel revolution (module docstring): unknowns eta, eta',
     theta' at theta = 0 and the contact-point force F_x; ``params.F_x`` is
-    replaced.  Needs e2 = 0, beta = 0, delta_p = 0 (``ParameterError``
+    replaced.  For a model with spin = rolling the tire's slip force holds
+    the spin, so no F_x is calibrated: the fourth unknown is the period
+    (theta turns by -2 pi in it).  Needs e2 = 0, beta = 0, delta_p = 0 (``ParameterError``
     otherwise).  The orbit must stay in the validity domain: N > 0 and the
     tire constants of Eq. 22 > 0 at its lowest and highest load
     (`check_orbit_loads`, ``LoadRangeError``; mu1 changing sign is reported
@@ -169,8 +178,10 @@ def rolling_orbit(params: Parameters, *, samples: int = SAMPLES) -> RollingOrbit
     does not converge otherwise or the orbit leaves the symmetric subspace.
     """
     check_symmetric(params)
+    model = models.get() if model is None else (
+        model if isinstance(model, models.Model) else models.get(model))
     try:
-        return _shoot(params, samples)
+        return _shoot(params, samples, model)
     except RuntimeError:
         _check_linear_load(params)
         raise
@@ -199,49 +210,59 @@ def check_orbit_loads(orbit: RollingOrbit) -> float:
     return cycle.mu1_zero
 
 
-def _shoot(params: Parameters, samples: int) -> RollingOrbit:
+def _shoot(params: Parameters, samples: int, model: models.Model) -> RollingOrbit:
     """`rolling_orbit` after the symmetry check."""
-    period = 2.0 * math.pi * params.R_e / params.V0
-    ends = np.array([0.0, period])
+    rolling = model.options["spin"] == "rolling"
+    revolution = 2.0 * math.pi * params.R_e / params.V0
     spin_scale = params.R_e / params.V0
+
+    def run_over(z, t_eval=None):
+        """(wheel, period, run) of the unknowns z = (eta, eta', theta', F_x or period)."""
+        wheel = params if rolling else params.replace(F_x=float(z[3]))
+        period = float(z[3]) * revolution if rolling else revolution
+        if not period > 0.0:
+            raise RuntimeError(f"rolling orbit: the shooting tried a period of {period:.3g} s")
+        t_eval = np.array([0.0, period]) if t_eval is None else t_eval * period
+        run = simulate(wheel, period, _start(z), t_eval=t_eval, rtol=RTOL, atol=ATOL,
+                       model=model)
+        if not run.success:
+            raise RuntimeError(f"rolling orbit: {run.message}")
+        return wheel, period, run
 
     def residual(z):
         x0 = _start(z)
-        run = simulate(params.replace(F_x=float(z[3])), period, x0, t_eval=ends,
-                       rtol=RTOL, atol=ATOL)
-        if not run.success:
-            raise RuntimeError(f"rolling orbit: {run.message}")
-        x1 = run.x[-1]
+        x1 = run_over(z)[2].x[-1]
         return [x1[_ETA] - x0[_ETA], (x1[_ETA_DOT] - x0[_ETA_DOT]) * spin_scale,
                 x1[_THETA_DOT] - x0[_THETA_DOT], x1[_THETA] + 2.0 * math.pi]
 
-    guess = [params.eta0, 0.0, -params.V0 / params.R_e, 0.0]
+    guess = [params.eta0, 0.0, -params.V0 / params.R_e, 1.0 if rolling else 0.0]
     solution = optimize.root(residual, guess, method="hybr", options={"xtol": 1e-13})
     worst = float(np.max(np.abs(solution.fun)))
     if not solution.success and worst > 1e-10:
         raise RuntimeError(f"rolling orbit at V0 = {params.V0:g} in/s, T = {params.T:g} in not "
                            f"found: {solution.message} (residual {worst:.3g})")
-    wheel = params.replace(F_x=float(solution.x[3]))
-    t = np.linspace(0.0, period, samples + 1)
-    run = simulate(wheel, period, _start(solution.x), t_eval=t, rtol=RTOL, atol=ATOL)
-    if not run.success:
-        raise RuntimeError(f"rolling orbit: {run.message}")
+    wheel, period, run = run_over(solution.x, np.linspace(0.0, 1.0, samples + 1))
+    t = run.t
     drift = float(np.max(np.abs(run.x[:, list(LATERAL)])))
     if drift != 0.0:
         raise RuntimeError(f"rolling orbit left psi = 0 (lateral states up to {drift:.3g}): "
                            "the model is not mirror symmetric with these parameters")
-    orbit = RollingOrbit(params=wheel, F_x=wheel.F_x, period=period, t=t, x=run.x,
-                         N=run.outputs("N"), residual=worst, evaluations=int(solution.nfev))
+    F_x = (float(np.mean(run.outputs("F_x")[:-1])) if rolling else wheel.F_x)
+    orbit = RollingOrbit(params=wheel, F_x=F_x, period=period, t=t, x=run.x,
+                         N=run.outputs("N"), residual=worst, evaluations=int(solution.nfev),
+                         model=model)
     return dataclasses.replace(orbit, mu1_zero=check_orbit_loads(orbit))
 
 
 def lateral_matrix(orbit: RollingOrbit, params: Parameters | None = None):
-    """``A(t)``: the lateral block of ``full_model.jacobian`` along the orbit (1/s).
+    """``A(t)``: the lateral block of the orbit's model's ``full_model.jacobian``
+    along the orbit (1/s).
 
     ``params`` (default ``orbit.params``) are the parameters the Jacobian is
     evaluated with -- e.g. the orbit's with e1 = 0 to take the eccentric-mass
     terms out of the lateral equations while keeping the orbit's motion.
     """
+    full_model = orbit.model.full_model
     spline = CubicSpline(orbit.t, orbit.x, axis=0)
     p = (orbit.params if params is None else params).vector(full_model.PARAM_NAMES)
     jacobian = np.empty((len(STATE_NAMES), len(STATE_NAMES)))
@@ -255,11 +276,12 @@ def lateral_matrix(orbit: RollingOrbit, params: Parameters | None = None):
 
 
 def orbit_exponents(params: Parameters, *, e_tol: float = 1e-6,
-                    orbit: RollingOrbit | None = None) -> OrbitExponents:
+                    orbit: RollingOrbit | None = None, model=None) -> OrbitExponents:
     """E_max (Eq. 31) of the full model's shimmy along its rolling orbit.
 
     params : the wheel (V0, T and the irregularities e1, e3; e2 = beta =
-        delta_p = 0).  orbit : a `rolling_orbit` of it, computed if not given.
+        delta_p = 0).  orbit : a `rolling_orbit` of it, computed if not given
+        (of ``model``, a `models.Model` or a name; None: the paper's).
     e_tol : E_max accuracy (1/s), by step doubling.
 
     Without irregularities the orbit is steady rolling and E_max is the
@@ -267,7 +289,7 @@ def orbit_exponents(params: Parameters, *, e_tol: float = 1e-6,
     Raises ``LoadRangeError`` for an orbit outside the validity domain
     (`check_orbit_loads`; `rolling_orbit` for the other errors).
     """
-    orbit = rolling_orbit(params) if orbit is None else orbit
+    orbit = rolling_orbit(params, model=model) if orbit is None else orbit
     check_orbit_loads(orbit)
     result, change = converged_monodromy(lateral_matrix(orbit), orbit.period, e_tol)
     return OrbitExponents(e_max=result.e_max, change=change, floquet=result, orbit=orbit)
