@@ -50,6 +50,19 @@ value and omits the eccentric-mass terms of Eq. 12 (see `orbit`).  Fig. 17
 adds the full model's curve near omega_c = 2 omega_s: at T = 4.3 in its peak
 is 0.77 1/s at 2210 in/s (Eq. 24: 0.36 1/s at 2212 in/s) and the band where
 the imbalance makes the wheel unstable ends at 2238 in/s (Eq. 24: 2227).
+
+Fig. 16's second full-model curve (dotted, added beside the dashed one, not
+replacing it) is the model variant ``rolling`` (issue 12): the spin held by
+the tire's longitudinal slip force F_x = -C_kappa kappa and its rolling
+resistance f_r, so the orbit is found with no calibrated F_x (its period
+is the fourth unknown of the shooting, `orbit`).  Its E_max lies 0.15-0.23
+1/s below the calibrated free wheel's at T = 0.4-8 in (0.34 1/s at T = 0),
+measured at FIG16_ROLLING_TRAILS; the mean slip force is about -f_r N0
+plus the free wheel's calibrated F_x.  Most of the change is the slip
+force's response to the shimmy itself, not the rolling resistance: with
+f_r = 0 the rolling curve is still 0.11 (T = 2 in) and 0.16 1/s (T = 4 in)
+below, the slip kappa following the steering motion and F_x acting on it
+like a damper.
 """
 from __future__ import annotations
 
@@ -88,6 +101,10 @@ FIG16_SIMULATED = (1.0, 2.0, 3.0, 4.0, 4.25, 4.5, 5.0, 6.0, 7.0)
 """Trails (in) of Fig. 16's simulation points."""
 FIG16_FULL_TRAILS = np.linspace(T_RANGE[0], T_RANGE[1], 41)
 """Trails (in) of Fig. 16's full-model Floquet curve (`orbit.orbit_exponents`)."""
+FIG16_ROLLING_TRAILS = FIG16_FULL_TRAILS[::2]
+"""Trails (in) of Fig. 16's second full-model curve, the rolling wheel's
+(model variant ``rolling``: its spin held by the tire's slip force, no
+calibrated F_x)."""
 
 FIG17_TRAIL = 4.3
 """Trail (in) of Fig. 17."""
@@ -240,12 +257,15 @@ def simulated_rates(runs: list[Parameters], expected, starts=None) -> np.ndarray
 
 
 def resonance_line(params: Parameters, trails=FIG16_TRAILS, simulated=FIG16_SIMULATED,
-                   full_trails=FIG16_FULL_TRAILS, simulate: bool = True) -> dict:
+                   full_trails=FIG16_FULL_TRAILS, simulate: bool = True,
+                   rolling_trails=FIG16_ROLLING_TRAILS) -> dict:
     """Fig. 16 data along omega_c = 2 omega_s: E_r (reference) and Eq. 24's
     Floquet E_max of the unbalanced wheel at ``trails``; with ``simulate``
     also the full model's (module docstring): Floquet E_max along its rolling
-    orbit at ``full_trails`` and, at ``simulated``, that E_max again and the
-    simulated growth rates of the unbalanced wheel and of the reference case."""
+    orbit at ``full_trails`` (spin held by a calibrated F_x) and at
+    ``rolling_trails`` of the variant ``rolling`` (spin held by the tire's
+    slip force), and, at ``simulated``, the first again and the simulated
+    growth rates of the unbalanced wheel and of the reference case."""
     from .orbit import orbit_exponents
 
     trails = np.asarray(trails, dtype=float)
@@ -278,6 +298,14 @@ def resonance_line(params: Parameters, trails=FIG16_TRAILS, simulated=FIG16_SIMU
                  "E_max_full": np.array([r.e_max for r in curve]),
                  "F_x_full": np.array([r.orbit.F_x for r in curve]),
                  "liouville_error_full": np.array([r.floquet.liouville_error for r in curve])})
+    T_roll, V_roll = on_curve(rolling_trails)
+    rolling = [orbit_exponents(unbalanced(params).replace(T=T, V0=v), model="rolling")
+               for T, v in zip(T_roll, V_roll)]
+    data.update({"T_rolling": T_roll, "V0_rolling": V_roll,
+                 "E_max_rolling": np.array([r.e_max for r in rolling]),
+                 "F_x_rolling": np.array([r.orbit.F_x for r in rolling]),
+                 "period_rolling": np.array([r.orbit.period for r in rolling]),
+                 "liouville_error_rolling": np.array([r.floquet.liouville_error for r in rolling])})
     T_sim, V_sim = on_curve(simulated)
     E_r_sim = np.array([shimmy_mode(params, v, t).E_r for v, t in zip(V_sim, T_sim)])
     e_sim, *_ = unbalanced_exponents(params, V_sim, T_sim)
@@ -541,6 +569,10 @@ def fig16(params: Parameters, out_dir: Path) -> list[Path]:
                   label="unbalanced wheel, $E_{max}$ (Floquet, Eq. 24)")
         axis.plot(d["T_full"], d["E_max_full"] - shift_full, color="tab:red", lw=1.5, ls="--",
                   label="unbalanced wheel, $E_{max}$ (Floquet, full model along its rolling orbit)")
+        shift_rolling = shift if np.ndim(shift) == 0 else np.interp(d["T_rolling"], d["T"], d["E_r"])
+        axis.plot(d["T_rolling"], d["E_max_rolling"] - shift_rolling, color="tab:purple", lw=1.5,
+                  ls=":", label="unbalanced wheel, $E_{max}$ (Floquet, rolling-wheel variant: "
+                                "spin held by the tire's slip force)")
         axis.plot(d["T_sim"], d["rate_reference_sim"] - shift_sim, "o", mfc="none",
                   mec="tab:blue", ms=8, mew=1.6, label=f"{params.perfect_case}, simulation (full model)")
         axis.plot(d["T_sim"], d["rate_unbalanced_sim"] - shift_sim, "s", mfc="none",
@@ -557,8 +589,9 @@ def fig16(params: Parameters, out_dir: Path) -> list[Path]:
     top.set_xlabel("$V_0$ (in/s) on the curve")
     ax.legend(fontsize=9, loc="upper right")
     _finish(fig, (ax, gap), r"Fig. 16  Stability on $\omega_c = 2\,\omega_s$ ($e_1$ = 0.25 in, $e_2$ = 0)",
-            "full model (Eq. 21): the unbalanced wheel on its periodic rolling orbit, spin held by a "
-            "rolling resistance $F_x$; simulations with $\\psi$ perturbed, rate of $\\psi(t)$ fitted")
+            "full model (Eq. 21) on its rolling orbit, spin held by a rolling resistance $F_x$ "
+            "(dashed) or the rolling variant's slip force (dotted); simulations: $\\psi$ perturbed, "
+            "rate of $\\psi(t)$ fitted")
     header = (f"Fig. 16: along V0/R_e = 2 omega_s(V0, T), N0 = {params.N0!r} lb, e1 = 0.25 in\n"
               "columns: T (in), V0 (in/s), E_r (1/s, reference), E_max (1/s, unbalanced, Floquet), "
               "delta_N (lb), omega (rad/s), Liouville error, Magnus steps")
@@ -572,6 +605,15 @@ def fig16(params: Parameters, out_dir: Path) -> list[Path]:
     full_columns = {k: d[v] for k, v in (("T_in", "T_full"), ("V0_in_per_s", "V0_full"),
                                          ("E_max_full_per_s", "E_max_full"), ("F_x_lb", "F_x_full"),
                                          ("liouville_error", "liouville_error_full"))}
+    rolling_header = ("Fig. 16 rolling-wheel curve (model variant rolling: orbit.orbit_exponents "
+                      "along its rolling orbit, spin held by the slip force, no calibrated F_x)\n"
+                      "columns: T (in), V0 (in/s), E_max (1/s), mean slip force F_x (lb), "
+                      "period (s), Liouville error")
+    rolling_columns = {k: d[v] for k, v in (("T_in", "T_rolling"), ("V0_in_per_s", "V0_rolling"),
+                                            ("E_max_rolling_per_s", "E_max_rolling"),
+                                            ("F_x_mean_lb", "F_x_rolling"),
+                                            ("period_s", "period_rolling"),
+                                            ("liouville_error", "liouville_error_rolling"))}
     sim_header = ("Fig. 16 simulation points (full model, simulate.simulate_batch; growth_rate of psi)\n"
                   "columns: T (in), V0 (in/s), E_r (1/s), E_max Floquet of Eq. 24 (1/s), E_max "
                   "Floquet of the full model (1/s), F_x applied (lb), rate of the unbalanced wheel "
@@ -585,6 +627,7 @@ def fig16(params: Parameters, out_dir: Path) -> list[Path]:
     return [save_png(fig, out_dir / "fig16_resonance_line.png"),
             save_csv(out_dir / "fig16_resonance_line.csv", header, columns),
             save_csv(out_dir / "fig16_full_model.csv", full_header, full_columns),
+            save_csv(out_dir / "fig16_rolling_wheel.csv", rolling_header, rolling_columns),
             save_csv(out_dir / "fig16_simulations.csv", sim_header, sim_columns)]
 
 
