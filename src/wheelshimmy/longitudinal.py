@@ -56,7 +56,11 @@ this model -- no longitudinal tire force holds ``theta' = -(V0 + a t)/R_e``
 speed changes.  For the perfect wheel this does not matter: the tire law
 uses the sprung-mass speed and the lateral eigenvalues of the full model
 do not depend on ``theta'``; it would matter for wobble and imbalance,
-whose forcing frequency is the spin rate.
+whose forcing frequency is the spin rate.  The model variant ``rolling``
+(``model="rolling"`` in `acceleration_run`) has the tire's slip force
+F_x = -C_kappa kappa: its spin follows the ground speed without any
+calibration, within 0.31 % of V/R_e on the take-off path and 0.20 % on
+the landing path after the first 0.1 s (tests/test_longitudinal.py).
 
 Braking and traction (`braking_effect`)
 ---------------------------------------
@@ -70,6 +74,15 @@ the V0-T plane for F_x = fraction x N0 through ``linear.stability_map``
 paper's everywhere except in a strip of low speeds (V0 <= 330 in/s for the
 paper's data, mostly at large trails), where it is reversed but tiny (at
 most 0.062 1/s at F_x = -0.2 N0); `NEGLIGIBLE_RATE` says what tiny means.
+
+A brake torque instead (the variant ``rolling``, parameter ``M_b``): the
+torque is internal to fork and wheel, so its only steering moment is that
+of the contact force it calls up, F_x = -M_b / r with r = R0 - N0/K_T the
+loaded radius at the contact point -- not the braking study's -M_b/R_e:
+its effect on E_r is the study's scaled by R_e/r (1.14 for the paper's
+tire), and the rolling resistance adds one term, the restoring stiffness
+-f_r N r sin(nu) cos(nu) / I_psi in B43 (tests/test_variants.py,
+``test_rolling_B_is_the_braking_study_with_the_force_of_the_torque``).
 
 Units: in, lb, s, rad; rates 1/s, frequencies rad/s, a in/s^2.
 """
