@@ -13,6 +13,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from wheelshimmy import Parameters, models
+from wheelshimmy.validity import Mu1SignChange
 from wheelshimmy.simulate import (EVENT_RTOL, EVENT_XTOL, SUCCESS, simulate, simulate_batch,
                                   steady_rolling)
 
@@ -129,7 +130,8 @@ def test_with_the_papers_tire_the_unloading_stops_at_C1_in_contact():
     # Eq. 22 at 2000 in/s: mu1 = 0 at N = 2366 lb (recorded, the run goes on),
     # C1 = 0 at N = 2187 lb (terminal: the rhs divides by C1) -- before lift-off
     params = PAPER.replace(**ROAD)
-    result = simulate(params, 0.2, model=UNILATERAL)
+    with pytest.warns(Mu1SignChange, match="unilateral: mu1"):
+        result = simulate(params, 0.2, model=UNILATERAL)
     assert result.left_domain and result.domain_exit.quantity == "C1"
     V = params.V0
     N_zero = PAPER.N_ref - (PAPER.C1f + PAPER.C1fv * V) / (PAPER.C1v + PAPER.C1vv * V)

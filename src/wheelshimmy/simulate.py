@@ -82,8 +82,8 @@ right-hand side changes law: airborne N = F_t = M_t = 0) and then watches
 delta in the other direction, so a run is a loop over its phases inside one
 compiled call.  The tire constants of Eq. 22 are checked only in contact
 (airborne the tire's relaxation uses them at N0, ``derivation.model``), N
-is never an exit, and a sign change of mu1 in contact is recorded and named
-in the message, not an exit: Eq. 24 stays regular there, the aligning
+is never an exit, and a sign change of mu1 in contact is recorded, named
+in the message and warned about (``validity.Mu1SignChange``), not an exit: Eq. 24 stays regular there, the aligning
 torque only turns the wheel away from the slip for a while (as issue 11
 allows it inside a load cycle, ``validity.Mu1SignChange``).  C, C1, K1 and
 C_L stay terminal in contact: the right-hand side divides by C1 and C_L.
@@ -119,6 +119,7 @@ is limited.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 
 import numba
@@ -130,6 +131,7 @@ from .numerics.radau import (BOUND_EXCEEDED, EVENT, EVENT_RTOL, EVENT_XTOL, EVEN
                              NEWTON_NONFINITE, NONFINITE, REASON, REJECTED, RHS_CALLS,
                              RHS_NOT_FINITE, SINGULAR, STEP_TOO_SMALL, STEPS, SUCCESS)
 from .params import Parameters
+from .validity import Mu1SignChange
 
 __all__ = [
     "STATE_NAMES",
@@ -712,9 +714,11 @@ def _result(model, params, t_eval, x_out, filled, status, t_stop, x_stop, t_end,
                     f"(tire off the ground {sum(b - a for a, b in phases):.6g} s in all)")
     signs = [e for e in events if e.kind == "mu1 sign change"]
     if signs:
-        message += (f"; mu1 (Eq. 22) changed sign {len(signs)} times in contact (first at "
-                    f"t = {signs[0].t:.6g} s): the aligning torque turned the wheel away from "
-                    "the slip for a while")
+        note = (f"mu1 (Eq. 22) changed sign {len(signs)} times in contact (first at "
+                f"t = {signs[0].t:.6g} s): the aligning torque turned the wheel away from "
+                "the slip for a while")
+        message += "; " + note
+        warnings.warn(f"model {model.name}: {note}", Mu1SignChange, stacklevel=3)
     return SimulationResult(t=t, x=x, params=params, status=int(status), message=message,
                             t_end=float(t_end), stats=stats, domain_exit=exit_, model=model,
                             events=tuple(events), phases=tuple(phases))
