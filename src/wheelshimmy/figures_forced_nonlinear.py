@@ -1,0 +1,109 @@
+"""The nonlinear Fig. 10: the steady wobble shimmy of the friction-limited
+variant continued in V0 (`forced_cycles.forced_branch`) against the linear
+curves of Fig. 10 (`forced.wobble_response`), beyond the paper.
+
+``|psi_1| / beta`` (the first harmonic of psi at omega_c per unit wobble)
+against V0 for the wobbles ``BETAS`` at the trail ``TRAIL``: at the small
+wobble of the project's Fig. 10 simulations (`forced.DEFAULT_BETA`) the
+curve is the linear one; at larger wobbles the peak near the resonance
+(Eq. 27) is lower (the response saturates) and leans towards lower speed
+until the curve folds back: between its two folds three responses coexist
+(the middle one unstable) and the steady shimmy jumps there as the speed
+is swept.  Stable responses are drawn solid, unstable dashed, folds marked.
+
+Not registered with ``figures.figure`` (the branches take minutes with
+SciPy's Radau, see `forced_cycles`): call `nonlinear_fig10` directly, or
+``python -m wheelshimmy.figures_forced_nonlinear OUT_DIR``.
+"""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from . import forced, forced_cycles
+from .figures import save_csv, write_atomically
+from .params import Parameters
+
+MODEL = "friction"
+"""The variant: friction-limited tire, the paper's otherwise."""
+TRAIL = 6.0
+"""Trail (in): the least damped of Fig. 10's trails, the highest resonance peak."""
+BETAS = (forced.DEFAULT_BETA, 1e-2, 3e-2)
+"""Wobbles (rad): the project's Fig. 10 value (linear regime) and two
+finite ones (0.57 and 1.7 degrees) where the peak saturates and folds."""
+
+
+def nonlinear_fig10(params: Parameters, out_dir: Path, *, trail: float = TRAIL,
+                    betas=BETAS, V0_range=forced.V0_RANGE, model: str = MODEL) -> list[Path]:
+    """Write ``fig10_nonlinear.png`` and ``fig10_nonlinear.csv`` (every
+    branch point: beta, V0, |psi_1|/beta, stability, fold) and return their paths; the folds are in the CSV header."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out_dir = Path(out_dir)
+    base = params.replace(T=trail)
+    branches = [forced_cycles.forced_branch(base.replace(beta=b), model, V0_range)
+                for b in betas]
+    speeds = np.linspace(float(V0_range[0]), float(V0_range[1]), 461)
+    linear = np.array([forced.wobble_response(base, V0, trail) for V0 in speeds])
+
+    fig, ax = plt.subplots(figsize=(9.0, 5.6), layout="constrained")
+    ax.plot(speeds, linear, color="0.2", lw=2.6, alpha=0.35, label="linear theory (Fig. 10)")
+    colours = ("tab:blue", "tab:orange", "tab:red", "tab:green", "tab:purple")
+    for k, br in enumerate(branches):
+        c = colours[k % len(colours)]
+        _plot_branch(ax, br, c, f"beta = {br.params.beta:g} rad, {model} tire")
+        for v in br.folds:
+            i = int(np.argmin(np.abs(br.V0 - v) + np.where(br.label == "fold", 0, np.inf)))
+            ax.plot(br.V0[i], br.response[i], "o", color=c, ms=6, mfc="white", mew=1.5)
+    ax.plot([], [], "o", color="0.3", mfc="white", label="fold (jump)")
+    ax.plot([], [], color="0.3", ls="--", label="unstable response")
+    ax.set_xlim(*V0_range)
+    ax.set_ylim(0, None)
+    ax.set_xlabel("forward speed $V_0$ (in/s)")
+    ax.set_ylabel(r"$|\psi_1|\,/\,\beta$ (rad/rad)")
+    ax.set_title(f"Fig. 10, nonlinear: out-of-true wheel, T = {trail:g} in, {model} tire")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8.5, loc="upper right")
+    fig.text(0.5, 0.005, f"$N_0$ = {params.N0:g} lb, $\\mu$ = {params.mu:g}; spin held at "
+             "$\\theta' = -V_0/R_e$ (Eq. 23); periodic orbits by shooting and continuation",
+             ha="center", va="bottom", fontsize=7.5)
+    png = out_dir / "fig10_nonlinear.png"
+    try:
+        write_atomically(png, lambda tmp: fig.savefig(tmp, format="png", dpi=150))
+    finally:
+        plt.close(fig)
+    rows = np.vstack([np.column_stack([np.full(len(br.V0), br.params.beta), br.V0, br.response,
+                                       br.stable.astype(float), (br.label == "fold")])
+                      for br in branches])
+    header = (f"nonlinear Fig. 10, model {model}, T = {trail!r} in, N0 = {params.N0!r} lb\n"
+              "columns: beta (rad), V0 (in/s), |psi_1|/beta (rad/rad), stable (1/0), fold (1/0)\n"
+              + "\n".join(f"beta = {br.params.beta:g}: folds at V0 = "
+                          f"{', '.join(f'{v:.6g}' for v in br.folds) or 'none'} in/s; "
+                          f"{len(br.V0)} points in {br.seconds:.0f} s; end: {br.stop_reason}"
+                          for br in branches))
+    csv = save_csv(out_dir / "fig10_nonlinear.csv", header,
+                   ["beta_rad", "V0_in_per_s", "response", "stable", "fold"], rows)
+    return [png, csv]
+
+
+def _plot_branch(ax, br, colour, label):
+    """Stable pieces solid, unstable dashed (segments joined at the changes)."""
+    first = True
+    start = 0
+    for i in range(1, len(br.V0) + 1):
+        if i == len(br.V0) or br.stable[i] != br.stable[start]:
+            j = min(i + 1, len(br.V0))
+            ax.plot(br.V0[start:j], br.response[start:j], color=colour, lw=1.5,
+                    ls="-" if br.stable[start] else "--", label=label if first else None)
+            first, start = False, i
+
+
+if __name__ == "__main__":
+    for path in nonlinear_fig10(Parameters.paper(), Path(sys.argv[1] if len(sys.argv) > 1
+                                                          else ".")):
+        print(path)
