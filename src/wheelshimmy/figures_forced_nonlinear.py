@@ -72,6 +72,7 @@ def nonlinear_fig10(params: Parameters, out_dir: Path, *, trail: float = TRAIL,
     fig.text(0.5, 0.005, f"$N_0$ = {params.N0:g} lb, $\\mu$ = {params.mu:g}; spin held at "
              "$\\theta' = -V_0/R_e$ (Eq. 23); periodic orbits by shooting and continuation",
              ha="center", va="bottom", fontsize=7.5)
+    fig.get_layout_engine().set(h_pad=0.25)
     png = out_dir / "fig10_nonlinear.png"
     try:
         write_atomically(png, lambda tmp: fig.savefig(tmp, format="png", dpi=150))

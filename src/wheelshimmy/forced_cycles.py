@@ -280,26 +280,21 @@ class CompiledForcedFlow:
         sys_ = self.system
         return np.concatenate([sys_._at(s)[1], [sys_.omega_c(s)], sys_.u_ref, sys_.ustate])
 
-    def _check(self, status, T):
+    def _run(self, y0, s, T, t_out):
+        y0 = np.asarray(y0, float)
+        x_out = np.empty((t_out.size, y0.size))
+        x_stop = np.empty(y0.size)
+        status = self.kernels.flow(y0, self._p(s), float(T), t_out, self.rtol, self.atol,
+                                   self.max_steps, x_out, x_stop, self._counts)
         if status != radau.SUCCESS:
             raise NoConvergence(f"CompiledForcedFlow: integration over T = {T:.6g} s failed "
                                 f"(status {status}, reason {self._counts[radau.REASON]})")
+        return x_out, x_stop
 
     def __call__(self, z0, s, T):
         n = len(z0)
-        y = np.empty(n + n * n)
-        self._check(self.kernels.monodromy(np.asarray(z0, float), self._p(s), float(T),
-                                           self.rtol, self.atol, self.max_steps, y,
-                                           self._counts), T)
+        y = self._run(np.concatenate([z0, np.eye(n).ravel()]), s, T, np.empty(0))[1]
         return y[:n], y[n:].reshape(n, n)
-
-    def _run(self, z0, s, T, t_out):
-        z0 = np.asarray(z0, float)
-        x_out = np.empty((t_out.size, z0.size))
-        x_stop = np.empty(z0.size)
-        self._check(self.kernels.state(z0, self._p(s), float(T), t_out, self.rtol, self.atol,
-                                       self.max_steps, x_out, x_stop, self._counts), T)
-        return x_out, x_stop
 
     def state(self, z0, s, T):
         return self._run(z0, s, T, np.empty(0))[1]
@@ -350,23 +345,32 @@ class ForcedResponse:
         return bool(np.all(np.abs(self.multipliers) < 1.0))
 
 
+def _orbit_loads(system: ForcedSystem, flow, z0, s, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """``m`` physical states (m, 6) over the period of the orbit through
+    scaled ``z0`` at ``s`` and the generated outputs N, F_t (lb) there
+    (m, 2); raises `validity.LoadRangeError` if the load cycle (extreme
+    loads refined by `numerics.cycles.extremes`) leaves the validity domain."""
+    par = system.parameters(s)
+    T = system.period(s)
+    u = system.unscale(flow.samples(z0, s, T, m))
+    loads = np.array([[(out := system.outputs(T * j / m, uj, s))["N"], out["F_t"]]
+                      for j, uj in enumerate(u)])
+    (N_min, _), (N_max, _) = cycles.extremes(loads)
+    validity.check_load_cycle(par, par.V0, N_min, N_max,
+                              where=f"of the forced response at V0 = {par.V0:.8g} in/s")
+    return u, loads
+
+
 def _describe(system: ForcedSystem, flow, z0, s, multipliers) -> ForcedResponse:
     """The ForcedResponse of the orbit through scaled ``z0`` at ``s``,
     refusing one whose load cycle leaves the validity domain."""
-    par = system.parameters(s)
-    T = system.period(s)
-    u = system.unscale(flow.samples(z0, s, T, SAMPLES))
+    u, loads = _orbit_loads(system, flow, z0, s, SAMPLES)
     psi = u[:, system.states.index("psi")]
-    t = T * np.arange(SAMPLES) / SAMPLES
-    loads = np.array([[system.outputs(tj, uj, s)[k] for k in ("N", "F_t")]
-                      for tj, uj in zip(t, u)])
-    (N_min, _), (N_max, F_max) = cycles.extremes(loads)
-    F_min = cycles.extremes(loads[:, 1:])[0][0]
+    (N_min, F_min), (N_max, F_max) = cycles.extremes(loads)
     lo, hi = cycles.extremes(psi[:, None])
-    validity.check_load_cycle(par, par.V0, N_min, N_max,
-                              where=f"of the forced response at V0 = {par.V0:.8g} in/s")
-    return ForcedResponse(params=par, omega_c=system.omega_c(s), period=T,
-                          u0=system.unscale(z0), psi1=complex(first_harmonic(psi[:, None])[0]),
+    return ForcedResponse(params=system.parameters(s), omega_c=system.omega_c(s),
+                          period=system.period(s), u0=system.unscale(z0),
+                          psi1=complex(first_harmonic(psi[:, None])[0]),
                           max_abs_psi=float(max(-lo[0], hi[0])), N_min=float(N_min),
                           N_max=float(N_max), max_abs_F_t=float(max(-F_min, F_max)),
                           multipliers=np.asarray(multipliers))
@@ -417,7 +421,6 @@ def forced_response(params: Parameters, model=None, *, u0=None, flow=None,
     return _describe(system, fl, orbit.x0, system.s0, orbit.multipliers)
 
 
-
 def forced_response_at(params: Parameters, model=None, *, start_beta: float = 1e-5,
                        factor: float = 2.0, flow=None) -> ForcedResponse:
     """`forced_response` at a wobble ``params.beta`` too large for a cold
@@ -438,16 +441,11 @@ def forced_response_at(params: Parameters, model=None, *, start_beta: float = 1e
 
 
 def _scaled_guess(r: ForcedResponse, b_old: float, b_new: float) -> np.ndarray:
-    """The response at wobble b_old scaled linearly to b_new (about steady
-    rolling, eta about eta0)."""
+    """The response at wobble b_old scaled linearly to b_new about steady
+    rolling (eta about eta0)."""
     ref = np.zeros_like(r.u0)
-    eta = model_states_index(r, "eta")
-    ref[eta] = r.params.eta0
+    ref[STATE_ORDER.index("eta")] = r.params.eta0
     return ref + (r.u0 - ref) * (b_new / b_old)
-
-
-def model_states_index(r: ForcedResponse, name: str) -> int:
-    return STATE_ORDER.index(name)
 
 
 STATE_ORDER = ("Delta", "psi_t", "psi", "eta", "psi_dot", "eta_dot")
@@ -537,9 +535,11 @@ def forced_branch(params: Parameters, model=None, V0_range=(200.0, 2500.0), *,
         p_range=(lo / system.scale[0] * (1 - 1e-12), hi / system.scale[0]), measure=amplitude,
         tol=tol, name="V0")
     keep, reason = len(branch.parameter), branch.stop_reason
+    if reason.startswith("V0 left"):
+        reason = f"V0 left [{lo:g}, {hi:g}] in/s"
     for i, (s, z) in enumerate(zip(branch.parameter, branch.x0)):
         try:
-            _describe_loads(system, fl, z, np.array([s]))
+            _orbit_loads(system, fl, z, np.array([s]), 64)
         except validity.LoadRangeError as err:
             keep, reason = i, f"left the validity domain: {err}"
             break
@@ -558,14 +558,3 @@ def forced_branch(params: Parameters, model=None, V0_range=(200.0, 2500.0), *,
         stop_reason=reason, model=system.model.name, params=params,
         seconds=time.perf_counter() - t0)
 
-
-def _describe_loads(system: ForcedSystem, flow, z0, s, m: int = 64) -> None:
-    """Refuse (`validity.LoadRangeError`) an orbit whose load cycle leaves
-    the validity domain (extreme loads of ``m`` samples, refined)."""
-    par = system.parameters(s)
-    T = system.period(s)
-    u = system.unscale(flow.samples(z0, s, T, m))
-    N = np.array([system.outputs(T * j / m, uj, s)["N"] for j, uj in enumerate(u)])
-    (N_min,), (N_max,) = cycles.extremes(N[:, None])
-    validity.check_load_cycle(par, par.V0, N_min, N_max,
-                              where=f"of the forced response at V0 = {par.V0:.8g} in/s")
