@@ -116,12 +116,16 @@ class ForcedSystem:
     of very different units and sizes (``eta0`` is inches, ``psi`` may be
     1e-6 rad).  `unscale` and `rescale` convert.
 
+    With ``forced=False`` a perfect wheel is allowed: the autonomous system
+    of `hopf.RollingSystem` in this time-dependent form (`shimmy_map`).
+
     Raises ValueError if a field of `STEADY` is non-zero or free, no field
-    of `IRREGULARITIES` is non-zero, or a name is not a field.
+    of `IRREGULARITIES` is non-zero (unless ``forced=False``), or a name is
+    not a field.
     """
 
     def __init__(self, params: Parameters, names=("V0",), model=None,
-                 state_scale: np.ndarray | None = None):
+                 state_scale: np.ndarray | None = None, forced: bool = True):
         self.model = models.get(model) if isinstance(model, str) or model is None else model
         self.kernels = self.model.full_model
         self.params, self.names = params, tuple(names)
@@ -134,7 +138,7 @@ class ForcedSystem:
             if getattr(params, name) != 0:
                 raise ValueError(f"{name} = {getattr(params, name)!r} is out of range: the "
                                  f"response at the wheel's rotation rate needs {name} = 0")
-        if not any(getattr(params, name) != 0 for name in IRREGULARITIES):
+        if forced and not any(getattr(params, name) != 0 for name in IRREGULARITIES):
             raise ValueError("beta = e1 = e2 = e3 = 0: a perfect wheel is not forced "
                              "(give a wobble beta or an imbalance)")
         full = self.kernels.STATE_NAMES
@@ -261,18 +265,26 @@ class ForcedFlow:
                            np.asarray(z0, float), T, t_eval=T * np.arange(m) / m).T
 
 
+class PsiBoundExceeded(NoConvergence):
+    """The steer angle left the bound given to `CompiledForcedFlow`."""
+
+
 class CompiledForcedFlow:
     """The flow of `ForcedFlow` compiled: the variant's rendered module
     ``forced_flow`` (``derivation/templates/forced_flow.py.in``), the
     compiled Radau IIA of `numerics.radau` on the state and its variational
     equation, same interface and tolerances.  ``max_steps`` bounds the steps
     of one integration; a failed integration raises
-    `numerics.equilibria.NoConvergence` with the integrator's status."""
+    `numerics.equilibria.NoConvergence` with the integrator's status, one
+    whose steer angle exceeds ``psi_bound`` (rad; |psi - psi_ref| with psi_ref
+    = 0) `PsiBoundExceeded`."""
 
-    def __init__(self, system: ForcedSystem, rtol=RTOL, atol=None, max_steps: int = 1_000_000):
+    def __init__(self, system: ForcedSystem, rtol=RTOL, atol=None, max_steps: int = 1_000_000,
+                 psi_bound: float = math.inf):
         self.system, self.rtol = system, float(rtol)
         self.atol = self.rtol if atol is None else float(atol)
         self.max_steps = int(max_steps)
+        self.psi_bound = float(psi_bound)
         self.kernels = system.model.module("forced_flow")
         self._counts = np.zeros(radau.N_COUNTS, dtype=np.int64)
 
@@ -284,8 +296,12 @@ class CompiledForcedFlow:
         y0 = np.asarray(y0, float)
         x_out = np.empty((t_out.size, y0.size))
         x_stop = np.empty(y0.size)
+        psi = self.system.states.index("psi")
+        bound = self.psi_bound / self.system.ustate[psi]
         status = self.kernels.flow(y0, self._p(s), float(T), t_out, self.rtol, self.atol,
-                                   self.max_steps, x_out, x_stop, self._counts)
+                                   self.max_steps, bound, x_out, x_stop, self._counts)
+        if status == radau.BOUND_EXCEEDED:
+            raise PsiBoundExceeded(f"|psi| > {self.psi_bound:g} rad")
         if status != radau.SUCCESS:
             raise NoConvergence(f"CompiledForcedFlow: integration over T = {T:.6g} s failed "
                                 f"(status {status}, reason {self._counts[radau.REASON]})")

@@ -100,7 +100,7 @@ import numpy as np
 import xarray as xr
 from tqdm import tqdm
 
-from . import floquet, linear, orbit, validity
+from . import floquet, linear, orbit, shimmy_map, validity
 from .figures import write_atomically
 from .generated import reduced_model
 from .params import FIELD_INFO, ParameterError, Parameters
@@ -278,6 +278,7 @@ QUANTITIES: dict[str, Quantity] = {
          "liouville_error": (np.float64, {"units": "1", "long_name": "relative Liouville error"}),
          "status": (np.int8, validity.status_attrs())},
         {"e_tol": 1e-6}, 16, _orbit_block),
+    "amplitude": shimmy_map.quantity(),
 }
 """The quantities a sweep can compute, by name."""
 
@@ -440,7 +441,7 @@ def _check_definition(definition: SweepDefinition) -> None:
     if definition.quantity == "orbit":
         _check_tolerance(definition.option_dict, "e_tol")
     check = {"shimmy": _check_shimmy, "floquet": _check_floquet,
-             "orbit": _check_orbit}[definition.quantity]
+             "orbit": _check_orbit, "amplitude": shimmy_map.check}[definition.quantity]
     n_combos = math.prod(definition.coord(d).size for d in definition.field_dims)
     for combo in range(n_combos):
         try:

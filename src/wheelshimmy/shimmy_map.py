@@ -1,0 +1,176 @@
+"""The amplitude map over (V0, T) (issue 13, section 4): the stable shimmy
+cycle's steer amplitude of the perfect wheel, 0 where the gear rolls
+straight, with the bistable points marked, as the sweep quantity
+``"amplitude"`` (`wheelshimmy.sweep`: chunked, resumable, Dask).
+
+Per point: simulation to steady state
+-------------------------------------
+Each point is settled by simulation, independently of its neighbours (so a
+sweep is the same whatever its chunking), twice: from steady rolling with a
+small steer angle ``psi_small`` and with a large one ``psi_large``.  The
+system is the full model of the chosen variant with the spin held at
+``theta' = -V0/R_e`` (Eq. 23; `forced_cycles.ForcedSystem` with
+``forced=False``, the time-dependent form of `hopf.RollingSystem`),
+integrated by the compiled Radau IIA of the variant's ``forced_flow``
+module in pieces of ``CHUNK_PERIODS`` periods of the linear shimmy
+frequency omega_s of [B] (Eq. 24), ``SAMPLES_PER_PERIOD`` samples each.
+A piece's amplitude is its half peak-to-peak of psi (extremes refined by
+the parabola through their neighbours).  A run ends
+
+* ``decayed`` when the amplitude falls below ``floor`` (rad): rolling straight;
+* ``cycle`` when two consecutive pieces' amplitudes agree within ``tol``
+  (relative): a stable cycle of that amplitude (the criterion bounds the
+  change per piece, not the distance to the cycle: near a fold or a Hopf
+  point, where the approach is slow, the error can be larger);
+* ``runaway`` when |psi| exceeds ``psi_bound`` (rad): no bounded motion below it;
+* ``not settled`` after ``t_max`` (s); ``left domain`` when the normal
+  load or a tire constant of Eq. 22 leaves the validity domain along the
+  piece (`validity.check_load_cycle` on its extreme loads).
+
+The point's ``amplitude`` is that of the large start (the largest stable
+motion), ``amplitude_small`` that of the small one; ``bistable`` where the
+small start decays and the large one settles on a cycle.  The outcome codes
+are in ``OUTCOMES``.
+
+Why simulation and not continuation along V0: each point is independent
+(a sweep's chunks are), stable cycles are what a long simulation finds, and
+the two starts decide bistability directly.  For branches with their
+unstable cycles and folds, use the continuation of `hopf.cycle_branch`.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import linear, validity
+from .forced_cycles import CompiledForcedFlow, ForcedSystem, PsiBoundExceeded
+from .numerics import cycles
+from .params import Parameters
+
+CHUNK_PERIODS = 10
+SAMPLES_PER_PERIOD = 64
+OUTCOMES = ("decayed", "cycle", "runaway", "not settled", "left domain")
+"""Outcome codes 0..4 of one settled run (module docstring)."""
+DEFAULTS = {"model": "friction", "psi_small": 0.01, "psi_large": 0.3, "psi_bound": 1.0,
+            "floor": 1e-6, "tol": 1e-4, "t_max": 30.0}
+"""The options of the sweep quantity ``amplitude`` and of `settled_shimmy`."""
+
+
+@dataclass(frozen=True)
+class Settled:
+    """One run to steady state: ``outcome`` (index into `OUTCOMES`),
+    ``amplitude`` (rad; 0 when decayed, NaN unless decayed or cycle),
+    ``t`` the simulated time (s), ``u`` the last state (`ForcedSystem.states`,
+    physical units), ``message`` why it stopped."""
+
+    outcome: int
+    amplitude: float
+    t: float
+    u: np.ndarray
+    message: str = ""
+
+
+def settled_shimmy(params: Parameters, psi0: float, *, model=DEFAULTS["model"],
+                   psi_bound=DEFAULTS["psi_bound"], floor=DEFAULTS["floor"],
+                   tol=DEFAULTS["tol"], t_max=DEFAULTS["t_max"]) -> Settled:
+    """Simulate the perfect wheel at ``params`` (its V0, T) from steady
+    rolling with ``psi = psi0`` (rad) to steady state (module docstring)."""
+    system = ForcedSystem(params, (), model, state_scale=np.ones(6), forced=False)
+    flow = CompiledForcedFlow(system, rtol=1e-8, atol=1e-10, psi_bound=psi_bound)
+    omega = linear.shimmy_mode(params, params.V0, params.T).omega_s
+    piece = CHUNK_PERIODS * 2 * math.pi / omega
+    m = CHUNK_PERIODS * SAMPLES_PER_PERIOD
+    t_out = piece * np.arange(m) / m
+    psi = system.states.index("psi")
+    z = np.zeros(len(system.states))
+    z[psi] = psi0
+    t, previous = 0.0, None
+    while t < t_max:
+        try:
+            samples, z = flow._run(z, system.s0, piece, t_out)
+        except PsiBoundExceeded as err:
+            return Settled(2, math.nan, t, system.unscale(z), str(err))
+        loads = np.array([system.outputs(t + tj, system.unscale(zj), system.s0)["N"]
+                          for tj, zj in zip(t_out, samples)])
+        try:
+            validity.check_load_cycle(params, params.V0, loads.min(), loads.max())
+        except validity.LoadRangeError as err:
+            return Settled(4, math.nan, t, system.unscale(z), str(err))
+        t += piece
+        lo, hi = cycles.extremes(samples[:, psi:psi + 1])
+        amplitude = float(hi[0] - lo[0]) / 2
+        if amplitude < floor:
+            return Settled(0, 0.0, t, system.unscale(z))
+        if previous is not None and abs(amplitude - previous) <= tol * amplitude:
+            return Settled(1, amplitude, t, system.unscale(z))
+        previous = amplitude
+    return Settled(3, math.nan, t, system.unscale(z), f"not settled after {t:.3g} s")
+
+
+def _amplitude_block(definition, params: Parameters, start: int, stop: int):
+    """The amplitude map at points [start, stop) of the (T, V0) plane,
+    point by point (`settled_shimmy` from the two starts)."""
+    V0, T = definition.coord("V0"), definition.coord("T")
+    options = definition.option_dict
+    kw = {k: options[k] for k in ("model", "psi_bound", "floor", "tol", "t_max")}
+    n = stop - start
+    values = {"amplitude": np.full(n, np.nan), "amplitude_small": np.full(n, np.nan),
+              "outcome": np.zeros(n, np.int8), "outcome_small": np.zeros(n, np.int8),
+              "bistable": np.zeros(n, np.int8),
+              "status": np.full(n, validity.Status.OK, np.int8)}
+    for k, flat in enumerate(range(start, stop)):
+        j, i = divmod(flat, V0.size)
+        point = params.replace(V0=float(V0[i]), T=float(T[j]))
+        try:
+            large = settled_shimmy(point, options["psi_large"], **kw)
+            small = settled_shimmy(point, options["psi_small"], **kw)
+        except (validity.OutOfDomainError, linear.EigenstructureError) as err:
+            values["status"][k] = validity.status_of(err)
+            continue
+        values["amplitude"][k], values["outcome"][k] = large.amplitude, large.outcome
+        values["amplitude_small"][k], values["outcome_small"][k] = small.amplitude, small.outcome
+        values["bistable"][k] = int(small.outcome == 0 and large.outcome == 1)
+    return values
+
+
+def quantity():
+    """The sweep quantity ``amplitude`` (`sweep.Quantity`)."""
+    from .sweep import Quantity
+
+    codes = {"flag_values": np.arange(len(OUTCOMES), dtype=np.int8),
+             "flag_meanings": " ".join(o.replace(" ", "_") for o in OUTCOMES)}
+    return Quantity(
+        "amplitude", "steer amplitude of the stable shimmy cycle of the perfect wheel (spin "
+                     "held at -V0/R_e), by simulation to steady state from a small and a large "
+                     "steer angle",
+        ("T", "V0"),
+        {"amplitude": (np.float64, {"units": "rad", "long_name": "stable shimmy amplitude",
+                                    "description": "half peak-to-peak of psi settled from "
+                                                   "psi_large; 0 where the gear rolls straight"}),
+         "amplitude_small": (np.float64, {"units": "rad",
+                                          "long_name": "amplitude settled from psi_small"}),
+         "outcome": (np.int8, {"long_name": "outcome from psi_large", **codes}),
+         "outcome_small": (np.int8, {"long_name": "outcome from psi_small", **codes}),
+         "bistable": (np.int8, {"long_name": "bistable: rolling straight and a shimmy cycle "
+                                             "are both stable"}),
+         "status": (np.int8, validity.status_attrs())},
+        dict(DEFAULTS), 8, _amplitude_block)
+
+
+def check(definition, params: Parameters) -> None:
+    """Refuse a grid where the map is undefined: V0 <= 0 or a tire constant
+    of Eq. 22 <= 0 at N0 over the speeds (`validity.check_speeds`), or a
+    non-positive bound, floor, tolerance or time."""
+    from .params import ParameterError
+
+    V0 = definition.coord("V0")
+    if not V0[0] > 0:
+        raise ParameterError(f"V0 = {float(V0[0])!r} in/s is out of range: must be > 0")
+    validity.check_speeds(params, float(V0[0]), float(V0[-1]), "V0")
+    options = definition.option_dict
+    for name in ("psi_small", "psi_large", "psi_bound", "floor", "tol", "t_max"):
+        value = options[name]
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
+            raise ParameterError(f"{name} = {value!r} must be a number > 0")
