@@ -11,9 +11,13 @@ until the curve folds back: between its two folds three responses coexist
 (the middle one unstable) and the steady shimmy jumps there as the speed
 is swept.  Stable responses are drawn solid, unstable dashed, folds marked.
 
-Not registered with ``figures.figure`` (the branches take minutes with
-SciPy's Radau, see `forced_cycles`): call `nonlinear_fig10` directly, or
-``python -m wheelshimmy.figures_forced_nonlinear OUT_DIR``.
+`amplitude_map_figure` draws the amplitude map of `shimmy_map` (a sweep
+Dataset of the quantity ``amplitude``) with the linear boundary of Fig. 9.
+
+Neither is registered with ``figures.figure`` (the three branches take
+about 3 minutes, a 9 x 12 map about 4, on the shared 2-core machine): call
+them directly, or ``python -m wheelshimmy.figures_forced_nonlinear OUT_DIR``
+for the nonlinear Fig. 10.
 """
 from __future__ import annotations
 
@@ -108,3 +112,62 @@ if __name__ == "__main__":
     for path in nonlinear_fig10(Parameters.paper(), Path(sys.argv[1] if len(sys.argv) > 1
                                                           else ".")):
         print(path)
+
+
+def amplitude_map_figure(ds, params: Parameters, out_dir: Path) -> list[Path]:
+    """The amplitude map (a Dataset of the sweep quantity ``amplitude``,
+    `shimmy_map`) as ``amplitude_map.png`` and ``amplitude_map.csv``: the
+    stable cycle's steer amplitude over (V0, T), 0 where the gear rolls
+    straight, bistable points hatched, points without a settled answer
+    marked by their outcome, and the linear stability boundary E_max = 0 of
+    [B] (Eq. 24, Fig. 9) for comparison."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from . import linear, shimmy_map
+
+    out_dir = Path(out_dir)
+    V0, T = ds.V0.values, ds.T.values
+    amplitude = ds.amplitude.values
+    fig, ax = plt.subplots(figsize=(9.0, 5.6), layout="constrained")
+    mesh = ax.pcolormesh(V0, T, np.ma.masked_invalid(amplitude), shading="nearest",
+                         cmap="viridis")
+    fig.colorbar(mesh, ax=ax, label="stable shimmy amplitude (half peak-to-peak of psi, rad)")
+    bistable = ds.bistable.values.astype(bool)
+    if bistable.any():
+        ax.contourf(V0, T, bistable.astype(float), levels=[0.5, 1.5], colors="none",
+                    hatches=["//"])
+        ax.plot([], [], "s", mfc="none", mec="k", label="bistable (hatched)")
+    for code, marker in ((2, "^"), (3, "x"), (4, "v")):
+        j, i = np.nonzero(ds.outcome.values == code)
+        if j.size:
+            ax.plot(V0[i], T[j], marker, color="tab:red", ms=6,
+                    label=shimmy_map.OUTCOMES[code])
+    stab = linear.stability_map(params, np.linspace(V0[0], V0[-1], 200),
+                                np.linspace(T[0], T[-1], 120))
+    ax.contour(stab.V0, stab.T, stab.E_max, levels=[0.0], colors="w", linewidths=1.2,
+               linestyles="--")
+    ax.plot([], [], "--", color="0.4", label="linear boundary E_max = 0 ([B], Fig. 9)")
+    ax.set_xlabel("forward speed $V_0$ (in/s)")
+    ax.set_ylabel("trail $T$ (in)")
+    ax.set_title(f"Shimmy amplitude, perfect wheel, model {ds.attrs.get('model', '')}")
+    ax.legend(fontsize=8, loc="upper right")
+    png = out_dir / "amplitude_map.png"
+    try:
+        write_atomically(png, lambda tmp: fig.savefig(tmp, format="png", dpi=150))
+    finally:
+        plt.close(fig)
+    Tg, Vg = np.meshgrid(T, V0, indexing="ij")
+    header = ("amplitude map: stable shimmy amplitude by simulation to steady state "
+              f"(shimmy_map), model {ds.attrs.get('model', '')}\n"
+              "columns: T (in), V0 (in/s), amplitude from psi_large (rad), from psi_small "
+              "(rad), bistable (1/0), outcome from psi_large ("
+              + ", ".join(f"{k}: {o}" for k, o in enumerate(shimmy_map.OUTCOMES)) + ")")
+    csv = save_csv(out_dir / "amplitude_map.csv", header,
+                   ["T_in", "V0_in_per_s", "amplitude", "amplitude_small", "bistable", "outcome"],
+                   np.column_stack([Tg.ravel(), Vg.ravel(), amplitude.ravel(),
+                                    ds.amplitude_small.values.ravel(),
+                                    ds.bistable.values.ravel(), ds.outcome.values.ravel()]))
+    return [png, csv]
