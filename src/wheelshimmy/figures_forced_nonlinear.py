@@ -42,7 +42,8 @@ finite ones (0.57 and 1.7 degrees) where the peak saturates and folds."""
 def nonlinear_fig10(params: Parameters, out_dir: Path, *, trail: float = TRAIL,
                     betas=BETAS, V0_range=forced.V0_RANGE, model: str = MODEL) -> list[Path]:
     """Write ``fig10_nonlinear.png`` and ``fig10_nonlinear.csv`` (every
-    branch point: beta, V0, |psi_1|/beta, stability, fold) and return their paths; the folds are in the CSV header."""
+    branch point: beta, V0, |psi_1|/beta, stability, fold) and return
+    their paths; the folds are listed in the CSV header."""
     import matplotlib
 
     matplotlib.use("Agg")

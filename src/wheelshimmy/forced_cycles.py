@@ -56,22 +56,47 @@ checks both the limit and the ``beta^2`` law).
 The flow
 --------
 ``ForcedFlow`` is ``flow(x0, s, T) -> (x(T), Phi(T))`` of `numerics.cycles`
-for a non-autonomous system from ``t = 0``: SciPy's ``solve_ivp`` on the
-state and its variational equation with the generated Jacobian (Radau, or
-DOP853, which the tire-lag eigenvalue holds to small steps but which has
-no Newton iteration; see `hopf.cycle_branch`).  `numerics.cycles.ScipyFlow`
-is the same for an autonomous ``f(x, p)`` and cannot take ``theta(t)``.
-Any flow with this interface (a compiled one) plugs into `forced_response`
+for a non-autonomous system from ``t = 0``: SciPy's ``solve_ivp`` (Radau
+with the generated Jacobian) on the state and its variational equation.
+`numerics.cycles.ScipyFlow` is the same for an autonomous ``f(x, p)`` and
+cannot take ``theta(t)``.  ``CompiledForcedFlow`` (the default) is the same
+flow compiled: the variant's rendered module ``forced_flow``
+(``derivation/templates/forced_flow.py.in``) running the Radau IIA of
+`numerics.radau`.  Any flow with this interface plugs into `forced_response`
 and `forced_branch` through their ``flow`` argument.
 
 Validity: every orbit's load cycle is checked (`validity.check_load_cycle`:
 N > 0 and the tire constants of Eq. 22 > 0 over the extreme loads of the
 orbit); a branch ends at the first orbit that leaves the domain, with that
 message as its ``stop_reason``.
+
+Numbers (friction variant, N0 = 3100 lb, mu = 0.8; shared 2-core machine)
+-------------------------------------------------------------------------
+* One period with the variational equation (T = 6 in, V0 = 1000 in/s,
+  rtol 1e-9): 0.49 s with `ForcedFlow`, 0.021 s compiled (458 steps; the two
+  agree to 1e-13); compiling ``forced_flow`` once per variant ~40 s (cached).
+* Against the linear theory (`forced.wobble_amplitudes`, complex psi_1/beta
+  against Y_psi): 1.5e-8 relative at beta = 1e-6 rad at the sharp T = 6 in
+  resonance (1194 in/s), 1.6e-11 at T = 8 in, 800 in/s; the difference is
+  1.46e4 beta^2 at T = 6 in, 1194 in/s and 1.54e3 beta^2 at T = 8 in, 1300
+  in/s (constant to 1 % from beta = 1e-4 to 4e-3 there).
+* Against long simulations of the 8-state model (SciPy Radau on the
+  generated kernels, from steady rolling): the rolling variant (slip law,
+  f_r = 0) at beta = 0.03, T = 8 in, 1300 in/s: -0.20 % (the response is
+  1.9 % above the linear theory); the friction variant at beta = 2e-3:
+  +0.009 %.  The free-spin friction variant at beta = 0.02 spins down by
+  5.5 % of omega_c within 1.2 s there, so it has no steady response to
+  compare with at finite wobble (see "Why the spin is held").
+* The nonlinear Fig. 10 at T = 6 in (`figures_forced_nonlinear`): at
+  beta = 1e-4 rad the peak is the linear 13.20 at 1194 in/s; at 0.01 rad
+  it is 12.0 near 1155 in/s; at 0.03 rad it leans to 7.98 near 1037 in/s
+  and folds at V0 = 1064.944 and 1029.186 in/s: between them three
+  responses, the middle one unstable (a multiplier crosses +1 at each fold,
+  to 1e-15), so the steady shimmy jumps.  Branches of 93-139 points over
+  200-2500 in/s take 28-71 s.
 """
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 
