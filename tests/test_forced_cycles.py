@@ -131,33 +131,38 @@ def test_refuses_what_has_no_forced_response_at_omega_c(change, words):
         forced_cycles.ForcedSystem(Parameters.paper().replace(**change), (), "friction")
 
 
-def test_amplitude_map_settles_on_the_periodic_orbit_and_rolls_straight_where_stable():
+def test_amplitude_map_finds_a_bistable_point_and_its_cycle_is_the_shooting_orbit():
     from wheelshimmy import hopf, shimmy_map, sweep
     from wheelshimmy.numerics import cycles
 
     params = Parameters.paper()
-    # T = 5.6 in: beyond the Hopf point T = 5.5076 in, rolling is stable and
-    # the friction tire has no cycle there: both starts decay
-    ds = sweep.sweep("amplitude", {"T": [5.6], "V0": [1000.0]}, params)
-    assert linear_growth(params, 1000.0, 5.6) < 0
-    assert ds.amplitude.item() == 0 and ds.bistable.item() == 0 and ds.outcome.item() == 0
-    # T = 5 in: rolling is unstable and the run settles on a stable cycle;
+    # T = 4 in, V0 = 2400 in/s: just beyond the high-speed Hopf point, so
+    # rolling is linearly stable, yet the large start settles on a cycle
+    ds = sweep.sweep("amplitude", {"T": [4.0], "V0": [2400.0]}, params)
+    assert linear_growth(params, 2400.0, 4.0) < 0
+    assert ds.bistable.item() == 1 and ds.amplitude_small.item() == 0
+    amplitude = ds.amplitude.item()
+    assert amplitude > 0.1
     # shooting on the autonomous 6-state system (hopf.RollingSystem, SciPy's
-    # DOP853 flow) from the settled state finds the same amplitude
-    run = shimmy_map.settled_shimmy(params.replace(T=5.0), 0.3)
-    assert linear_growth(params, 1000.0, 5.0) > 0
-    assert shimmy_map.OUTCOMES[run.outcome] == "cycle" and run.amplitude > 0.1
-    rs = hopf.RollingSystem(params.replace(T=5.0), (), models.get("friction"))
+    # DOP853 flow) from the settled state: a stable orbit of that amplitude
+    at = params.replace(T=4.0, V0=2400.0)
+    run = shimmy_map.settled_shimmy(at, shimmy_map.DEFAULTS["psi_large"])
+    rs = hopf.RollingSystem(at, (), models.get("friction"))
     flow = cycles.ScipyFlow(rs.system, method="DOP853", rtol=1e-10, atol=1e-10)
     k = rs.states.index("psi")
-    t = np.linspace(0.0, 0.5, 4001)
-    psi = flow._state(run.u, rs.s0, 0.5, t_eval=t)[k]
+    t = np.linspace(0.0, 0.3, 3001)
+    psi = flow._state(run.u, rs.s0, 0.3, t_eval=t)[k]
     up = np.flatnonzero((psi[:-1] < 0) & (psi[1:] >= 0))
     period = (t[up[-1]] - t[up[0]]) / (len(up) - 1)
     orbit = cycles.periodic_orbit(rs.system, flow, run.u, period, rs.s0,
                                   measure=lambda s: float(np.ptp(s[:, k]) / 2))
-    assert run.amplitude == pytest.approx(orbit.amplitude, rel=5e-3)
+    assert amplitude == pytest.approx(orbit.amplitude, rel=5e-3)
     assert orbit.stable
+    # T = 5.6 in, V0 = 1000 in/s: beyond the Hopf point T = 5.5076 in even
+    # the large start decays: the gear rolls straight
+    assert linear_growth(params, 1000.0, 5.6) < 0
+    straight = shimmy_map.settled_shimmy(params.replace(T=5.6), 0.3)
+    assert shimmy_map.OUTCOMES[straight.outcome] == "decayed"
 
 
 def linear_growth(params, V0, T):

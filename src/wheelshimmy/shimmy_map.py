@@ -17,7 +17,10 @@ frequency omega_s of [B] (Eq. 24), ``SAMPLES_PER_PERIOD`` samples each.
 A piece's amplitude is its half peak-to-peak of psi (extremes refined by
 the parabola through their neighbours).  A run ends
 
-* ``decayed`` when the amplitude falls below ``floor`` (rad): rolling straight;
+* ``decayed`` when the amplitude is below ``floor`` (rad) and has shrunk
+  over two consecutive pieces: rolling straight (at that size the motion
+  is linear to ~1e-6 and decays at the linear rate, which near the
+  stability boundary would take minutes to reach round-off);
 * ``cycle`` when two consecutive pieces' amplitudes agree within ``tol``
   (relative): a stable cycle of that amplitude (the criterion bounds the
   change per piece, not the distance to the cycle: near a fold or a Hopf
@@ -54,7 +57,7 @@ SAMPLES_PER_PERIOD = 64
 OUTCOMES = ("decayed", "cycle", "runaway", "not settled", "left domain")
 """Outcome codes 0..4 of one settled run (module docstring)."""
 DEFAULTS = {"model": "friction", "psi_small": 0.01, "psi_large": 0.3, "psi_bound": 1.0,
-            "floor": 1e-6, "tol": 1e-4, "t_max": 30.0}
+            "floor": 1e-3, "tol": 1e-4, "t_max": 30.0}
 """The options of the sweep quantity ``amplitude`` and of `settled_shimmy`."""
 
 
@@ -86,7 +89,7 @@ def settled_shimmy(params: Parameters, psi0: float, *, model=DEFAULTS["model"],
     psi = system.states.index("psi")
     z = np.zeros(len(system.states))
     z[psi] = psi0
-    t, previous = 0.0, None
+    t, previous, shrinking = 0.0, None, 0
     while t < t_max:
         try:
             samples, z = flow._run(z, system.s0, piece, t_out)
@@ -101,10 +104,12 @@ def settled_shimmy(params: Parameters, psi0: float, *, model=DEFAULTS["model"],
         t += piece
         lo, hi = cycles.extremes(samples[:, psi:psi + 1])
         amplitude = float(hi[0] - lo[0]) / 2
-        if amplitude < floor:
-            return Settled(0, 0.0, t, system.unscale(z))
-        if previous is not None and abs(amplitude - previous) <= tol * amplitude:
-            return Settled(1, amplitude, t, system.unscale(z))
+        if previous is not None:
+            shrinking = shrinking + 1 if amplitude < previous else 0
+            if amplitude < floor and shrinking >= 2:
+                return Settled(0, 0.0, t, system.unscale(z))
+            if abs(amplitude - previous) <= tol * amplitude:
+                return Settled(1, amplitude, t, system.unscale(z))
         previous = amplitude
     return Settled(3, math.nan, t, system.unscale(z), f"not settled after {t:.3g} s")
 
