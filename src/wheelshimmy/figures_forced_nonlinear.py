@@ -119,7 +119,7 @@ def amplitude_map_figure(ds, params: Parameters, out_dir: Path) -> list[Path]:
     """The amplitude map (a Dataset of the sweep quantity ``amplitude``,
     `shimmy_map`) as ``amplitude_map.png`` and ``amplitude_map.csv``: the
     stable cycle's steer amplitude over (V0, T), 0 where the gear rolls
-    straight, bistable points hatched, points without a settled answer
+    straight, bistable points framed, points without a settled answer
     marked by their outcome, and the linear stability boundary E_max = 0 of
     [B] (Eq. 24, Fig. 9) for comparison."""
     import matplotlib
@@ -136,11 +136,10 @@ def amplitude_map_figure(ds, params: Parameters, out_dir: Path) -> list[Path]:
     mesh = ax.pcolormesh(V0, T, np.ma.masked_invalid(amplitude), shading="nearest",
                          cmap="viridis")
     fig.colorbar(mesh, ax=ax, label="stable shimmy amplitude (half peak-to-peak of psi, rad)")
-    bistable = ds.bistable.values.astype(bool)
-    if bistable.any():
-        ax.contourf(V0, T, bistable.astype(float), levels=[0.5, 1.5], colors="none",
-                    hatches=["//"])
-        ax.plot([], [], "s", mfc="none", mec="k", label="bistable (hatched)")
+    j, i = np.nonzero(ds.bistable.values == 1)
+    if j.size:
+        ax.plot(V0[i], T[j], "s", ms=11, mfc="none", mec="w", mew=2.0,
+                label="bistable: rolling straight and the cycle")
     for code, marker in ((2, "^"), (3, "x"), (4, "v")):
         j, i = np.nonzero(ds.outcome.values == code)
         if j.size:

@@ -35,6 +35,20 @@ motion), ``amplitude_small`` that of the small one; ``bistable`` where the
 small start decays and the large one settles on a cycle.  The outcome codes
 are in ``OUTCOMES``.
 
+Numbers (friction variant, paper gear, N0 = 3100 lb, mu = 0.8; shared
+2-core machine): a 9 x 12 map, T = 3-7 in, V0 = 200-2400 in/s, 216 runs,
+took 97 s in one process.  Stable cycles of 0.08-0.74 rad between the
+linear boundary of Fig. 9 and T = 4 in; below T = 4 in most runs exceed
+|psi| = 1 rad (runaway), and at T = 4 in, 1200-1600 in/s the cycle takes
+the normal load to 0 (left domain); "not settled" within 30 s at T = 5.5
+in, 800-1000 in/s, just inside the boundary (T_crit = 5.51 in near 870 in/s)
+where the supercritical cycle grows slowly.  One bistable point, T = 4 in,
+V0 = 2400 in/s, just beyond the high-speed Hopf point (E_r = -0.245 1/s):
+the small start decays, the large one settles on a 0.333 rad cycle, which
+shooting confirms as a stable periodic orbit (tests/test_forced_cycles.py).
+At V0 = 1000 in/s the settled cycle of T = 5 in (0.2642 rad) is the shooting
+orbit to 5e-8.
+
 Why simulation and not continuation along V0: each point is independent
 (a sweep's chunks are), stable cycles are what a long simulation finds, and
 the two starts decide bistability directly.  For branches with their
