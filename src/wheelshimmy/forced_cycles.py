@@ -451,8 +451,10 @@ def forced_response(params: Parameters, model=None, *, u0=None, flow=None,
     `forced.wobble_amplitudes`.  ``flow`` a callable ``system -> flow``
     (default `CompiledForcedFlow`; `ForcedFlow` is SciPy's Radau).  Raises `numerics.equilibria.
     NoConvergence` if Newton fails (e.g. at a large wobble far from the
-    linear guess: continue in beta, `forced_response_at`) and
-    `validity.LoadRangeError` if the orbit's load cycle leaves the domain.
+    linear guess: continue in beta, `forced_response_at`),
+    `validity.LoadRangeError` if the orbit's load cycle leaves the domain,
+    and, without ``u0``, `forced.UnstableReferenceError` where steady
+    rolling is unstable (there is no linear response to start from).
     """
     system = ForcedSystem(params, (), model)
     fl = (flow or CompiledForcedFlow)(system)
