@@ -93,7 +93,7 @@ Numbers (friction variant, N0 = 3100 lb, mu = 0.8; shared 2-core machine)
   and folds at V0 = 1064.944 and 1029.186 in/s: between them three
   responses, the middle one unstable (a multiplier crosses +1 at each fold,
   to 1e-15), so the steady shimmy jumps.  Branches of 93-139 points over
-  200-2500 in/s take 28-71 s.
+  200-2500 in/s take 28-32 s (71 s with the machine loaded).
 """
 from __future__ import annotations
 
