@@ -95,6 +95,7 @@ def _baseline_point(p, V0, T, N0, delta_N, omega):
 def _kernel_flops(wheel, V0, T, delta_N, omega, n_steps):
     """Operations the compiled kernel executes at one point (see the module docstring)."""
     from wheelshimmy import floquet as fq
+    from wheelshimmy.numerics import magnus
     from wheelshimmy.generated import reduced_model
 
     a = _matrix_flops()
@@ -107,15 +108,15 @@ def _kernel_flops(wheel, V0, T, delta_N, omega, n_steps):
         fq._shimmy_matrix(t, row, out)
         return out
 
-    ratio = fq._balance(np.array([A(k * period / 8) for k in range(8)]))
+    ratio = magnus.balance(np.array([A(k * period / 8) for k in range(8)]))
     h = period / n_steps
-    c1, c2, weight = fq._C1, fq._C2, fq._COMMUTATOR_WEIGHT
+    c1, c2, weight = magnus.GAUSS_C1, magnus.GAUSS_C2, magnus._COMMUTATOR_WEIGHT
     flops = 0
     for k in range(n_steps):
         a1, a2 = A((k + c1) * h), A((k + c2) * h)
         omega_k = ratio * (0.5 * h * (a1 + a2) + weight * h * h * (a2 @ a1 - a1 @ a2))
-        degree, squarings = fq._expm_degree(omega_k)
-        flops += fq.magnus_step_flops(4, squarings, degree) + 2 * a
+        degree, squarings = magnus.expm_degree(omega_k)
+        flops += magnus.magnus_step_flops(4, squarings, degree) + 2 * a
     # Liouville quadrature: trapezoid nodes 64, 128, ... until two estimates agree
     m, total = 64, sum(np.trace(A(j * period / 64)) for j in range(64))
     estimate, nodes = total * period / m, 64

@@ -30,7 +30,7 @@ import numba
 import numpy as np
 
 from wheelshimmy.generated import reduced_model
-from wheelshimmy.linear import _characteristic_polynomial, _quartic_shimmy_roots
+from wheelshimmy.numerics.quartic import characteristic_polynomial, two_real_and_pair
 
 ROW_HEAD = 5
 """Row of a point: [V0, T, N0, delta_N, omega, *p] (as ``floquet``'s rows)."""
@@ -107,8 +107,8 @@ def rule_steps(row):
         reduced_model.matrix(row[0], row[1], row[2] + s * abs(row[3]), row[ROW_HEAD:], b)
         b22 = max(b22, abs(b[1, 1]))
     reduced_model.matrix(row[0], row[1], row[2], row[ROW_HEAD:], b)
-    c3, c2, c1, c0 = _characteristic_polynomial(b)
-    _, _, _, _, omega_s = _quartic_shimmy_roots(c3, c2, c1, c0)
+    c3, c2, c1, c0 = characteristic_polynomial(b)
+    _, _, _, _, omega_s = two_real_and_pair(c3, c2, c1, c0)
     return max(16, int(math.ceil(period * b22 / 2.5)), int(math.ceil(44.0 * period * omega_s)))
 
 

@@ -1,4 +1,4 @@
-"""Checks of the generic Floquet layer (``wheelshimmy.floquet``) with known answers.
+"""Checks of the generic Floquet layer (``wheelshimmy.numerics.magnus``) with known answers.
 
 Every expected value below comes from outside the code under test:
 
@@ -45,7 +45,8 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 from scipy.special import mathieu_a, mathieu_b
 
-from wheelshimmy import floquet as fq
+from wheelshimmy.numerics import magnus as fq
+from wheelshimmy.numerics import quartic
 
 
 # ---------------------------------------------------------------------------
@@ -146,7 +147,7 @@ def test_expm_matches_scipy(norm):
         for x in (S @ D @ np.linalg.inv(S), norm * rng.standard_normal((4, 4)) / 8):
             if not np.isfinite(scipy.linalg.expm(x)).all():
                 continue
-            fq._expm(x, out, work, piv)
+            fq.expm(x, out, work, piv)
             ref = scipy.linalg.expm(x)
             assert np.linalg.norm(out - ref) <= 1e-10 * np.linalg.norm(ref)
 
@@ -158,7 +159,7 @@ def test_expm_stiff_nonnormal():
     x = S @ np.diag([-1e3, -1.0, -0.3, 0.2]) @ np.linalg.inv(S)
     assert fq._norm1(x, 4) > 1e3
     work, piv, out = np.empty((6, 4, 4)), np.empty(4, np.int64), np.empty((4, 4))
-    fq._expm(x, out, work, piv)
+    fq.expm(x, out, work, piv)
     ref = scipy.linalg.expm(x)
     assert np.linalg.norm(out - ref) <= 1e-10 * np.linalg.norm(ref)
 
@@ -488,14 +489,14 @@ def test_step_rule_radius_is_lapacks():
         row, period = shimmy_like(lam_f=lam)
         for t in np.linspace(0.0, period, 8, endpoint=False):
             modulated(t, row, out)
-            assert fq._rule_radius(out) == pytest.approx(fq._spectral_radius(out), rel=1e-13)
+            assert fq.rule_radius(out) == pytest.approx(quartic.spectral_radius(out), rel=1e-13)
     rng = np.random.default_rng(5)
     S = np.diag([1.0, 1e-2, 1.0, 30.0]) @ (np.eye(4) + 0.5 * rng.standard_normal((4, 4)))
     pairs = np.array([[-1.0, 50.0, 0, 0], [-50.0, -1.0, 0, 0], [0, 0, -3.0, 2.0], [0, 0, -2.0, -3.0]])
     for a in (S @ np.diag([-1e3, -20.0, -1.0, 0.5]) @ np.linalg.inv(S),
               S @ pairs @ np.linalg.inv(S), rng.standard_normal((3, 3))):
-        assert fq._rule_radius(a) == fq._spectral_radius(a)
-    assert np.isnan(fq._rule_radius(np.full((4, 4), np.nan)))
+        assert fq.rule_radius(a) == quartic.spectral_radius(a)
+    assert np.isnan(fq.rule_radius(np.full((4, 4), np.nan)))
 
 
 
@@ -511,8 +512,8 @@ def test_quartic_radius_is_lapacks():
             row, period = shimmy_like(lam_f=lam, eps=0.3, ratio=ratio)
             matrices.append(fq.monodromy(modulated, period, 400, (row,), dim=4).W)
     for w in matrices:
-        assert fq._quartic_radius(w) == pytest.approx(fq._spectral_radius(w), rel=1e-11)
-    assert np.isnan(fq._quartic_radius(np.full((4, 4), np.nan)))
+        assert quartic.quartic_radius(w) == pytest.approx(quartic.spectral_radius(w), rel=1e-11)
+    assert np.isnan(quartic.quartic_radius(np.full((4, 4), np.nan)))
 
 # ---------------------------------------------------------------------------
 # Batch kernel

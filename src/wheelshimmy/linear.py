@@ -39,6 +39,7 @@ import xarray as xr
 from scipy.optimize import brentq
 
 from .generated import reduced_model
+from .numerics.quartic import characteristic_polynomial, roots_match, two_real_and_pair
 from .params import Parameters
 from .validity import check_speeds
 
@@ -233,150 +234,6 @@ def shimmy_mode(params: Parameters, V0: float, T: float) -> ShimmyMode:
 # -- a grid: compiled roots of the characteristic polynomial -----------------------
 
 @numba.njit(cache=True)
-def _characteristic_polynomial(B):
-    """det(s I - B) = s^4 + c3 s^3 + c2 s^2 + c1 s + c0 of a 4 x 4 matrix:
-    the coefficients are (-1)^k times the sums of its principal k x k minors."""
-    c3 = -(B[0, 0] + B[1, 1] + B[2, 2] + B[3, 3])
-    c2 = 0.0
-    for i in range(4):
-        for j in range(i + 1, 4):
-            c2 += B[i, i] * B[j, j] - B[i, j] * B[j, i]
-    c1 = 0.0
-    for i in range(4):
-        for j in range(i + 1, 4):
-            for k in range(j + 1, 4):
-                c1 -= (B[i, i] * (B[j, j] * B[k, k] - B[j, k] * B[k, j])
-                       - B[i, j] * (B[j, i] * B[k, k] - B[j, k] * B[k, i])
-                       + B[i, k] * (B[j, i] * B[k, j] - B[j, j] * B[k, i]))
-    # det B by Laplace expansion in the 2 x 2 minors of rows (0, 1) and (2, 3)
-    s01 = B[0, 0] * B[1, 1] - B[0, 1] * B[1, 0]
-    s02 = B[0, 0] * B[1, 2] - B[0, 2] * B[1, 0]
-    s03 = B[0, 0] * B[1, 3] - B[0, 3] * B[1, 0]
-    s12 = B[0, 1] * B[1, 2] - B[0, 2] * B[1, 1]
-    s13 = B[0, 1] * B[1, 3] - B[0, 3] * B[1, 1]
-    s23 = B[0, 2] * B[1, 3] - B[0, 3] * B[1, 2]
-    t01 = B[2, 0] * B[3, 1] - B[2, 1] * B[3, 0]
-    t02 = B[2, 0] * B[3, 2] - B[2, 2] * B[3, 0]
-    t03 = B[2, 0] * B[3, 3] - B[2, 3] * B[3, 0]
-    t12 = B[2, 1] * B[3, 2] - B[2, 2] * B[3, 1]
-    t13 = B[2, 1] * B[3, 3] - B[2, 3] * B[3, 1]
-    t23 = B[2, 2] * B[3, 3] - B[2, 3] * B[3, 2]
-    c0 = s01 * t23 - s02 * t13 + s03 * t12 + s12 * t03 - s13 * t02 + s23 * t01
-    return c3, c2, c1, c0
-
-
-@numba.njit(cache=True)
-def _largest_cubic_root(b, c, d):
-    """The largest real root of u^3 + b u^2 + c u + d (Cardano's formula in
-    its cancellation-free form, or the trigonometric one for three real
-    roots), polished by Newton steps."""
-    p = c - b * b / 3.0
-    q = 2.0 * b * b * b / 27.0 - b * c / 3.0 + d
-    discriminant = 0.25 * q * q + p * p * p / 27.0
-    if discriminant > 0.0:
-        A = -math.copysign(1.0, q) * (0.5 * abs(q) + math.sqrt(discriminant)) ** (1.0 / 3.0)
-        t = A - p / (3.0 * A) if A != 0.0 else 0.0
-    elif p < 0.0:
-        cosine = max(-1.0, min(1.0, 1.5 * q / p * math.sqrt(-3.0 / p)))
-        t = 2.0 * math.sqrt(-p / 3.0) * math.cos(math.acos(cosine) / 3.0)
-    else:
-        t = 0.0
-    u = t - b / 3.0
-    for _ in range(4):
-        slope = (3.0 * u + 2.0 * b) * u + c
-        if slope == 0.0:
-            break
-        step = (((u + b) * u + c) * u + d) / slope
-        u -= step
-        if abs(step) <= 1e-15 * abs(u):
-            break
-    return u
-
-
-@numba.njit(cache=True)
-def _newton_quartic(c3, c2, c1, c0, s):
-    """Newton polish of a root s (real or complex: numba compiles one
-    version for each) of s^4 + c3 s^3 + c2 s^2 + c1 s + c0."""
-    for _ in range(4):
-        slope = ((4.0 * s + 3.0 * c3) * s + 2.0 * c2) * s + c1
-        if slope == 0.0:
-            break
-        step = ((((s + c3) * s + c2) * s + c1) * s + c0) / slope
-        s -= step
-        if abs(step) <= 1e-15 * abs(s):
-            break
-    return s
-
-
-@numba.njit(cache=True)
-def _quartic_shimmy_roots(c3, c2, c1, c0):
-    """Roots of s^4 + c3 s^3 + c2 s^2 + c1 s + c0 when they are two real
-    roots and one complex pair: (ok, r1, r2, E_r, omega_s), r1 <= r2,
-    omega_s > 0; ok is False for any other structure.
-
-    Ferrari: with s = y - c3/4 the depressed quartic y^4 + P y^2 + Q y + R
-    factors as (y^2 + a y + b)(y^2 - a y + g), a^2 the largest root of the
-    resolvent cubic u^3 + 2P u^2 + (P^2 - 4R) u - Q^2; one real quadratic
-    factor must have real roots and the other a complex pair.  Every root
-    is then polished by Newton steps on the quartic itself.
-    """
-    sq = c3 * c3
-    P = c2 - 0.375 * sq
-    Q = c1 - 0.5 * c3 * c2 + 0.125 * sq * c3
-    R = c0 - 0.25 * c3 * c1 + sq * c2 / 16.0 - 3.0 * sq * sq / 256.0
-    u = max(_largest_cubic_root(2.0 * P, P * P - 4.0 * R, -Q * Q), 0.0)
-    a = math.sqrt(u)
-    if a > 1e-9 * (math.sqrt(abs(P)) + math.sqrt(math.sqrt(abs(R)))):
-        b = 0.5 * (P + u - Q / a)
-        g = 0.5 * (P + u + Q / a)
-    else:  # biquadratic: (y^2 + b)(y^2 + g), b + g = P, b g = R
-        a = 0.0
-        discriminant = P * P - 4.0 * R
-        if discriminant < 0.0:
-            return False, 0.0, 0.0, 0.0, 0.0
-        b = 0.5 * (P - math.sqrt(discriminant))
-        g = 0.5 * (P + math.sqrt(discriminant))
-    # the factors in s: s^2 + a1 s + b1 and s^2 + a2 s + b2
-    a1 = 0.5 * c3 + a
-    b1 = sq / 16.0 + 0.25 * a * c3 + b
-    a2 = 0.5 * c3 - a
-    b2 = sq / 16.0 - 0.25 * a * c3 + g
-    d1 = a1 * a1 - 4.0 * b1
-    d2 = a2 * a2 - 4.0 * b2
-    if d1 >= 0.0 and d2 < 0.0:
-        a_real, b_real, d_real, a_pair, d_pair = a1, b1, d1, a2, d2
-    elif d2 >= 0.0 and d1 < 0.0:
-        a_real, b_real, d_real, a_pair, d_pair = a2, b2, d2, a1, d1
-    else:
-        return False, 0.0, 0.0, 0.0, 0.0
-    q = -0.5 * (a_real + math.copysign(math.sqrt(d_real), a_real))
-    r1 = _newton_quartic(c3, c2, c1, c0, q)
-    r2 = _newton_quartic(c3, c2, c1, c0, b_real / q if q != 0.0 else 0.0)
-    z = _newton_quartic(c3, c2, c1, c0, complex(-0.5 * a_pair, 0.5 * math.sqrt(-d_pair)))
-    if r1 > r2:
-        r1, r2 = r2, r1
-    return True, r1, r2, z.real, abs(z.imag)
-
-
-@numba.njit(cache=True)
-def _roots_match(c3, c2, c1, c0, r1, r2, E_r, omega_s, rtol=1e-6):
-    """Whether the roots r1, r2, E_r +- i omega_s give back the quartic's
-    coefficients (Vieta: the four elementary symmetric functions) to
-    ``rtol`` of the size of their terms."""
-    m2 = E_r * E_r + omega_s * omega_s
-    terms = ((-(r1 + r2 + 2.0 * E_r), c3, abs(r1) + abs(r2) + 2.0 * abs(E_r)),
-             (r1 * r2 + 2.0 * E_r * (r1 + r2) + m2, c2,
-              abs(r1 * r2) + 2.0 * abs(E_r) * (abs(r1) + abs(r2)) + m2),
-             (-(2.0 * E_r * r1 * r2 + (r1 + r2) * m2), c1,
-              2.0 * abs(E_r * r1 * r2) + (abs(r1) + abs(r2)) * m2),
-             (r1 * r2 * m2, c0, abs(r1 * r2) * m2))
-    for value, coefficient, size in terms:
-        if abs(value - coefficient) > rtol * max(size, abs(coefficient)):
-            return False
-    return True
-
-
-@numba.njit(cache=True)
 def _point_stability(B, E_max, instability, E_r, omega_s):
     """E_r, omega_s of the shimmy pair of [B] (Ferrari on its characteristic
     polynomial), E_max over all eigenvalues and the unstable mode (an
@@ -388,9 +245,9 @@ def _point_stability(B, E_max, instability, E_r, omega_s):
     if not np.isfinite(B).all():
         E_r[0], omega_s[0], E_max[0], instability[0] = np.nan, np.nan, np.nan, 0
         return False
-    c3, c2, c1, c0 = _characteristic_polynomial(B)
-    ok, r1, r2, er, om = _quartic_shimmy_roots(c3, c2, c1, c0)
-    if ok and not _roots_match(c3, c2, c1, c0, r1, r2, er, om):
+    c3, c2, c1, c0 = characteristic_polynomial(B)
+    ok, r1, r2, er, om = two_real_and_pair(c3, c2, c1, c0)
+    if ok and not roots_match(c3, c2, c1, c0, r1, r2, er, om):
         ok = False  # Ferrari lost the roots (eigenvalues ~1e12 apart, V0 -> 0): LAPACK
         z = np.linalg.eigvals(B.astype(np.complex128))
         tol = 1e-8 * np.abs(z).max()
