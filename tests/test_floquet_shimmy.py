@@ -112,21 +112,24 @@ def test_e_max_converges_to_1e_6_under_step_refinement(V0, T, ratio):
 @pytest.mark.parametrize("case", list(fq.CASES))
 def test_load_polynomial_of_the_switched_kernel_is_the_generated_matrix(case):
     """[B](N(u)) as (m0 + u m1 + u^2 m2) with row 1 over C1(N(u)) reproduces
-    the generated matrix to round-off at loads it was not fitted at."""
-    from wheelshimmy.generated import reduced_model
+    the generated matrix to round-off at loads it was not fitted at, for
+    every variant's [B] (each variant's compiled ``load_polynomial``)."""
+    from wheelshimmy import models
 
-    model = fq.case_parameters(PAPER, case)
-    p = model.vector(reduced_model.PARAM_NAMES)
-    for V0, T, dN in ((80.0, 0.5, 0.2 * N0), (1500.0, 6.0, 0.1 * N0), (3000.0, 8.0, 0.25 * N0)):
-        row = np.concatenate(([V0, T, N0, dN, 100.0], p))
-        m, d = np.empty((3, 4, 4)), np.empty(2)
-        assert fq._load_polynomial(row, m, d) < 1e-13
-        exact, fit = np.empty((4, 4)), np.empty((4, 4))
-        for u in np.linspace(-1.0, 1.0, 9):
-            reduced_model.matrix(V0, T, N0 + dN * u, p, exact)
-            fq._load_matrix(u, m[0], m[1], m[2], d[0], d[1], fit)
-            scale = np.abs(exact).max(axis=1, keepdims=True)
-            assert np.all(np.abs(fit - exact) <= 1e-13 * scale)
+    params = fq.case_parameters(PAPER, case)
+    for model in models.list():
+        reduced, kernels = model.reduced_model, model.module("floquet_kernels")
+        p = params.vector(reduced.PARAM_NAMES)
+        for V0, T, dN in ((80.0, 0.5, 0.2 * N0), (1500.0, 6.0, 0.1 * N0), (3000.0, 8.0, 0.25 * N0)):
+            row = np.concatenate(([V0, T, N0, dN, 100.0], p))
+            m, d = np.empty((3, 4, 4)), np.empty(2)
+            assert kernels.load_polynomial(row, m, d) < 1e-13, model.name
+            exact, fit = np.empty((4, 4)), np.empty((4, 4))
+            for u in np.linspace(-1.0, 1.0, 9):
+                reduced.matrix(V0, T, N0 + dN * u, p, exact)
+                fq._load_matrix(u, m[0], m[1], m[2], d[0], d[1], fit)
+                scale = np.abs(exact).max(axis=1, keepdims=True)
+                assert np.all(np.abs(fit - exact) <= 1e-13 * scale), model.name
 
 
 @pytest.mark.parametrize("V0, T, source", [(60.0, 2.0, "imbalance"),    # Magnus, h rho ~ 700
@@ -184,7 +187,8 @@ def test_source_load_computes_each_speed_once(monkeypatch):
     wheel = PAPER.replace(e1=0.25)
     calls = []
     normal_load = loads.normal_load
-    monkeypatch.setattr(loads, "normal_load", lambda p, s: calls.append(p.V0) or normal_load(p, s))
+    monkeypatch.setattr(loads, "normal_load",
+                        lambda p, s, model=None: calls.append(p.V0) or normal_load(p, s, model=model))
     delta_N, omega = fq.source_load(wheel, "imbalance")
     for V0 in (300.0, 1200.0):
         for T in (1.0, 4.0, 7.0):

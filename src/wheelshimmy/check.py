@@ -22,7 +22,8 @@ with the speed at N0 = N_ref and Eq. 20 divides by it): a range starting at
 refined by a bounded scalar search between the neighbouring grid points,
 sign changes by Brent's method, both on `linear.eigenstability`.  Every
 speed must lie in the validity domain (C1 of Eq. 22 > 0 there:
-`validity.check_speeds`).
+`validity.check_speeds`).  [B] is that of the model variant ``model``
+(`wheelshimmy.models`; None: the paper's) in every function below.
 
 The damper is found by doubling C_D from 1 in lb s until the margin holds,
 then by bisection (relative tolerance 1e-5); the value reported is rounded
@@ -44,6 +45,7 @@ from scipy.optimize import brentq, minimize_scalar
 from .cli import UsageError, command, note_unused, number
 from .linear import (EigenstructureError, Instability, NoResonanceError, eigenstability,
                      resonance_speed, shimmy_mode, stability_map)
+from . import models
 from .params import Parameters
 from .validity import check_speeds
 
@@ -107,6 +109,7 @@ class DesignCheck:
     damper: Damper
     parameter_set: str = ""      # `Parameters.header`: the set's name and its tire
     case: str = "reference case"  # `Parameters.perfect_case`: the words for the perfect wheel
+    model: str = models.DEFAULT  # the model variant's name (`wheelshimmy.models`)
 
     def to_json(self) -> str:
         """The check as a JSON document."""
@@ -133,7 +136,8 @@ def speed_grid(low: float, high: float, points: int = DEFAULT_POINTS) -> np.ndar
 
 
 def road_resonance_speed(params: Parameters, T: float, lam: float,
-                         V0_range: tuple[float, float] = (50.0, 3000.0), points: int = 256) -> float:
+                         V0_range: tuple[float, float] = (50.0, 3000.0), points: int = 256, *,
+                         model=None) -> float:
     """The lowest speed V0 (in/s) in ``V0_range`` at which a road of
     wavelength ``lam`` (in) oscillates the load at twice the shimmy
     frequency: omega_r = 2 pi V0/lam = 2 omega_s(V0, T) (Section 3, after
@@ -148,7 +152,7 @@ def road_resonance_speed(params: Parameters, T: float, lam: float,
         raise ValueError(f"lam = {lam!r} in is out of range: the road wavelength must be > 0")
     low, high = V0_range
     speeds = np.linspace(low, high, points)
-    omega_s = stability_map(params, speeds, [T])["omega_s"].values[0]
+    omega_s = stability_map(params, speeds, [T], model=model)["omega_s"].values[0]
     mismatch = 2 * math.pi * speeds / lam - 2 * omega_s
     crossings = np.nonzero(np.sign(mismatch[:-1]) * np.sign(mismatch[1:]) <= 0)[0]
     if crossings.size == 0:
@@ -158,44 +162,46 @@ def road_resonance_speed(params: Parameters, T: float, lam: float,
     k = crossings[0]
     if mismatch[k] == 0:
         return float(speeds[k])
-    return float(brentq(lambda V0: 2 * math.pi * V0 / lam - 2 * shimmy_mode(params, V0, T).omega_s,
-                        speeds[k], speeds[k + 1], xtol=1e-10, rtol=1e-14))
+    return float(brentq(
+        lambda V0: 2 * math.pi * V0 / lam - 2 * shimmy_mode(params, V0, T, model=model).omega_s,
+        speeds[k], speeds[k + 1], xtol=1e-10, rtol=1e-14))
 
 
-def _E_max(params: Parameters, V0: float, T: float) -> float:
-    return eigenstability(params, V0, T).E_max
+def _E_max(params: Parameters, V0: float, T: float, model) -> float:
+    return eigenstability(params, V0, T, model=model).E_max
 
 
-def largest_growth_rate(params: Parameters, speeds: np.ndarray, T: float) -> tuple[float, float, np.ndarray]:
+def largest_growth_rate(params: Parameters, speeds: np.ndarray, T: float, *,
+                        model=None) -> tuple[float, float, np.ndarray]:
     """The largest E_max (1/s, the largest real part of all eigenvalues of
     [B]) of the reference case over ``speeds`` (in/s) at trail T (in) and
     the speed (in/s) where it is, refined between the grid neighbours of the
     grid maximum; and E_max on the grid."""
-    E_max = stability_map(params, speeds, [T])["E_max"].values[0]
+    E_max = stability_map(params, speeds, [T], model=model)["E_max"].values[0]
     k = int(np.argmax(E_max))
     best_V, best_E = float(speeds[k]), float(E_max[k])
     low, high = speeds[max(k - 1, 0)], speeds[min(k + 1, speeds.size - 1)]
     if high > low:
-        found = minimize_scalar(lambda V0: -_E_max(params, V0, T), bounds=(low, high),
+        found = minimize_scalar(lambda V0: -_E_max(params, V0, T, model), bounds=(low, high),
                                 method="bounded", options={"xatol": 1e-6 * high})
         if -found.fun > best_E:
             best_V, best_E = float(found.x), float(-found.fun)
     return best_E, best_V, E_max
 
 
-def stability_margin(params: Parameters, speeds: np.ndarray, T: float) -> Margin:
+def stability_margin(params: Parameters, speeds: np.ndarray, T: float, *, model=None) -> Margin:
     """The smallest stability margin over ``speeds`` (in/s) at trail T (in):
     `largest_growth_rate` and the unstable intervals (ends by Brent's method
     on E_max), each with the unstable modes on its grid points."""
-    max_E, V_max, E_max = largest_growth_rate(params, speeds, T)
-    modes = stability_map(params, speeds, [T])["instability"].values[0]
+    max_E, V_max, E_max = largest_growth_rate(params, speeds, T, model=model)
+    modes = stability_map(params, speeds, [T], model=model)["instability"].values[0]
     edges = []
     for k in np.nonzero(np.sign(E_max[:-1]) != np.sign(E_max[1:]))[0]:
         if E_max[k] == 0 or E_max[k + 1] == 0:
             edges.append(float(speeds[k] if E_max[k] == 0 else speeds[k + 1]))
         else:
-            edges.append(float(brentq(lambda V0: _E_max(params, V0, T), speeds[k], speeds[k + 1],
-                                      xtol=1e-8)))
+            edges.append(float(brentq(lambda V0: _E_max(params, V0, T, model), speeds[k],
+                                      speeds[k + 1], xtol=1e-8)))
     intervals, start = [], float(speeds[0]) if E_max[0] > 0 else None
     for edge in edges:
         if start is None:
@@ -226,15 +232,15 @@ def _round_up(value: float, digits: int = 4) -> float:
 
 
 def smallest_damper(params: Parameters, speeds: np.ndarray, T: float,
-                    margin: float = DEFAULT_MARGIN) -> Damper:
+                    margin: float = DEFAULT_MARGIN, *, model=None) -> Damper:
     """The smallest steering damper C_D (in lb s) for which the reference
     case has max E_r <= -margin (1/s) over ``speeds`` (in/s) at trail T (in)
     (see the module docstring for the search), E_max from all eigenvalues."""
     def excess(C_D: float) -> float:
-        return largest_growth_rate(params.replace(C_D=C_D), speeds, T)[0] + margin
+        return largest_growth_rate(params.replace(C_D=C_D), speeds, T, model=model)[0] + margin
 
     def result(C_D: float) -> Damper:
-        max_E, V0, _ = largest_growth_rate(params.replace(C_D=C_D), speeds, T)
+        max_E, V0, _ = largest_growth_rate(params.replace(C_D=C_D), speeds, T, model=model)
         return Damper(margin, C_D, max_E, V0)
 
     if excess(0.0) <= 0:
@@ -255,12 +261,14 @@ def smallest_damper(params: Parameters, speeds: np.ndarray, T: float,
 def design_check(params: Parameters, speed_range: tuple[float, float] = (0.0, 3000.0), *,
                  points: int = DEFAULT_POINTS, trail: float | None = None,
                  road_wavelength: float | None = None,
-                 margin: float = DEFAULT_MARGIN) -> DesignCheck:
+                 margin: float = DEFAULT_MARGIN, model=None) -> DesignCheck:
     """The design check of the gear ``params`` over ``speed_range`` (in/s) at
     trail ``trail`` (in, default ``params.T``): resonance speeds, the
     smallest stability margin and the smallest damper (module docstring).
     The road resonance is included when ``road_wavelength`` (in) is given,
-    or when ``params.delta_p`` is not zero (then with ``params.lam``)."""
+    or when ``params.delta_p`` is not zero (then with ``params.lam``).
+    ``model``: the variant whose [B] is checked (None: the paper's)."""
+    model = models.resolve(model)
     T = params.T if trail is None else float(trail)
     if not math.isfinite(T):
         raise ValueError(f"trail T = {T!r} in is not finite")
@@ -272,11 +280,11 @@ def design_check(params: Parameters, speed_range: tuple[float, float] = (0.0, 30
     check_speeds(params, *window, "speed_range")
 
     def at(V0):
-        return None if V0 is None else shimmy_mode(params, V0, T).E_r
+        return None if V0 is None else shimmy_mode(params, V0, T, model=model).E_r
 
     def wheel(harmonic):
         try:
-            return resonance_speed(params, T, harmonic, window)
+            return resonance_speed(params, T, harmonic, window, model=model)
         except (NoResonanceError, EigenstructureError):
             return None
 
@@ -287,15 +295,15 @@ def design_check(params: Parameters, speed_range: tuple[float, float] = (0.0, 30
     lam = road_wavelength if road_wavelength is not None else (params.lam if params.delta_p else None)
     if lam is not None:
         try:
-            road = road_resonance_speed(params, T, lam, window)
+            road = road_resonance_speed(params, T, lam, window, model=model)
         except (NoResonanceError, EigenstructureError):
             road = None
         resonances.append(Resonance(f"road (lam = {lam:g} in)", "2 pi V0/lam = 2 omega_s", road, at(road)))
     return DesignCheck(T=T, N0=params.N0, R_e=params.R_e, speed_range=tuple(map(float, speed_range)),
                        speeds_evaluated=(window[0], window[1], int(speeds.size)), C_D=params.C_D,
-                       resonances=resonances, margin=stability_margin(params, speeds, T),
-                       damper=smallest_damper(params, speeds, T, margin),
-                       parameter_set=params.header, case=params.perfect_case)
+                       resonances=resonances, margin=stability_margin(params, speeds, T, model=model),
+                       damper=smallest_damper(params, speeds, T, margin, model=model),
+                       parameter_set=params.header, case=params.perfect_case, model=model.name)
 
 
 def format_check(result: DesignCheck) -> str:

@@ -85,7 +85,7 @@ The switched kernel (``floquet_points(..., kernel="switched")``)
 ----------------------------------------------------------------
 Per point, for Eq. 24 only:
 
-* [B] is evaluated from ``_load_polynomial``: with N = N0 + delta_N u,
+* [B] is evaluated from ``fit_load_polynomial``: with N = N0 + delta_N u,
   u = cos(omega t), Eq. 22 is linear in N and Eq. 20 divides the psi_t row
   by C1(N), so [B] is a quadratic in u with that row over C1(u) -- fitted
   exactly from three generated matrices and checked against the generated
@@ -138,12 +138,11 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from .generated import reduced_model as _reduced
+from . import models
 from .numerics.magnus import (BALANCE_SAMPLES, GAUSS_C1, GAUSS_C2, MAX_H_RHO, FloquetResult,
                               LiouvilleError, LiouvilleWarning, balance, batch_default_steps,
-                              batch_max_exponent, converged_monodromy, default_steps,
-                              default_steps_compiled, exponents, magnus_step_flops,
-                              magnus_step_n, max_exponent_point, monodromy,
+                              batch_max_exponent, converged_monodromy, default_steps, exponents,
+                              magnus_step_flops, magnus_step_n, monodromy,
                               periodic_trace_integral, rule_radius)
 from .numerics.quartic import characteristic_polynomial, quartic_radius, two_real_and_pair
 from .params import ParameterError, Parameters
@@ -204,9 +203,9 @@ CASE_DESCRIPTIONS: dict[str, str] = {
     "G": "only K1 varies with N",
 }
 
-# Row of the compiled shimmy matrix: [V0, T, N0, delta_N, omega, *p].
-_ROW_HEAD = 5
-_P_NAMES = _reduced.PARAM_NAMES
+ROW_HEAD = 5
+"""Row of the compiled shimmy matrix: ``[V0, T, N0, delta_N, omega, *p]``, p
+in the variant's ``reduced_model.PARAM_NAMES`` order."""
 
 
 def case_parameters(params: Parameters, case: str = "A") -> Parameters:
@@ -218,66 +217,18 @@ def case_parameters(params: Parameters, case: str = "A") -> Parameters:
     return params.replace(**{name: 0.0 for name in zeroed})
 
 
-@numba.njit(cache=True)
-def _shimmy_matrix(t, row, out):
-    """[B] of Eq. 24 at time t (s) with N(t) = N0 + delta_N cos(omega t).
-
-    ``row = [V0, T, N0, delta_N, omega, *p]``, p in ``reduced_model.PARAM_NAMES``
-    order.  The load enters through the tire constants (Eq. 22) and directly
-    (B41, B43), both inside the generated ``reduced_model.matrix``.
-    """
-    _reduced.matrix(row[0], row[1], row[2] + row[3] * math.cos(row[4] * t),
-                    row[_ROW_HEAD:], out)
-
-
-# The batch kernels specialised to Eq. 24: ``_shimmy_matrix`` is a global of
-# the compiled code, not a function argument, so numba caches them
-# (``cache=True``) and processes after the first skip their compilation.  They
-# run the same per-point helpers as ``batch_default_steps`` and
-# ``batch_max_exponent`` with A = ``_shimmy_matrix``, dim = 4.  The
-# per-point wrappers are separate (non-parallel) functions because a
-# dispatcher referenced inside a ``prange`` body becomes an argument of the
-# outlined parallel loop, which numba cannot cache; for the same reason the
-# helpers taking A are inlined (``inline="always"``, numba IR level), so A is
-# never passed on as a value (a dispatcher value is a process address).
-
-@numba.njit(cache=True)
-def _shimmy_default_steps(row, period, e_tol):
-    return default_steps_compiled(_shimmy_matrix, (row,), period, 4, e_tol)
-
-
-@numba.njit(cache=True)
-def _shimmy_max_exponent(row, period, n_steps):
-    return max_exponent_point(_shimmy_matrix, (row,), period, n_steps, 4)
-
-
-@numba.njit(parallel=True, cache=True)
-def _shimmy_batch_default_steps(rows, periods, e_tol):
-    """``batch_default_steps(_shimmy_matrix, rows, periods, 4, e_tol)``, cached."""
-    m = rows.shape[0]
-    n_steps = np.empty(m, dtype=np.int64)
-    for i in numba.prange(m):
-        n_steps[i] = _shimmy_default_steps(rows[i], periods[i], e_tol)
-    return n_steps
-
-
-@numba.njit(parallel=True, cache=True)
-def _shimmy_batch_max_exponent(rows, periods, n_steps):
-    """``batch_max_exponent(_shimmy_matrix, rows, periods, n_steps, 4)``, cached."""
-    m = rows.shape[0]
-    e_max = np.empty(m)
-    liouville_error = np.empty(m)
-    for i in numba.prange(m):
-        e_max[i], liouville_error[i] = _shimmy_max_exponent(rows[i], periods[i], n_steps[i])
-    return e_max, liouville_error
-
+# The compiled kernels bound to a variant's [B] (``shimmy_matrix``, the batch
+# kernels of the Magnus and the switched kernel) are module-level functions of
+# ``generated/<variant>/floquet_kernels.py`` (rendered from
+# ``derivation/templates/floquet_kernels.py.in``), so that numba caches them on
+# disk per variant; the helpers below that receive the variant's functions are
+# generic and inlined into them (``inline="always"``, numba IR level).
 
 # The switched kernel (``floquet_points(..., kernel="switched")``): per point
 # classical RK4 with a nested Richardson check, or Gauss-Magnus steps checked
 # by step doubling where the tire mode makes RK4 stability-bound and Magnus
 # needs few steps.  See "The switched kernel" in the module docstring.
 
-_C1_INDEX = _reduced.TIRE_CONSTANT_NAMES.index("C1")
 _RK4_STABLE_H_RHO = 2.6          # coarse RK4 step 2h: 2 h rho <= 2.6 < 2.785
 _RK4_STEPS_PER_RADIAN = 24.0     # a-priori fine steps per radian of omega_s P
 _RK4_TARGET = 0.6                # a rerun aims at 0.6 e_tol for |E_h - E_2h| / 15
@@ -297,8 +248,8 @@ SWITCHED_NOT_FINITE = 3
 SWITCHED_LIOUVILLE = 4
 
 
-@numba.njit(cache=True)
-def _load_polynomial(row, m, d):
+@numba.njit(inline="always")
+def fit_load_polynomial(matrix, tire_constants, c1_index, n_constants, row, m, d):
     """[B](N) of Eq. 24 over the load cycle as a polynomial in u = cos(omega t).
 
     With N = N0 + delta_N u, Eq. 22 makes the tire constants linear in N and
@@ -307,18 +258,23 @@ def _load_polynomial(row, m, d):
     C1(N(u)) -- exact, from the generated matrix at u = -1, 0, 1.  Returns
     the largest relative misfit of that form against the generated matrix
     at u = -1/2, 1/2 (round-off if the form holds; the caller refuses
-    anything above ``_STRUCTURE_RTOL``).
+    anything above ``_STRUCTURE_RTOL``), or inf where [B] lacks the zero
+    pattern ``_structured_product`` relies on (row 2 = (0, 0, 0, 1),
+    B[0, 0] = 0; every registered variant has it).  ``matrix(V0, T, N, p, out)`` and
+    ``tire_constants(V0, N, p, out)`` are a variant's generated kernels, C1
+    its entry ``c1_index`` of ``n_constants`` (``generated/<variant>/
+    floquet_kernels.load_polynomial`` binds them).
     """
     V0, T, N0, dN = row[0], row[1], row[2], row[3]
-    p = row[_ROW_HEAD:]
+    p = row[ROW_HEAD:]
     s = np.empty((3, 4, 4))
     c1 = np.empty(3)
-    constants = np.empty(len(_reduced.TIRE_CONSTANT_NAMES))
+    constants = np.empty(n_constants)
     for k in range(3):
         N = N0 + dN * (k - 1.0)
-        _reduced.matrix(V0, T, N, p, s[k])
-        _reduced.tire_constants(V0, N, p, constants)
-        c1[k] = constants[_C1_INDEX]
+        matrix(V0, T, N, p, s[k])
+        tire_constants(V0, N, p, constants)
+        c1[k] = constants[c1_index]
         for j in range(4):
             s[k, 1, j] *= c1[k]
     for i in range(4):
@@ -328,11 +284,15 @@ def _load_polynomial(row, m, d):
             m[2, i, j] = 0.5 * (s[2, i, j] + s[0, i, j]) - s[1, i, j]
     d[0] = c1[1]
     d[1] = 0.5 * (c1[2] - c1[0])
+    for k in range(3):
+        if (s[k, 0, 0] != 0.0 or s[k, 2, 0] != 0.0 or s[k, 2, 1] != 0.0 or s[k, 2, 2] != 0.0
+                or s[k, 2, 3] != 1.0):
+            return np.inf
     misfit = 0.0
     exact = np.empty((4, 4))
     fit = np.empty((4, 4))
     for u in (-0.5, 0.5):
-        _reduced.matrix(V0, T, N0 + dN * u, p, exact)
+        matrix(V0, T, N0 + dN * u, p, exact)
         _load_matrix(u, m[0], m[1], m[2], d[0], d[1], fit)
         for i in range(4):
             scale = 0.0
@@ -346,7 +306,7 @@ def _load_polynomial(row, m, d):
 
 @numba.njit(inline="always")
 def _load_matrix(u, m0, m1, m2, d0, d1, out):
-    """[B] at u = cos(omega t) from ``_load_polynomial`` (16 x 2 FMA, one division)."""
+    """[B] at u = cos(omega t) from ``fit_load_polynomial`` (16 x 2 FMA, one division)."""
     for i in range(4):
         for j in range(4):
             out[i, j] = m0[i, j] + u * (m1[i, j] + u * m2[i, j])
@@ -427,7 +387,7 @@ def _rk4_nested(omega, m, d, n_fine):
 
 @numba.njit(cache=True, error_model="numpy")
 def _magnus_load(omega, m, d, ratio, n_steps):
-    """Gauss-Magnus monodromy (balanced) with [B] from ``_load_polynomial``:
+    """Gauss-Magnus monodromy (balanced) with [B] from ``fit_load_polynomial``:
     (E_max, log_det = sum ln|det Phi_k|)."""
     m0, m1, m2 = m[0].copy(), m[1].copy(), m[2].copy()
     d0, d1 = d[0], d[1]
@@ -448,16 +408,18 @@ def _magnus_load(omega, m, d, ratio, n_steps):
     return math.log(quartic_radius(w)) / period, math.log(mantissa) + exponent * _LN2
 
 
-@numba.njit(cache=True)
-def _switched_point(row, e_tol, max_steps):
+@numba.njit(inline="always")
+def switched_point(shimmy_matrix, load_polynomial, row, e_tol, max_steps):
     """(E_max, error estimate, fine steps, method 0 RK4 / 1 Magnus,
     Liouville error or NaN, status) of one point of Eq. 24 (see the module
-    docstring, "The switched kernel")."""
+    docstring, "The switched kernel").  ``shimmy_matrix(t, row, out)`` and
+    ``load_polynomial(row, m, d)`` (`fit_load_polynomial`) are a variant's
+    (``generated/<variant>/floquet_kernels.py``, which binds them)."""
     omega = row[4]
     period = 2.0 * math.pi / omega
     m = np.empty((3, 4, 4))
     d = np.empty(2)
-    if not _load_polynomial(row, m, d) <= _STRUCTURE_RTOL:
+    if not load_polynomial(row, m, d) <= _STRUCTURE_RTOL:
         return np.nan, np.nan, 0, 0, np.nan, SWITCHED_STRUCTURE
     # [B] depends on t through u = cos(omega t) only: the 8 equispaced times
     # of ``default_steps`` are the 5 loads u = cos(k pi / 4)
@@ -495,7 +457,7 @@ def _switched_point(row, e_tol, max_steps):
             if change / 15.0 <= e_tol and math.isfinite(fine):
                 liouville = np.nan
                 if period / n * rho <= MAX_H_RHO:
-                    trace = periodic_trace_integral(_shimmy_matrix, (row,), period, 4)
+                    trace = periodic_trace_integral(shimmy_matrix, (row,), period, 4)
                     liouville = abs(log_det - trace) / max(abs(trace), 1.0)
                 return fine + (fine - coarse) / 15.0, change / 15.0, n, 1, liouville, SWITCHED_OK
             coarse = fine
@@ -511,22 +473,6 @@ def _switched_point(row, e_tol, max_steps):
         grow = (estimate / (_RK4_TARGET * e_tol)) ** 0.25
         n = 2 * int(math.ceil(0.5 * n * min(max(grow, 1.1), 4.0)))
     return np.nan, np.nan, n, 0, np.nan, SWITCHED_NOT_CONVERGED
-
-
-@numba.njit(parallel=True, cache=True)
-def _shimmy_batch_switched(rows, e_tol, max_steps):
-    """``_switched_point`` for every row, in ``prange``."""
-    count = rows.shape[0]
-    e_max = np.empty(count)
-    estimate = np.empty(count)
-    steps = np.empty(count, dtype=np.int64)
-    method = np.empty(count, dtype=np.int64)
-    liouville = np.empty(count)
-    status = np.empty(count, dtype=np.int64)
-    for i in numba.prange(count):
-        (e_max[i], estimate[i], steps[i], method[i], liouville[i],
-         status[i]) = _switched_point(rows[i], e_tol, max_steps)
-    return e_max, estimate, steps, method, liouville, status
 
 
 def _shimmy_row(p, V0, T, N0, delta_N, omega):
@@ -579,12 +525,14 @@ class ShimmyExponents:
 
 def shimmy_exponents(params: Parameters, V0: float, T: float, delta_N: float,
                      omega: float, case: str = "A", *, e_tol: float = 1e-6,
-                     n_steps: int | None = None,
-                     liouville_tol: float = 1e-8) -> ShimmyExponents:
+                     n_steps: int | None = None, liouville_tol: float = 1e-8,
+                     model=None) -> ShimmyExponents:
     """Floquet exponents of Eq. 24 with N(t) = N0 + delta_N cos(omega t).
 
-    params : the model (``N0 = params.N0``; ``params.V0``, ``params.T`` are
-        not used, the point is ``V0`` (in/s), ``T`` (in)).
+    params : the parameters (``N0 = params.N0``; ``params.V0``, ``params.T``
+        are not used, the point is ``V0`` (in/s), ``T`` (in)).
+    model : the variant whose [B] is used (a `models.Model`; None: the
+        paper's), through its cached ``floquet_kernels.shimmy_matrix``.
     delta_N : load amplitude (lb); omega : its frequency (rad/s), period
         P = 2 pi / omega.  The phase of Eq. 30 only shifts the time origin,
         which leaves the multipliers unchanged, so it is not an argument.
@@ -599,19 +547,20 @@ def shimmy_exponents(params: Parameters, V0: float, T: float, delta_N: float,
     zero or below (``validity.check_shimmy_cycle``; mu1 changing sign is
     reported in ``mu1_zero``), ``ParameterError`` for a bad V0, omega or case.
     """
-    model = case_parameters(params, case)
+    model = models.resolve(model)
+    case_params = case_parameters(params, case)
     V0, T, delta_N, omega = (float(x) for x in (V0, T, delta_N, omega))
-    cycle = check_shimmy_cycle(model, V0, T, delta_N, omega, case)
-    row = _shimmy_row(model.vector(_P_NAMES), V0, T, model.N0, delta_N, omega)
+    cycle = check_shimmy_cycle(case_params, V0, T, delta_N, omega, case)
+    row = _shimmy_row(case_params.vector(model.reduced_model.PARAM_NAMES), V0, T,
+                      case_params.N0, delta_N, omega)
     period = 2.0 * math.pi / omega
     check = dict(liouville_tol=liouville_tol, on_liouville_failure="raise")
+    matrix = model.module("floquet_kernels").shimmy_matrix
     if n_steps is None:
-        result, change = converged_monodromy(_shimmy_matrix, period, e_tol, (row,),
-                                             dim=4, **check)
+        result, change = converged_monodromy(matrix, period, e_tol, (row,), dim=4, **check)
     else:
-        result, change = monodromy(_shimmy_matrix, period, int(n_steps), (row,),
-                                   dim=4, **check), None
-    return ShimmyExponents(V0=V0, T=T, N0=model.N0, delta_N=delta_N, omega=omega,
+        result, change = monodromy(matrix, period, int(n_steps), (row,), dim=4, **check), None
+    return ShimmyExponents(V0=V0, T=T, N0=case_params.N0, delta_N=delta_N, omega=omega,
                            case=case, e_max=result.e_max, exponents=result.exponents,
                            liouville_error=result.liouville_error,
                            n_steps=result.n_steps, e_change=change, floquet=result,
@@ -633,8 +582,11 @@ def _on_grid(value, V0, T, name):
 
 def floquet_points(params: Parameters, V0, T, delta_N, omega, case: str = "A", *,
                    e_tol: float = 1e-6, n_steps=None, liouville_tol: float = 1e-8,
-                   kernel: str = "magnus"):
+                   kernel: str = "magnus", model=None):
     """E_max (Eq. 31) at many points (V0_k, T_k, delta_N_k, omega_k), compiled, parallel.
+
+    model : the variant whose [B] is used (None: the paper's); its kernels
+        are ``generated/<variant>/floquet_kernels.py``, cached on disk.
 
     V0 (in/s), T (in), delta_N (lb), omega (rad/s) : arrays broadcast
         together (scalars allowed), or for delta_N and omega callables
@@ -646,8 +598,8 @@ def floquet_points(params: Parameters, V0, T, delta_N, omega, case: str = "A", *
         (int or array) overrides the rule.
 
     kernel : ``"magnus"`` (default, the figures' kernel): every point runs
-        ``batch_max_exponent`` (as its cached specialisation
-        ``_shimmy_batch_max_exponent``) with the generated matrix inside the
+        ``batch_max_exponent`` (as its cached specialisation, the variant's
+        ``floquet_kernels.batch_max_exponent``) with the generated matrix inside the
         compiled A, N(t) computed there from the point's row, and the
         Liouville check.  ``"switched"``: the switched kernel (module
         docstring), 4-6 times faster than ``"magnus"`` on the bench's
@@ -668,19 +620,21 @@ def floquet_points(params: Parameters, V0, T, delta_N, omega, case: str = "A", *
             raise ParameterError("n_steps cannot be given with kernel='switched' "
                                  "(it chooses its steps per point)")
         result = switched_points(params, V0, T, delta_N, omega, case, e_tol=e_tol,
-                                 liouville_tol=liouville_tol)
+                                 liouville_tol=liouville_tol, model=model)
         return result["e_max"], result["liouville_error"], result["n_steps"]
     if kernel != "magnus":
         raise ParameterError(f"kernel = {kernel!r} is not one of magnus, switched")
-    rows, shape = _point_rows(params, V0, T, delta_N, omega, case)
+    model = models.resolve(model)
+    kernels = model.module("floquet_kernels")
+    rows, shape = _point_rows(params, V0, T, delta_N, omega, case, model)
     periods = 2.0 * np.pi / rows[:, 4]
     if n_steps is None:
-        steps = _shimmy_batch_default_steps(rows, periods, float(e_tol))
+        steps = kernels.batch_default_steps(rows, periods, float(e_tol))
     else:
         steps = np.broadcast_to(np.asarray(n_steps, dtype=np.int64), shape).ravel().copy()
         if not np.all(steps >= 1):
             raise ParameterError("n_steps must be at least 1")
-    e_max, error = _shimmy_batch_max_exponent(rows, periods, steps)
+    e_max, error = kernels.batch_max_exponent(rows, periods, steps)
     worst = int(np.argmax(np.where(np.isfinite(error), error, np.inf)))
     if not error[worst] <= liouville_tol:
         raise LiouvilleError(
@@ -692,7 +646,8 @@ def floquet_points(params: Parameters, V0, T, delta_N, omega, case: str = "A", *
 
 _SWITCHED_FAILURES = {
     SWITCHED_NOT_CONVERGED: "E_max did not converge within max_steps RK4 steps",
-    SWITCHED_STRUCTURE: "[B] is not quadratic in N with row 2 over C1(N) (Eq. 22 changed?)",
+    SWITCHED_STRUCTURE: ("[B] is not quadratic in N with row 2 over C1(N), or lacks the zero "
+                         "pattern of Eq. 24 (psi' row, B[0, 0] = 0): use kernel='magnus'"),
     SWITCHED_NOT_FINITE: "the monodromy is not finite",
     SWITCHED_LIOUVILLE: "the Liouville check failed",
 }
@@ -700,10 +655,11 @@ _SWITCHED_FAILURES = {
 
 def switched_points(params: Parameters, V0, T, delta_N, omega, case: str = "A", *,
                     e_tol: float = 1e-6, liouville_tol: float = 1e-8,
-                    max_steps: int = 1 << 22) -> dict:
+                    max_steps: int = 1 << 22, model=None) -> dict:
     """E_max (Eq. 31) at many points with the switched kernel (module docstring).
 
-    Arguments as ``floquet_points``.  Every point is checked a posteriori:
+    Arguments as ``floquet_points`` (``model``: the variant, None the
+    paper's; its ``floquet_kernels.batch_switched``).  Every point is checked a posteriori:
     ``estimate`` <= ``e_tol`` (1/s) -- for RK4 points |E_h - E_2h| / 15 of
     the nested coarse run (the returned value is the Richardson value
     E_h + (E_h - E_2h) / 15, more accurate than the estimate says), for
@@ -718,9 +674,10 @@ def switched_points(params: Parameters, V0, T, delta_N, omega, case: str = "A", 
     first as ``floquet_points``, and ``RuntimeError`` naming the first point
     whose check could not be met (``max_steps`` fine RK4 steps).
     """
-    rows, shape = _point_rows(params, V0, T, delta_N, omega, case)
-    e_max, estimate, steps, method, liouville, status = _shimmy_batch_switched(
-        rows, float(e_tol), int(max_steps))
+    model = models.resolve(model)
+    rows, shape = _point_rows(params, V0, T, delta_N, omega, case, model)
+    e_max, estimate, steps, method, liouville, status = model.module(
+        "floquet_kernels").batch_switched(rows, float(e_tol), int(max_steps))
     checked = np.isfinite(liouville)
     status = np.where((status == SWITCHED_OK) & checked & ~(liouville <= liouville_tol),
                       SWITCHED_LIOUVILLE, status)
@@ -736,10 +693,11 @@ def switched_points(params: Parameters, V0, T, delta_N, omega, case: str = "A", 
             "liouville_error": liouville.reshape(shape)}
 
 
-def _point_rows(params, V0, T, delta_N, omega, case):
-    """(rows [V0, T, N0, delta_N, omega, *p] (m, k), broadcast shape) of
+def _point_rows(params, V0, T, delta_N, omega, case, model):
+    """(rows [V0, T, N0, delta_N, omega, *p] (m, k), p in ``model``'s
+    ``reduced_model.PARAM_NAMES`` order, broadcast shape) of
     ``floquet_points``' arguments, checked (``validity.check_shimmy_cycle``)."""
-    model = case_parameters(params, case)
+    case_params = case_parameters(params, case)
     arrays = [np.asarray(x, dtype=float) for x in (V0, T, delta_N, omega) if not callable(x)]
     try:
         shape = np.broadcast_shapes(*(a.shape for a in arrays))
@@ -750,17 +708,17 @@ def _point_rows(params, V0, T, delta_N, omega, case):
     T = np.broadcast_to(np.asarray(T, dtype=float), shape)
     dN = _on_grid(delta_N, V0, T, "delta_N")
     om = _on_grid(omega, V0, T, "omega")
-    warn_mu1_sign_change(check_shimmy_cycle(model, V0, T, dN, om, case), V0)
-    p = model.vector(_P_NAMES)
-    rows = np.empty((V0.size, _ROW_HEAD + p.size))
-    rows[:, 0], rows[:, 1], rows[:, 2] = V0.ravel(), T.ravel(), model.N0
-    rows[:, 3], rows[:, 4], rows[:, _ROW_HEAD:] = dN.ravel(), om.ravel(), p
+    warn_mu1_sign_change(check_shimmy_cycle(case_params, V0, T, dN, om, case), V0)
+    p = case_params.vector(model.reduced_model.PARAM_NAMES)
+    rows = np.empty((V0.size, ROW_HEAD + p.size))
+    rows[:, 0], rows[:, 1], rows[:, 2] = V0.ravel(), T.ravel(), case_params.N0
+    rows[:, 3], rows[:, 4], rows[:, ROW_HEAD:] = dN.ravel(), om.ravel(), p
     return rows, shape
 
 
 def floquet_map(params: Parameters, V0_grid, T_grid, delta_N, omega, case: str = "A",
                 *, e_tol: float = 1e-6, n_steps=None, liouville_tol: float = 1e-8,
-                kernel: str = "magnus"):
+                kernel: str = "magnus", model=None):
     """E_max (Eq. 31) over a (T, V0) grid: ``floquet_points`` on the mesh.
 
     V0_grid (in/s), T_grid (in) : 1-D grids.
@@ -768,13 +726,14 @@ def floquet_map(params: Parameters, V0_grid, T_grid, delta_N, omega, case: str =
         (len(T_grid), len(V0_grid)), or callables ``f(V0, T) -> float``
         (called once per point), e.g. ``omega = lambda V0, T: V0 / params.R_e``
         and ``delta_N`` from ``loads.normal_load`` (see ``source_load``).
-    case, e_tol, n_steps, liouville_tol, kernel : as for ``floquet_points``.
+    case, e_tol, n_steps, liouville_tol, kernel, model : as for ``floquet_points``.
 
     Returns an ``xarray.Dataset`` with dims (T, V0): ``E_max`` (1/s),
     ``liouville_error``, ``n_steps``, ``delta_N`` (lb), ``omega`` (rad/s),
     ``mu1_zero`` (lb: the load where mu1 of Eq. 22 changes sign inside the
     point's load cycle, NaN where it keeps its sign; such points also raise
-    a `validity.Mu1SignChange` warning).
+    a `validity.Mu1SignChange` warning); attributes include ``model_variant``,
+    the variant's name.
     """
     import xarray as xr
 
@@ -785,9 +744,10 @@ def floquet_map(params: Parameters, V0_grid, T_grid, delta_N, omega, case: str =
     V0, T = np.meshgrid(V0_grid, T_grid)
     dN = _on_grid(delta_N, V0, T, "delta_N")
     om = _on_grid(omega, V0, T, "omega")
+    model = models.resolve(model)
     e_max, error, steps = floquet_points(params, V0, T, dN, om, case, e_tol=e_tol,
                                          n_steps=n_steps, liouville_tol=liouville_tol,
-                                         kernel=kernel)
+                                         kernel=kernel, model=model)
     mu1_zero = check_shimmy_cycle(case_parameters(params, case), V0, T, dN, om, case).mu1_zero
     dims = ("T", "V0")
     return xr.Dataset(
@@ -801,14 +761,15 @@ def floquet_map(params: Parameters, V0_grid, T_grid, delta_N, omega, case: str =
          "omega": (dims, om, {"units": "rad/s"})},
         coords={"T": ("T", T_grid, {"units": "in"}), "V0": ("V0", V0_grid, {"units": "in/s"})},
         attrs={"case": case, "N0": params.N0, "e_tol": e_tol, "liouville_tol": liouville_tol,
-               "kernel": kernel})
+               "kernel": kernel, "model_variant": model.name})
 
 
-def source_load(params: Parameters, source: str):
+def source_load(params: Parameters, source: str, *, model=None):
     """``(delta_N, omega)`` callables of (V0, T) for ``floquet_map``: the
     steady load oscillation of an irregularity in ``params`` (Eq. 29-30,
     ``loads.normal_load(params.replace(V0=V0, T=T), source)``), e.g.
-    ``source="imbalance"`` with ``params.e1 = 0.25``.
+    ``source="imbalance"`` with ``params.e1 = 0.25``; ``model``: the
+    variant whose load harmonics are used (None: the paper's).
 
     The load depends on V0 only, so it is computed once per speed (a grid
     of n speeds costs n ``normal_load`` calls, whatever the number of
@@ -821,7 +782,7 @@ def source_load(params: Parameters, source: str):
     def load(V0, T):
         V0, T = float(V0), float(T)
         if V0 not in loads:
-            loads[V0] = normal_load(params.replace(V0=V0), source)
+            loads[V0] = normal_load(params.replace(V0=V0), source, model=model)
         if T not in trails:
             params.replace(T=T)
             trails.add(T)

@@ -50,7 +50,7 @@ import numpy as np
 
 from . import simulate as sim
 from .figures import figure, save_csv, write_atomically
-from .generated import full_model, reduced_model
+from . import models
 from .params import Parameters
 from .validity import check_speeds
 
@@ -109,11 +109,13 @@ def _checked_point(V0, T) -> tuple[float, float]:
     return V0, T
 
 
-def wobble_amplitudes(params: Parameters, V0: float, T: float) -> np.ndarray:
+def wobble_amplitudes(params: Parameters, V0: float, T: float, *, model=None) -> np.ndarray:
     """Complex amplitudes ``Y`` (4,) of the steady wobble shimmy per unit
     ``beta``: ``(Delta, psi_t, psi, psi') = beta Re(Y exp(-i omega_c t))``,
     ``omega_c = V0/R_e`` (Eq. 26), at speed V0 (in/s), trail T (in) and the
-    mean load ``params.N0`` (see the module docstring).  Raises
+    mean load ``params.N0`` (see the module docstring), from the generated
+    ``reduced_model.matrix_undropped`` and ``wobble_forcing`` of the variant
+    ``model`` (a `models.Model`; None: the paper's).  Raises
     `UnstableReferenceError` where the homogeneous system has an eigenvalue
     with a real part >= 0, ValueError for V0 <= 0 or a non-finite T, and
     `validity.OutOfDomainError` (a ValueError) for a tire constant of
@@ -121,11 +123,12 @@ def wobble_amplitudes(params: Parameters, V0: float, T: float) -> np.ndarray:
     """
     V0, T = _checked_point(V0, T)
     check_speeds(params, V0, V0, "V0")
-    p = params.vector(reduced_model.PARAM_NAMES)
+    reduced = models.resolve(model).reduced_model
+    p = params.vector(reduced.PARAM_NAMES)
     B = np.empty((4, 4))
     w = np.empty((4, 2))
-    reduced_model.matrix_undropped(V0, T, params.N0, p, B)
-    reduced_model.wobble_forcing(V0, T, params.N0, p, w)
+    reduced.matrix_undropped(V0, T, params.N0, p, B)
+    reduced.wobble_forcing(V0, T, params.N0, p, w)
     growth = np.linalg.eigvals(B).real.max()
     if not growth < 0:
         raise UnstableReferenceError(
@@ -136,19 +139,24 @@ def wobble_amplitudes(params: Parameters, V0: float, T: float) -> np.ndarray:
     return np.linalg.solve(B + 1j * omega_c * np.eye(4), -(w[:, 0] - 1j * w[:, 1]))
 
 
-def wobble_response(params: Parameters, V0: float, T: float) -> float:
+def wobble_response(params: Parameters, V0: float, T: float, *, model=None) -> float:
     """``|psi_ss| / beta`` (rad/rad) of the linear forced model at speed V0
-    (in/s) and trail T (in): Fig. 10's linear theory (`wobble_amplitudes`)."""
-    return float(abs(wobble_amplitudes(params, V0, T)[reduced_model.Y_NAMES.index("psi")]))
+    (in/s) and trail T (in): Fig. 10's linear theory (`wobble_amplitudes`,
+    for the variant ``model``; None: the paper's)."""
+    model = models.resolve(model)
+    amplitudes = wobble_amplitudes(params, V0, T, model=model)
+    return float(abs(amplitudes[model.reduced_model.Y_NAMES.index("psi")]))
 
 
-def slowest_decay_rate(params: Parameters) -> float:
+def slowest_decay_rate(params: Parameters, *, model=None) -> float:
     """``-max Re(lambda)`` (1/s) over the eigenvalues of the full model's
-    Jacobian at steady rolling of the perfect wheel at ``params`` (the two
-    neutral eigenvalues of ``theta``, ``theta'`` excluded); <= 0 when unstable."""
+    Jacobian (Eq. 21, the variant ``model``'s generated ``full_model``; None:
+    the paper's) at steady rolling of the perfect wheel at ``params``
+    (`simulate.steady_rolling`, theta' = -V0/R_e; the two neutral
+    eigenvalues of ``theta``, ``theta'`` excluded); <= 0 when unstable."""
+    full = models.resolve(model).full_model
     J = np.empty((8, 8))
-    full_model.jacobian(0.0, sim.steady_rolling(params),
-                        params.vector(full_model.PARAM_NAMES), J)
+    full.jacobian(0.0, sim.steady_rolling(params), params.vector(full.PARAM_NAMES), J)
     eigenvalues = np.linalg.eigvals(J)
     moving = eigenvalues[np.abs(eigenvalues) > _NEUTRAL * np.abs(eigenvalues).max()]
     return float(-moving.real.max())

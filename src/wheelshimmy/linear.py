@@ -2,7 +2,8 @@
 
 For the reference case (perfect wheel, flat road, constant normal load N0)
 the lateral motion obeys dY/dt = [B] Y, Y = (Delta, psi_t, psi, psi'),
-Eq. 24, with [B] taken from the derivation (`reduced_model.matrix`).  The
+Eq. 24, with [B] taken from the derivation (the model's generated
+``reduced_model.matrix``).  The
 paper states that at every point of the V0-T plane [B] has two real,
 negative eigenvalues and one complex-conjugate pair E_r +- i omega_s: the
 shimmy mode.  E_r (1/s) is its growth (> 0) or decay (< 0) rate and
@@ -25,6 +26,16 @@ the roots of the characteristic polynomial of [B]; `resonance_speed`
 solves Eq. 27 (wheel rotation rate = harmonic x shimmy frequency; speeds
 where [B] has no complex pair have no shimmy frequency and no resonance).
 
+Every function takes the model variant (``model``: a `models.Model`, or
+None for the paper's, `models.DEFAULT`; see `wheelshimmy.models`): its
+[B] is that variant's ``reduced_model.matrix``, linearised about steady
+rolling (friction-limited and unilateral contact give the paper's [B] below
+their thresholds; the rolling wheel adds the terms its ``reduced_model``
+docstrings name).  The grid kernel is compiled and cached per variant:
+`stability_row` is generic (the matrix function is an argument, inlined),
+bound to each variant's [B] in ``generated/<variant>/linear_kernels.py``
+(rendered from ``derivation/templates/linear_kernels.py.in``).
+
 Units: V0 in/s, T in, N lb, E_r 1/s, omega_s rad/s.
 """
 from __future__ import annotations
@@ -38,7 +49,7 @@ import numpy as np
 import xarray as xr
 from scipy.optimize import brentq
 
-from .generated import reduced_model
+from . import models
 from .numerics.quartic import characteristic_polynomial, roots_match, two_real_and_pair
 from .params import Parameters
 from .validity import check_speeds
@@ -180,32 +191,35 @@ def _check_grid(name: str, values, units: str, positive: bool = False) -> np.nda
 
 # -- one point: LAPACK ----------------------------------------------------------
 
-def _matrix(params: Parameters, V0: float, T: float) -> np.ndarray:
-    """[B] of Eq. 24 at (V0, T) and the mean load, after the domain checks."""
+def _matrix(params: Parameters, V0: float, T: float, model) -> np.ndarray:
+    """[B] of Eq. 24 of ``model`` at (V0, T) and the mean load, after the domain checks."""
     V0 = _check_speed("V0", V0)
     T = _real("T", T, "in")
     check_speeds(params, V0, V0, "V0")
+    reduced = models.resolve(model).reduced_model
     B = np.empty((4, 4))
-    reduced_model.matrix(V0, T, params.N0, params.vector(reduced_model.PARAM_NAMES), B)
+    reduced.matrix(V0, T, params.N0, params.vector(reduced.PARAM_NAMES), B)
     return B
 
 
-def eigenstability(params: Parameters, V0: float, T: float) -> Eigenstability:
+def eigenstability(params: Parameters, V0: float, T: float, *, model=None) -> Eigenstability:
     """Stability of the reference case at speed V0 (in/s) and trail T (in)
     from every eigenvalue of [B] (Eq. 24, LAPACK), whatever their structure
-    (``params.V0``, ``params.T`` are not used).  Raises ValueError for
+    (``params.V0``, ``params.T`` are not used), for the variant ``model``
+    (None: the paper's).  Raises ValueError for
     V0 <= 0, a non-finite T, or a tire constant of Eq. 22 <= 0 at (N0, V0)
     (`validity.OutOfDomainError`)."""
-    eigenvalues = np.linalg.eigvals(_matrix(params, V0, T))
+    eigenvalues = np.linalg.eigvals(_matrix(params, V0, T, model))
     E_max, instability = _classify(eigenvalues)
     return Eigenstability(float(V0), float(T), E_max, instability, eigenvalues)
 
 
-def shimmy_mode(params: Parameters, V0: float, T: float) -> ShimmyMode:
+def shimmy_mode(params: Parameters, V0: float, T: float, *, model=None) -> ShimmyMode:
     """The shimmy mode of the reference case at speed V0 (in/s) and trail
     T (in): the complex pair E_r +- i omega_s of [B] (Eq. 24) at the mean
     normal load ``params.N0`` (``params.V0`` and ``params.T`` are not used),
-    and E_max, the largest real part of all eigenvalues (the verdict).
+    and E_max, the largest real part of all eigenvalues (the verdict), for
+    the variant ``model`` (None: the paper's).
 
     The eigenvalues are LAPACK's (numpy.linalg.eigvals), which returns the
     real ones with an imaginary part of exactly zero.  Raises ValueError
@@ -216,7 +230,7 @@ def shimmy_mode(params: Parameters, V0: float, T: float) -> ShimmyMode:
     """
     V0 = _check_speed("V0", V0)
     T = _real("T", T, "in")
-    eigenvalues = np.linalg.eigvals(_matrix(params, V0, T))
+    eigenvalues = np.linalg.eigvals(_matrix(params, V0, T, model))
     real = np.sort(eigenvalues[eigenvalues.imag == 0].real)
     upper = eigenvalues[eigenvalues.imag > 0]
     if real.size != 2 or upper.size != 1:
@@ -270,35 +284,42 @@ def _point_stability(B, E_max, instability, E_r, omega_s):
     return ok
 
 
-@numba.njit(cache=True, parallel=True)
-def _stability_kernel(V0_grid, T_grid, N, p, E_r, omega_s, E_max, instability, ok):
-    """E_r, omega_s, E_max, instability (shape (T, V0)) of [B] (Eq. 24)
-    over the grid; ``ok`` is False (E_r, omega_s NaN) where [B] has not two
-    real eigenvalues and a complex pair."""
-    for j in numba.prange(T_grid.size):
-        B = np.empty((4, 4))
-        er, om, em = np.empty(1), np.empty(1), np.empty(1)
-        mode = np.empty(1, dtype=np.int8)
-        for i in range(V0_grid.size):
-            reduced_model.matrix(V0_grid[i], T_grid[j], N, p, B)
-            ok[j, i] = _point_stability(B, em, mode, er, om)
-            E_r[j, i], omega_s[j, i], E_max[j, i], instability[j, i] = er[0], om[0], em[0], mode[0]
+@numba.njit(inline="always")
+def stability_row(matrix, V0_grid, T, N, p, E_r, omega_s, E_max, instability, ok):
+    """E_r, omega_s, E_max, instability, ok (shape (V0,)) of [B] (Eq. 24)
+    along V0_grid (in/s) at trail T (in) and load N (lb), ``matrix(V0, T, N,
+    p, out)`` a compiled [B] (a variant's ``reduced_model.matrix``); ``ok``
+    is False (E_r, omega_s NaN) where [B] has not two real eigenvalues and a
+    complex pair.  Generic and inlined: ``generated/<variant>/linear_kernels.py``
+    binds it to each variant's [B] (``stability_kernel``, cached on disk)."""
+    B = np.empty((4, 4))
+    er, om, em = np.empty(1), np.empty(1), np.empty(1)
+    mode = np.empty(1, dtype=np.int8)
+    for i in range(V0_grid.size):
+        matrix(V0_grid[i], T, N, p, B)
+        ok[i] = _point_stability(B, em, mode, er, om)
+        E_r[i], omega_s[i], E_max[i], instability[i] = er[0], om[0], em[0], mode[0]
 
 
-def stability_grid(params: Parameters, V0_grid: np.ndarray, T_grid: np.ndarray) -> dict:
+def stability_grid(params: Parameters, V0_grid: np.ndarray, T_grid: np.ndarray, *,
+                   model=None) -> dict:
     """The arrays of `stability_map` (no checks): E_r, omega_s, E_max,
-    instability, ok on dims (T, V0)."""
+    instability, ok on dims (T, V0), for the variant ``model`` (None: the
+    paper's), by its compiled ``linear_kernels.stability_kernel``."""
+    model = models.resolve(model)
     shape = (T_grid.size, V0_grid.size)
     out = {"E_r": np.empty(shape), "omega_s": np.empty(shape), "E_max": np.empty(shape),
            "instability": np.empty(shape, dtype=np.int8), "ok": np.empty(shape, dtype=np.bool_)}
-    _stability_kernel(V0_grid, T_grid, params.N0, params.vector(reduced_model.PARAM_NAMES),
-                      out["E_r"], out["omega_s"], out["E_max"], out["instability"], out["ok"])
+    model.module("linear_kernels").stability_kernel(
+        V0_grid, T_grid, params.N0, params.vector(model.reduced_model.PARAM_NAMES),
+        out["E_r"], out["omega_s"], out["E_max"], out["instability"], out["ok"])
     return out
 
 
-def stability_map(params: Parameters, V0_grid, T_grid) -> xr.Dataset:
+def stability_map(params: Parameters, V0_grid, T_grid, *, model=None) -> xr.Dataset:
     """Stability of the reference case over the V0-T plane at the mean load
-    ``params.N0``: the data of Fig. 9.
+    ``params.N0``: the data of Fig. 9, for the variant ``model`` (None: the
+    paper's; its name is the attribute ``model_variant``).
 
     ``V0_grid`` (in/s, > 0) and ``T_grid`` (in) are 1-D, non-empty, finite
     and strictly increasing.  Returns a Dataset on dims (T, V0) with
@@ -315,7 +336,8 @@ def stability_map(params: Parameters, V0_grid, T_grid) -> xr.Dataset:
     V0_grid = _check_grid("V0_grid", V0_grid, "in/s", positive=True)
     T_grid = _check_grid("T_grid", T_grid, "in")
     check_speeds(params, float(V0_grid[0]), float(V0_grid[-1]), "V0_grid")
-    out = stability_grid(params, V0_grid, T_grid)
+    model = models.resolve(model)
+    out = stability_grid(params, V0_grid, T_grid, model=model)
     overflow = ~np.isfinite(out["E_max"])
     if overflow.any():
         j, i = np.argwhere(overflow)[0]
@@ -337,7 +359,7 @@ def stability_map(params: Parameters, V0_grid, T_grid) -> xr.Dataset:
         coords={"T": ("T", T_grid, {"units": "in", "long_name": "trail T (Eq. 25)"}),
                 "V0": ("V0", V0_grid, {"units": "in/s", "long_name": "forward speed V0"})},
         attrs={"N0": params.N0, "N0_units": "lb", "model": f"{params.perfect_case}, [B] of Eq. 24",
-               "parameter_set": params.header})
+               "model_variant": model.name, "parameter_set": params.header})
 
 
 # -- resonance: Eqs. 26-27 --------------------------------------------------------
@@ -347,11 +369,12 @@ _SCAN_POINTS = 256
 
 
 def resonance_speed(params: Parameters, T: float, harmonic: float = 1,
-                    V0_range: tuple[float, float] = (50.0, 3000.0)) -> float:
+                    V0_range: tuple[float, float] = (50.0, 3000.0), *, model=None) -> float:
     """The lowest speed V0 (in/s) in ``V0_range`` at which the wheel
     rotation rate omega_c = V0/R_e (Eq. 26) equals ``harmonic`` times the
     shimmy frequency: V0/R_e = harmonic * omega_s(V0, T) (Eq. 27), at trail
-    T (in) and the mean load ``params.N0``; R_e is ``params.R_e``.
+    T (in) and the mean load ``params.N0``; R_e is ``params.R_e``; omega_s
+    is that of the variant ``model`` (None: the paper's).
 
     The range is scanned at 256 speeds for the first sign change of
     V0/R_e - harmonic * omega_s, which is then refined by Brent's method
@@ -371,7 +394,7 @@ def resonance_speed(params: Parameters, T: float, harmonic: float = 1,
     if not low < high:
         raise ValueError(f"V0_range = ({low!r}, {high!r}) in/s is empty: must have low < high")
     speeds = np.linspace(low, high, _SCAN_POINTS)
-    omega_s = stability_map(params, speeds, [T])["omega_s"].values[0]
+    omega_s = stability_map(params, speeds, [T], model=model)["omega_s"].values[0]
     mismatch = speeds / params.R_e - harmonic * omega_s
     crossings = np.nonzero(np.sign(mismatch[:-1]) * np.sign(mismatch[1:]) <= 0)[0]
     if crossings.size == 0:
@@ -384,6 +407,6 @@ def resonance_speed(params: Parameters, T: float, harmonic: float = 1,
         return float(speeds[k])
 
     def equation(V0: float) -> float:
-        return V0 / params.R_e - harmonic * shimmy_mode(params, V0, T).omega_s
+        return V0 / params.R_e - harmonic * shimmy_mode(params, V0, T, model=model).omega_s
 
     return float(brentq(equation, speeds[k], speeds[k + 1], xtol=1e-10, rtol=1e-14))

@@ -1,6 +1,7 @@
 """Steady normal-load oscillations caused by the irregularities (Eqs. 28-30).
 
-The coefficients come from the generated ``wheelshimmy.generated.loads``: the
+The coefficients come from a variant's generated ``loads`` module (the paper's,
+``wheelshimmy.generated.paper.loads``, by default; see `wheelshimmy.models`): the
 eta equation of the derived model, linearised about static rest and solved by
 harmonic balance for each source (``derivation/loads.py``).  Under steady
 operation the load is (Eq. 30)
@@ -20,11 +21,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .generated import loads as _loads
+from . import models
 from .params import Parameters
 from .validity import check_load_cycle
 
-SOURCES = tuple(_loads.SOURCE_NAMES)
+SOURCES = tuple(models.get().loads.SOURCE_NAMES)
+"""The irregularities with a load oscillation (the same in every variant)."""
 
 
 @dataclass(frozen=True)
@@ -42,13 +44,15 @@ class NormalLoad:
         return self.N0 + self.delta_N * np.cos(self.omega * np.asarray(t) - self.phase)
 
 
-def normal_load(params: Parameters, source: str) -> NormalLoad:
+def normal_load(params: Parameters, source: str, *, model=None) -> NormalLoad:
     """Steady normal-load oscillation of one source (Eqs. 28-30).
 
     ``source`` is ``"imbalance"`` (uses e1, e2), ``"out_of_round"`` (e3) or
     ``"road"`` (delta_p, lam); the speed is ``params.V0``.  The amplitude is
     first order in the irregularity (harmonic balance of the linearised eta
     equation); the other sources' amplitudes in ``params`` are ignored.
+    ``model``: the variant whose generated ``loads`` module is used (a
+    `models.Model`; None: the paper's).
 
     The cycle N0 - |delta_N| <= N <= N0 + |delta_N| must lie in the validity
     domain (`validity.check_load_cycle`): ``LoadRangeError`` if N or a tire
@@ -59,11 +63,12 @@ def normal_load(params: Parameters, source: str) -> NormalLoad:
     if source not in SOURCES:
         raise ValueError(f"source = {source!r} is not one of {', '.join(SOURCES)}")
     i = SOURCES.index(source)
-    p = params.vector(_loads.PARAM_NAMES)
+    loads = models.resolve(model).loads
+    p = params.vector(loads.PARAM_NAMES)
     coefficients = np.empty((len(SOURCES), 2))
     omegas = np.empty(len(SOURCES))
-    _loads.harmonics(params.V0, p, coefficients)
-    _loads.frequencies(params.V0, p, omegas)
+    loads.harmonics(params.V0, p, coefficients)
+    loads.frequencies(params.V0, p, omegas)
     n_c, n_s = coefficients[i]
     delta_N = math.hypot(n_c, n_s)
     amplitude = {"imbalance": "e1, e2", "out_of_round": "e3", "road": "delta_p, lam"}[source]

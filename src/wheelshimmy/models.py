@@ -88,6 +88,20 @@ def _load(name: str) -> Model:
                  reduced_model=package.reduced_model, loads=package.loads)
 
 
+def resolve(model: Model | str | None = None) -> Model:
+    """The `Model` an analysis runs on: ``model`` itself, the registered
+    variant of that name, or the paper's (`DEFAULT`) for None.  Raises
+    `UnknownModelError` for an unknown name and TypeError for anything else."""
+    if model is None:
+        return get()
+    if isinstance(model, Model):
+        return model
+    if isinstance(model, str):
+        return get(model)
+    raise TypeError(f"model must be a wheelshimmy.models.Model, a variant name or None, "
+                    f"got {type(model).__name__}")
+
+
 def list() -> builtins.list:  # noqa: A001  (the registry's own name for it)
     """Every registered variant as a `Model`, the paper's first."""
     return [get(name) for name in names()]

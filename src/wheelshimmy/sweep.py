@@ -24,6 +24,14 @@ A sweep evaluates one *quantity* at every point of a grid:
     parallelism comes from the executor's workers; E_max and F_x are NaN
     where the orbit is not found or the Liouville check fails.
 
+Every quantity is computed for one model variant (``model``: a
+`models.Model` or a variant's name; None: the paper's): "shimmy" and
+"floquet" evaluate that variant's [B] through its compiled kernels;
+"orbit" needs the paper's model (`orbit` does not take a variant yet).
+The variant's name is part of the sweep's definition and digest (a store
+computed with another model is never resumed: `StaleStoreError`) and the
+Dataset's attribute ``model_variant``.
+
 Any other axis is a field of `Parameters` (``C_D``, ``N0``, ``K_s``, ...):
 each of its values is ``params.replace(field=value)``.  The dims of the
 result are the field axes in the order given, then the point axes.  A point
@@ -50,11 +58,9 @@ the kernels in parallel).  Otherwise any `concurrent.futures.Executor` (e.g.
 ``2 x workers`` chunks are in flight at a time, and each task runs the
 kernels on one numba thread, the executor providing the parallelism.  The
 task function `compute_chunk` is module level (it pickles by name) and the
-kernels are module-level numba functions: ``linear``'s are cached on disk
-(``cache=True``) and loaded once per worker process; ``floquet``'s batch
-kernels take the model as a function argument, which numba cannot cache,
-so each worker process compiles them once, at its first chunk (about 25 s
-on this machine), and reuses them for every later chunk.
+kernels are module-level numba functions of the variant's rendered modules
+(``generated/<variant>/linear_kernels.py``, ``floquet_kernels.py``), cached
+on disk (``cache=True``) and loaded once per worker process.
 
 Resuming
 --------
@@ -100,9 +106,8 @@ import numpy as np
 import xarray as xr
 from tqdm import tqdm
 
-from . import floquet, linear, orbit, validity
+from . import floquet, linear, models, orbit, validity
 from .figures import write_atomically
-from .generated import reduced_model
 from .params import FIELD_INFO, ParameterError, Parameters
 
 __all__ = ["QUANTITIES", "SweepDefinition", "SweepRun", "StaleStoreError", "compute_chunk",
@@ -174,7 +179,7 @@ def _shimmy_block(definition: SweepDefinition, params: Parameters, start: int, s
     values = {name: np.empty(stop - start, QUANTITIES["shimmy"].variables[name][0]) for name in names}
     offset = 0
     for j0, j1, i0, i1 in _rectangles(start, stop, V0.size):
-        out = linear.stability_grid(params, V0[i0:i1], T[j0:j1])
+        out = linear.stability_grid(params, V0[i0:i1], T[j0:j1], model=definition.model)
         n = out["E_r"].size
         for name in names[:4]:
             values[name][offset:offset + n] = out[name].ravel()
@@ -196,7 +201,8 @@ def _floquet_block(definition: SweepDefinition, params: Parameters, start: int, 
     with warnings.catch_warnings():           # recorded in mu1_zero instead
         warnings.simplefilter("ignore", validity.Mu1SignChange)
         e_max, error, steps = floquet.floquet_points(
-            params, V0, T, dN, omega, options["case"], e_tol=options["e_tol"], liouville_tol=np.inf)
+            params, V0, T, dN, omega, options["case"], e_tol=options["e_tol"], liouville_tol=np.inf,
+            model=definition.model)
     mu1_zero = validity.check_shimmy_cycle(floquet.case_parameters(params, options["case"]),
                                            V0, T, dN, omega, options["case"]).mu1_zero
     accurate = error <= options["liouville_tol"]
@@ -289,7 +295,8 @@ class SweepDefinition:
     """Everything that determines a sweep's numbers and its chunks: the
     quantity, the dims and their coordinates (field axes first, then the
     quantity's point axes), the parameters, the quantity's options and the
-    chunk size.  Built and validated by `define`; pickled with every task."""
+    chunk size, and the model variant's name (``model``).  Built and
+    validated by `define`; pickled with every task."""
 
     quantity: str
     dims: tuple[str, ...]
@@ -297,6 +304,12 @@ class SweepDefinition:
     params: Parameters
     options: tuple[tuple[str, object], ...]
     chunk_points: int
+    model_name: str = models.DEFAULT
+
+    @property
+    def model(self) -> models.Model:
+        """The model variant of the sweep (`wheelshimmy.models`)."""
+        return models.get(self.model_name)
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -341,7 +354,8 @@ class SweepDefinition:
         return {"format": STORE_FORMAT, "quantity": self.quantity, "dims": list(self.dims),
                 "coords": {d: c.tolist() for d, c in zip(self.dims, self.coords)},
                 "params": {name: getattr(self.params, name) for name in FIELD_INFO},
-                "options": self.option_dict, "chunk_points": self.chunk_points}
+                "options": self.option_dict, "chunk_points": self.chunk_points,
+                "model": self.model_name}
 
     @cached_property
     def digest(self) -> str:
@@ -373,7 +387,7 @@ def _axis(name: str, values) -> np.ndarray:
 
 
 def define(quantity: str, axes: dict, params: Parameters | None = None, *,
-           chunk_points: int | None = None, **options) -> SweepDefinition:
+           chunk_points: int | None = None, model=None, **options) -> SweepDefinition:
     """The validated `SweepDefinition` of a sweep (arguments as for `sweep`).
 
     Raises `ParameterError` (one line, naming the axis or field) for an
@@ -382,12 +396,19 @@ def define(quantity: str, axes: dict, params: Parameters | None = None, *,
     corners of the grid (the tire constants of Eq. 22 are linear in N and
     in V0), for a grid where the quantity is undefined: V0 <= 0 or C1 <= 0
     ("shimmy"; Eq. 20 divides by C1), omega <= 0 or N, C, C1, K1 <= 0 over
-    the load cycle ("floquet", as `floquet.floquet_points` checks again).
+    the load cycle ("floquet", as `floquet.floquet_points` checks again),
+    and for "orbit" with a model other than the paper's.  ``model``: a
+    `models.Model`, a variant's name or None (the paper's);
+    `models.UnknownModelError` for an unknown name.
     """
     if quantity not in QUANTITIES:
         raise ParameterError(f"unknown quantity {quantity!r} (known: {', '.join(QUANTITIES)})")
     spec = QUANTITIES[quantity]
     params = Parameters.paper() if params is None else params
+    model = models.resolve(model)
+    if quantity == "orbit" and model.name != models.DEFAULT:
+        raise ParameterError(f"quantity orbit is computed for the paper's model only "
+                             f"(orbit.orbit_exponents takes no variant), not {model.name!r}")
     for name in options:
         if name not in spec.options:
             known = ", ".join(spec.options) or "none"
@@ -421,7 +442,7 @@ def define(quantity: str, axes: dict, params: Parameters | None = None, *,
         raise ParameterError(f"chunk_points = {chunk_points!r} must be an integer >= 1")
     definition = SweepDefinition(
         quantity, dims, tuple(_axis(d, axes[d]) if d in fields else coords[d] for d in dims),
-        params, tuple(sorted(option_values.items())), int(chunk_points))
+        params, tuple(sorted(option_values.items())), int(chunk_points), model.name)
     _check_definition(definition)
     return definition
 
@@ -707,7 +728,8 @@ def _dataset(definition: SweepDefinition, values: dict) -> xr.Dataset:
             for name, (_, attrs) in spec.variables.items()}
     attrs = {"quantity": definition.quantity, "description": spec.description,
              "sweep_digest": definition.digest, "chunk_points": definition.chunk_points,
-             "parameters": definition.params.toml_text(), **definition.option_dict}
+             "parameters": definition.params.toml_text(), "model_variant": definition.model_name,
+             **definition.option_dict}
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
@@ -722,9 +744,9 @@ def _output_digest(path: Path) -> str | None:
 def run_sweep(quantity: str, axes: dict, params: Parameters | None = None, *,
               executor=None, chunk_points: int | None = None, out: str | os.PathLike | None = None,
               resume: bool = True, keep_chunks: bool = False, progress: bool | None = False,
-              **options) -> SweepRun:
+              model=None, **options) -> SweepRun:
     """`sweep`, returning a `SweepRun` (the Dataset and what the run did)."""
-    definition = define(quantity, axes, params, chunk_points=chunk_points, **options)
+    definition = define(quantity, axes, params, chunk_points=chunk_points, model=model, **options)
     spec = QUANTITIES[quantity]
     flat = {name: np.empty(definition.size, dtype) for name, (dtype, _) in spec.variables.items()}
 
@@ -773,7 +795,7 @@ def run_sweep(quantity: str, axes: dict, params: Parameters | None = None, *,
 def sweep(quantity: str, axes: dict, params: Parameters | None = None, *,
           executor=None, chunk_points: int | None = None, out: str | os.PathLike | None = None,
           resume: bool = True, keep_chunks: bool = False, progress: bool | None = False,
-          **options) -> xr.Dataset:
+          model=None, **options) -> xr.Dataset:
     """``quantity`` ("shimmy" or "floquet", see `QUANTITIES`) at every point
     of the grid ``axes`` (axis name -> values), as an xarray Dataset.
 
@@ -791,6 +813,9 @@ def sweep(quantity: str, axes: dict, params: Parameters | None = None, *,
         of the same sweep; False discards them.  keep_chunks : keep the
         store after writing ``out``.  progress : tqdm bar over chunks
         (None: only on a terminal).
+    model : the model variant (a `models.Model`, a variant's name, or None
+        for the paper's); in the digest (a store of another model is
+        refused) and in the attribute ``model_variant``.
     options : of the quantity: "floquet" takes ``case`` ("A"-"G", Fig. 14),
         ``e_tol`` (1/s) and ``liouville_tol``.
 
@@ -798,4 +823,5 @@ def sweep(quantity: str, axes: dict, params: Parameters | None = None, *,
     `StaleStoreError` when ``out.chunks/`` belongs to another sweep.
     """
     return run_sweep(quantity, axes, params, executor=executor, chunk_points=chunk_points, out=out,
-                     resume=resume, keep_chunks=keep_chunks, progress=progress, **options).dataset
+                     resume=resume, keep_chunks=keep_chunks, progress=progress, model=model,
+                     **options).dataset

@@ -632,7 +632,8 @@ def batch_default_steps(A, args, periods, dim, e_tol=1e-6):
     """``default_steps`` for each row of ``args`` (compiled ``A(t, row, out)``).
 
     Not cacheable (A is a function argument, compiled again per process);
-    ``floquet._shimmy_batch_default_steps`` is the cached form for Eq. 24.
+    the cached form for Eq. 24 is a variant's
+    ``floquet_kernels.batch_default_steps`` (``generated/<variant>/``).
     """
     m = args.shape[0]
     n_steps = np.empty(m, dtype=np.int64)
@@ -670,7 +671,8 @@ def batch_max_exponent(A, args, periods, n_steps, dim):
     ``liouville_error <= tol`` (the kernel cannot raise per point).
     Callable from njit code; points run in parallel (``numba.prange``).
     Not cacheable (A is a function argument, compiled again per process);
-    ``floquet._shimmy_batch_max_exponent`` is the cached form for Eq. 24.
+    the cached form for Eq. 24 is a variant's
+    ``floquet_kernels.batch_max_exponent`` (``generated/<variant>/``).
     """
     m = args.shape[0]
     e_max = np.empty(m)
