@@ -203,6 +203,32 @@ def test_a_different_sweep_does_not_reuse_the_store(tmp_path):
     assert_same(xr.load_dataset(out), sweep("shimmy", axes))
 
 
+def test_a_sweep_of_another_model_is_not_resumed(tmp_path):
+    """The model variant is part of the sweep's definition: the store of a
+    rolling-wheel sweep is refused for the paper's model and resumed for
+    the rolling one; the Dataset names its model and has the rolling [B]'s
+    numbers (`linear.stability_map`), not the paper's."""
+    from wheelshimmy import models
+    from wheelshimmy.linear import stability_map
+
+    out = tmp_path / "s.nc"
+    axes = {"V0": [100.0, 200.0, 300.0], "T": [1.0, 2.0]}
+    rolling = models.get("rolling")
+    run_sweep("shimmy", axes, chunk_points=2, out=out, keep_chunks=True, model=rolling)
+    out.unlink()                                  # as if killed before the output was written
+    with pytest.raises(StaleStoreError, match="different sweep"):
+        run_sweep("shimmy", axes, chunk_points=2, out=out)
+    resumed = run_sweep("shimmy", axes, chunk_points=2, out=out, model="rolling")
+    assert resumed.chunks_computed == 0
+    assert resumed.dataset.attrs["model_variant"] == "rolling"
+    expected = stability_map(PAPER, axes["V0"], axes["T"], model=rolling)
+    assert np.array_equal(resumed.dataset["E_r"].values, expected["E_r"].values)
+    paper = stability_map(PAPER, axes["V0"], axes["T"])
+    assert not np.array_equal(resumed.dataset["E_r"].values, paper["E_r"].values)
+    with pytest.raises(ParameterError, match="paper's model only"):
+        run_sweep("orbit", {"V0": [1000.0], "T": [4.0]}, model=rolling)
+
+
 def test_a_damaged_chunk_file_is_deleted_and_recomputed(tmp_path):
     out = tmp_path / "d.nc"
     axes = {"V0": [100.0, 200.0, 300.0], "T": [1.0, 2.0]}
