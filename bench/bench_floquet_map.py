@@ -94,10 +94,11 @@ def _baseline_point(p, V0, T, N0, delta_N, omega):
 
 def _kernel_flops(wheel, V0, T, delta_N, omega, n_steps):
     """Operations the compiled kernel executes at one point (see the module docstring)."""
-    from wheelshimmy import floquet as fq
-    from wheelshimmy.numerics import magnus
+    from wheelshimmy import models
     from wheelshimmy.generated import reduced_model
+    from wheelshimmy.numerics import magnus
 
+    kernels = models.get().module("floquet_kernels")
     a = _matrix_flops()
     p = wheel.vector(reduced_model.PARAM_NAMES)
     row = np.concatenate(([V0, T, wheel.N0, delta_N, omega], p))
@@ -105,7 +106,7 @@ def _kernel_flops(wheel, V0, T, delta_N, omega, n_steps):
 
     def A(t):
         out = np.empty((4, 4))
-        fq._shimmy_matrix(t, row, out)
+        kernels.shimmy_matrix(t, row, out)
         return out
 
     ratio = magnus.balance(np.array([A(k * period / 8) for k in range(8)]))
