@@ -22,7 +22,8 @@ constants of Eq. 22 > 0 at N0 and the speed).
 `shimmy_mode` evaluates one point with LAPACK (numpy.linalg.eigvals),
 `eigenstability` too, whatever the structure of the eigenvalues;
 `stability_map` evaluates a grid in a compiled, parallel kernel that finds
-the roots of the characteristic polynomial of [B]; `resonance_speed`
+the roots of the characteristic polynomial of [B] (`numerics.quartic`:
+Ferrari, checked by Vieta, LAPACK where that fails); `resonance_speed`
 solves Eq. 27 (wheel rotation rate = harmonic x shimmy frequency; speeds
 where [B] has no complex pair have no shimmy frequency and no resonance).
 
