@@ -131,22 +131,28 @@ def test_load_oscillation_is_the_same_in_every_variant():
 
 def test_a_fresh_process_loads_the_rolling_kernels_from_the_cache():
     """With a warm cache (this process compiles and saves it) a fresh process
-    runs ``stability_map(..., model=models.get("rolling"))`` without compiling:
-    numba's dispatcher reports a cache hit and no miss."""
-    linear.stability_map(PAPER, V0_GRID[:2], T_GRID[:2], model=models.get("rolling"))
+    runs ``stability_map(..., model=models.get("rolling"))`` and
+    ``shimmy_exponents`` without compiling: numba's dispatchers report a
+    cache hit and no miss."""
+    rolling = models.get("rolling")
+    linear.stability_map(PAPER, V0_GRID[:2], T_GRID[:2], model=rolling)
+    floquet.shimmy_exponents(PAPER, 1500.0, 6.0, 300.0, 120.0, model=rolling, n_steps=64)
     script = textwrap.dedent("""
         import numpy as np
-        from wheelshimmy import Parameters, linear, models
+        from wheelshimmy import Parameters, floquet, linear, models
         model = models.get("rolling")
         linear.stability_map(Parameters.paper(), np.array([500.0, 900.0]), np.array([3.0]),
                              model=model)
-        stats = model.module("linear_kernels").stability_kernel.stats
-        print(sum(stats.cache_hits.values()), sum(stats.cache_misses.values()))
+        floquet.shimmy_exponents(Parameters.paper(), 1000.0, 3.0, 200.0, 100.0, model=model,
+                                 n_steps=64)
+        for kernel in (model.module("linear_kernels").stability_kernel,
+                       model.module("floquet_kernels").monodromy):
+            stats = kernel.stats
+            print(sum(stats.cache_hits.values()), sum(stats.cache_misses.values()))
     """)
     run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                          timeout=300, check=True)
-    hits, misses = map(int, run.stdout.split())
-    assert hits == 1 and misses == 0
+    assert [line.split() for line in run.stdout.splitlines()] == [["1", "0"], ["1", "0"]]
 
 
 def test_forced_response_and_design_check_take_the_model():

@@ -555,11 +555,14 @@ def shimmy_exponents(params: Parameters, V0: float, T: float, delta_N: float,
                       case_params.N0, delta_N, omega)
     period = 2.0 * math.pi / omega
     check = dict(liouville_tol=liouville_tol, on_liouville_failure="raise")
-    matrix = model.module("floquet_kernels").shimmy_matrix
+    kernels = model.module("floquet_kernels")
+    check["compiled"] = (kernels.monodromy, kernels.default_steps)     # cached on disk
     if n_steps is None:
-        result, change = converged_monodromy(matrix, period, e_tol, (row,), dim=4, **check)
+        result, change = converged_monodromy(kernels.shimmy_matrix, period, e_tol, (row,), dim=4,
+                                             **check)
     else:
-        result, change = monodromy(matrix, period, int(n_steps), (row,), dim=4, **check), None
+        result, change = monodromy(kernels.shimmy_matrix, period, int(n_steps), (row,), dim=4,
+                                   **check), None
     return ShimmyExponents(V0=V0, T=T, N0=case_params.N0, delta_N=delta_N, omega=omega,
                            case=case, e_max=result.e_max, exponents=result.exponents,
                            liouville_error=result.liouville_error,

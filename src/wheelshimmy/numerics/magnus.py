@@ -799,13 +799,16 @@ def _as_sampler(A, args, dim):
     return evaluate, first.shape[0]
 
 
-def default_steps(A, period, args=(), dim=None, e_tol=1e-6):
+def default_steps(A, period, args=(), dim=None, e_tol=1e-6, *, compiled=None):
     """Default Magnus steps per period for an E_max accuracy ``e_tol`` (1/s).
 
     ``rho`` (1/s) is the largest spectral radius of A(t) over 8 equispaced
     times in one period P (s); the rule is ``steps_rule``.  It is an a-priori
     estimate: ``converged_monodromy`` verifies it by step doubling.
+    ``compiled``: see `monodromy`.
     """
+    if compiled is not None:
+        return int(compiled[1](*args, float(period), e_tol))
     evaluate, dim = _as_sampler(A, args, dim)
     if is_jitted(A):
         return int(default_steps_compiled(A, tuple(args), float(period), dim, e_tol))
@@ -824,7 +827,8 @@ def _trace_integral(evaluate, period):
 
 
 def monodromy(A, period, n_steps=None, args=(), *, dim=None, e_tol=1e-6,
-              max_steps=1 << 16, liouville_tol=1e-8, on_liouville_failure="raise"):
+              max_steps=1 << 16, liouville_tol=1e-8, on_liouville_failure="raise",
+              compiled=None):
     """Monodromy W(P) of ``x' = A(t) x`` by 4th-order Gauss-Magnus steps.
 
     A : periodic coefficient matrix (1/s) at time t (s), either a Python
@@ -845,6 +849,14 @@ def monodromy(A, period, n_steps=None, args=(), *, dim=None, e_tol=1e-6,
         the returned monodromy; on failure raise ``LiouvilleError``
         (``on_liouville_failure="raise"``) or warn with ``LiouvilleWarning``
         (``"warn"``).
+    compiled : for a compiled A, optionally the pair ``(propagate, steps)``
+        of module-level compiled functions bound to it --
+        ``propagate(*args, period, n_steps)`` = ``monodromy_compiled(A, args,
+        period, n_steps, dim)`` and ``steps(*args, period, e_tol)`` =
+        ``default_steps_compiled(A, args, period, dim, e_tol)`` -- which numba
+        caches on disk (e.g. a model variant's ``floquet_kernels.monodromy``
+        and ``default_steps``): the same numbers, without compiling the
+        integration for A in every process.
 
     Returns a ``FloquetResult``.  Raises ``FloatingPointError`` if W is not
     finite (A returned inf/NaN or the solution overflowed).
@@ -857,8 +869,8 @@ def monodromy(A, period, n_steps=None, args=(), *, dim=None, e_tol=1e-6,
     evaluate, dim = _as_sampler(A, args, dim)
     trace_integral = functools.cache(lambda: _trace_integral(evaluate, period))
     if n_steps is None:
-        n = default_steps(A, period, args, dim, e_tol)
-        coarse = _fixed_monodromy(A, evaluate, args, dim, period, n, trace_integral)
+        n = default_steps(A, period, args, dim, e_tol, compiled=compiled)
+        coarse = _fixed_monodromy(A, evaluate, args, dim, period, n, trace_integral, compiled)
         change = math.inf
         while True:
             if 2 * n > max_steps:
@@ -870,7 +882,7 @@ def monodromy(A, period, n_steps=None, args=(), *, dim=None, e_tol=1e-6,
                     ": two that coalesce mark a tongue edge, where E_max ~ sqrt(error of W) / P "
                     "is ill-conditioned); give n_steps or a larger e_tol")
             n *= 2
-            result = _fixed_monodromy(A, evaluate, args, dim, period, n, trace_integral)
+            result = _fixed_monodromy(A, evaluate, args, dim, period, n, trace_integral, compiled)
             change = abs(result.e_max - coarse.e_max)
             if change <= e_tol:
                 break
@@ -880,17 +892,19 @@ def monodromy(A, period, n_steps=None, args=(), *, dim=None, e_tol=1e-6,
         if n_steps < 1:
             raise ValueError(f"n_steps must be at least 1, got {n_steps!r}")
         result = _fixed_monodromy(A, evaluate, args, dim, period, int(n_steps),
-                                  trace_integral)
+                                  trace_integral, compiled)
     _check_liouville(result.liouville_error, liouville_tol, on_liouville_failure,
                      result.log_det, result.trace_integral, result.n_steps)
     return result
 
 
-def _fixed_monodromy(A, evaluate, args, dim, period, n_steps, trace_integral):
+def _fixed_monodromy(A, evaluate, args, dim, period, n_steps, trace_integral, compiled):
     """``FloquetResult`` with ``n_steps`` Magnus steps (Liouville not yet checked);
     ``trace_integral()`` returns int_0^P tr A dt (computed once, after W is
-    known to be finite)."""
-    if is_jitted(A):
+    known to be finite); ``compiled`` as for `monodromy`."""
+    if compiled is not None:
+        w, log_det, ratio = compiled[0](*args, float(period), n_steps)
+    elif is_jitted(A):
         w, log_det, ratio = monodromy_compiled(A, tuple(args), float(period), n_steps, dim)
     else:
         h = period / n_steps
@@ -932,7 +946,7 @@ def converged_monodromy(A, period, e_tol=1e-6, args=(), *, dim=None,
     ``(result, change)``: the finer result and that last change (a
     conservative error estimate; for the 4th-order method the error is
     about change / 15).  ``check`` goes to ``monodromy``
-    (``liouville_tol``, ``on_liouville_failure``).  Raises ``RuntimeError``
+    (``liouville_tol``, ``on_liouville_failure``, ``compiled``).  Raises ``RuntimeError``
     if ``max_steps`` is reached first.
     """
     result = monodromy(A, period, None, args, dim=dim, e_tol=e_tol, max_steps=max_steps,
