@@ -178,3 +178,12 @@ def test_forced_response_and_design_check_take_the_model():
     named = check.stability_margin(shifted, speeds, 4.0)
     assert ours.max_E_max == pytest.approx(named.max_E_max, rel=1e-8)
     assert ours.max_E_max != check.stability_margin(PAPER, speeds, 4.0).max_E_max
+
+
+def test_a_bad_model_is_refused_naming_it():
+    """An unknown variant name or something that is not a model is refused
+    before anything is computed."""
+    with pytest.raises(models.UnknownModelError, match="'tandem' is not a registered variant"):
+        linear.shimmy_mode(PAPER, 1000.0, 4.0, model="tandem")
+    with pytest.raises(TypeError, match="got int"):
+        floquet.floquet_points(PAPER, 1000.0, 4.0, 300.0, 120.0, model=3)
