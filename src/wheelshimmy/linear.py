@@ -2,7 +2,8 @@
 
 For the reference case (perfect wheel, flat road, constant normal load N0)
 the lateral motion obeys dY/dt = [B] Y, Y = (Delta, psi_t, psi, psi'),
-Eq. 24, with [B] taken from the derivation (`reduced_model.matrix`).  The
+Eq. 24, with [B] taken from the derivation (the model's generated
+``reduced_model.matrix``).  The
 paper states that at every point of the V0-T plane [B] has two real,
 negative eigenvalues and one complex-conjugate pair E_r +- i omega_s: the
 shimmy mode.  E_r (1/s) is its growth (> 0) or decay (< 0) rate and
@@ -21,9 +22,20 @@ constants of Eq. 22 > 0 at N0 and the speed).
 `shimmy_mode` evaluates one point with LAPACK (numpy.linalg.eigvals),
 `eigenstability` too, whatever the structure of the eigenvalues;
 `stability_map` evaluates a grid in a compiled, parallel kernel that finds
-the roots of the characteristic polynomial of [B]; `resonance_speed`
+the roots of the characteristic polynomial of [B] (`numerics.quartic`:
+Ferrari, checked by Vieta, LAPACK where that fails); `resonance_speed`
 solves Eq. 27 (wheel rotation rate = harmonic x shimmy frequency; speeds
 where [B] has no complex pair have no shimmy frequency and no resonance).
+
+Every function takes the model variant (``model``: a `models.Model`, or
+None for the paper's, `models.DEFAULT`; see `wheelshimmy.models`): its
+[B] is that variant's ``reduced_model.matrix``, linearised about steady
+rolling (friction-limited and unilateral contact give the paper's [B] below
+their thresholds; the rolling wheel adds the terms its ``reduced_model``
+docstrings name).  The grid kernel is compiled and cached per variant:
+`stability_row` is generic (the matrix function is an argument, inlined),
+bound to each variant's [B] in ``generated/<variant>/linear_kernels.py``
+(rendered from ``derivation/templates/linear_kernels.py.in``).
 
 Units: V0 in/s, T in, N lb, E_r 1/s, omega_s rad/s.
 """
@@ -38,7 +50,8 @@ import numpy as np
 import xarray as xr
 from scipy.optimize import brentq
 
-from .generated import reduced_model
+from . import models
+from .numerics.quartic import characteristic_polynomial, roots_match, two_real_and_pair
 from .params import Parameters
 from .validity import check_speeds
 
@@ -179,32 +192,35 @@ def _check_grid(name: str, values, units: str, positive: bool = False) -> np.nda
 
 # -- one point: LAPACK ----------------------------------------------------------
 
-def _matrix(params: Parameters, V0: float, T: float) -> np.ndarray:
-    """[B] of Eq. 24 at (V0, T) and the mean load, after the domain checks."""
+def _matrix(params: Parameters, V0: float, T: float, model) -> np.ndarray:
+    """[B] of Eq. 24 of ``model`` at (V0, T) and the mean load, after the domain checks."""
     V0 = _check_speed("V0", V0)
     T = _real("T", T, "in")
     check_speeds(params, V0, V0, "V0")
+    reduced = models.resolve(model).reduced_model
     B = np.empty((4, 4))
-    reduced_model.matrix(V0, T, params.N0, params.vector(reduced_model.PARAM_NAMES), B)
+    reduced.matrix(V0, T, params.N0, params.vector(reduced.PARAM_NAMES), B)
     return B
 
 
-def eigenstability(params: Parameters, V0: float, T: float) -> Eigenstability:
+def eigenstability(params: Parameters, V0: float, T: float, *, model=None) -> Eigenstability:
     """Stability of the reference case at speed V0 (in/s) and trail T (in)
     from every eigenvalue of [B] (Eq. 24, LAPACK), whatever their structure
-    (``params.V0``, ``params.T`` are not used).  Raises ValueError for
+    (``params.V0``, ``params.T`` are not used), for the variant ``model``
+    (None: the paper's).  Raises ValueError for
     V0 <= 0, a non-finite T, or a tire constant of Eq. 22 <= 0 at (N0, V0)
     (`validity.OutOfDomainError`)."""
-    eigenvalues = np.linalg.eigvals(_matrix(params, V0, T))
+    eigenvalues = np.linalg.eigvals(_matrix(params, V0, T, model))
     E_max, instability = _classify(eigenvalues)
     return Eigenstability(float(V0), float(T), E_max, instability, eigenvalues)
 
 
-def shimmy_mode(params: Parameters, V0: float, T: float) -> ShimmyMode:
+def shimmy_mode(params: Parameters, V0: float, T: float, *, model=None) -> ShimmyMode:
     """The shimmy mode of the reference case at speed V0 (in/s) and trail
     T (in): the complex pair E_r +- i omega_s of [B] (Eq. 24) at the mean
     normal load ``params.N0`` (``params.V0`` and ``params.T`` are not used),
-    and E_max, the largest real part of all eigenvalues (the verdict).
+    and E_max, the largest real part of all eigenvalues (the verdict), for
+    the variant ``model`` (None: the paper's).
 
     The eigenvalues are LAPACK's (numpy.linalg.eigvals), which returns the
     real ones with an imaginary part of exactly zero.  Raises ValueError
@@ -215,7 +231,7 @@ def shimmy_mode(params: Parameters, V0: float, T: float) -> ShimmyMode:
     """
     V0 = _check_speed("V0", V0)
     T = _real("T", T, "in")
-    eigenvalues = np.linalg.eigvals(_matrix(params, V0, T))
+    eigenvalues = np.linalg.eigvals(_matrix(params, V0, T, model))
     real = np.sort(eigenvalues[eigenvalues.imag == 0].real)
     upper = eigenvalues[eigenvalues.imag > 0]
     if real.size != 2 or upper.size != 1:
@@ -233,150 +249,6 @@ def shimmy_mode(params: Parameters, V0: float, T: float) -> ShimmyMode:
 # -- a grid: compiled roots of the characteristic polynomial -----------------------
 
 @numba.njit(cache=True)
-def _characteristic_polynomial(B):
-    """det(s I - B) = s^4 + c3 s^3 + c2 s^2 + c1 s + c0 of a 4 x 4 matrix:
-    the coefficients are (-1)^k times the sums of its principal k x k minors."""
-    c3 = -(B[0, 0] + B[1, 1] + B[2, 2] + B[3, 3])
-    c2 = 0.0
-    for i in range(4):
-        for j in range(i + 1, 4):
-            c2 += B[i, i] * B[j, j] - B[i, j] * B[j, i]
-    c1 = 0.0
-    for i in range(4):
-        for j in range(i + 1, 4):
-            for k in range(j + 1, 4):
-                c1 -= (B[i, i] * (B[j, j] * B[k, k] - B[j, k] * B[k, j])
-                       - B[i, j] * (B[j, i] * B[k, k] - B[j, k] * B[k, i])
-                       + B[i, k] * (B[j, i] * B[k, j] - B[j, j] * B[k, i]))
-    # det B by Laplace expansion in the 2 x 2 minors of rows (0, 1) and (2, 3)
-    s01 = B[0, 0] * B[1, 1] - B[0, 1] * B[1, 0]
-    s02 = B[0, 0] * B[1, 2] - B[0, 2] * B[1, 0]
-    s03 = B[0, 0] * B[1, 3] - B[0, 3] * B[1, 0]
-    s12 = B[0, 1] * B[1, 2] - B[0, 2] * B[1, 1]
-    s13 = B[0, 1] * B[1, 3] - B[0, 3] * B[1, 1]
-    s23 = B[0, 2] * B[1, 3] - B[0, 3] * B[1, 2]
-    t01 = B[2, 0] * B[3, 1] - B[2, 1] * B[3, 0]
-    t02 = B[2, 0] * B[3, 2] - B[2, 2] * B[3, 0]
-    t03 = B[2, 0] * B[3, 3] - B[2, 3] * B[3, 0]
-    t12 = B[2, 1] * B[3, 2] - B[2, 2] * B[3, 1]
-    t13 = B[2, 1] * B[3, 3] - B[2, 3] * B[3, 1]
-    t23 = B[2, 2] * B[3, 3] - B[2, 3] * B[3, 2]
-    c0 = s01 * t23 - s02 * t13 + s03 * t12 + s12 * t03 - s13 * t02 + s23 * t01
-    return c3, c2, c1, c0
-
-
-@numba.njit(cache=True)
-def _largest_cubic_root(b, c, d):
-    """The largest real root of u^3 + b u^2 + c u + d (Cardano's formula in
-    its cancellation-free form, or the trigonometric one for three real
-    roots), polished by Newton steps."""
-    p = c - b * b / 3.0
-    q = 2.0 * b * b * b / 27.0 - b * c / 3.0 + d
-    discriminant = 0.25 * q * q + p * p * p / 27.0
-    if discriminant > 0.0:
-        A = -math.copysign(1.0, q) * (0.5 * abs(q) + math.sqrt(discriminant)) ** (1.0 / 3.0)
-        t = A - p / (3.0 * A) if A != 0.0 else 0.0
-    elif p < 0.0:
-        cosine = max(-1.0, min(1.0, 1.5 * q / p * math.sqrt(-3.0 / p)))
-        t = 2.0 * math.sqrt(-p / 3.0) * math.cos(math.acos(cosine) / 3.0)
-    else:
-        t = 0.0
-    u = t - b / 3.0
-    for _ in range(4):
-        slope = (3.0 * u + 2.0 * b) * u + c
-        if slope == 0.0:
-            break
-        step = (((u + b) * u + c) * u + d) / slope
-        u -= step
-        if abs(step) <= 1e-15 * abs(u):
-            break
-    return u
-
-
-@numba.njit(cache=True)
-def _newton_quartic(c3, c2, c1, c0, s):
-    """Newton polish of a root s (real or complex: numba compiles one
-    version for each) of s^4 + c3 s^3 + c2 s^2 + c1 s + c0."""
-    for _ in range(4):
-        slope = ((4.0 * s + 3.0 * c3) * s + 2.0 * c2) * s + c1
-        if slope == 0.0:
-            break
-        step = ((((s + c3) * s + c2) * s + c1) * s + c0) / slope
-        s -= step
-        if abs(step) <= 1e-15 * abs(s):
-            break
-    return s
-
-
-@numba.njit(cache=True)
-def _quartic_shimmy_roots(c3, c2, c1, c0):
-    """Roots of s^4 + c3 s^3 + c2 s^2 + c1 s + c0 when they are two real
-    roots and one complex pair: (ok, r1, r2, E_r, omega_s), r1 <= r2,
-    omega_s > 0; ok is False for any other structure.
-
-    Ferrari: with s = y - c3/4 the depressed quartic y^4 + P y^2 + Q y + R
-    factors as (y^2 + a y + b)(y^2 - a y + g), a^2 the largest root of the
-    resolvent cubic u^3 + 2P u^2 + (P^2 - 4R) u - Q^2; one real quadratic
-    factor must have real roots and the other a complex pair.  Every root
-    is then polished by Newton steps on the quartic itself.
-    """
-    sq = c3 * c3
-    P = c2 - 0.375 * sq
-    Q = c1 - 0.5 * c3 * c2 + 0.125 * sq * c3
-    R = c0 - 0.25 * c3 * c1 + sq * c2 / 16.0 - 3.0 * sq * sq / 256.0
-    u = max(_largest_cubic_root(2.0 * P, P * P - 4.0 * R, -Q * Q), 0.0)
-    a = math.sqrt(u)
-    if a > 1e-9 * (math.sqrt(abs(P)) + math.sqrt(math.sqrt(abs(R)))):
-        b = 0.5 * (P + u - Q / a)
-        g = 0.5 * (P + u + Q / a)
-    else:  # biquadratic: (y^2 + b)(y^2 + g), b + g = P, b g = R
-        a = 0.0
-        discriminant = P * P - 4.0 * R
-        if discriminant < 0.0:
-            return False, 0.0, 0.0, 0.0, 0.0
-        b = 0.5 * (P - math.sqrt(discriminant))
-        g = 0.5 * (P + math.sqrt(discriminant))
-    # the factors in s: s^2 + a1 s + b1 and s^2 + a2 s + b2
-    a1 = 0.5 * c3 + a
-    b1 = sq / 16.0 + 0.25 * a * c3 + b
-    a2 = 0.5 * c3 - a
-    b2 = sq / 16.0 - 0.25 * a * c3 + g
-    d1 = a1 * a1 - 4.0 * b1
-    d2 = a2 * a2 - 4.0 * b2
-    if d1 >= 0.0 and d2 < 0.0:
-        a_real, b_real, d_real, a_pair, d_pair = a1, b1, d1, a2, d2
-    elif d2 >= 0.0 and d1 < 0.0:
-        a_real, b_real, d_real, a_pair, d_pair = a2, b2, d2, a1, d1
-    else:
-        return False, 0.0, 0.0, 0.0, 0.0
-    q = -0.5 * (a_real + math.copysign(math.sqrt(d_real), a_real))
-    r1 = _newton_quartic(c3, c2, c1, c0, q)
-    r2 = _newton_quartic(c3, c2, c1, c0, b_real / q if q != 0.0 else 0.0)
-    z = _newton_quartic(c3, c2, c1, c0, complex(-0.5 * a_pair, 0.5 * math.sqrt(-d_pair)))
-    if r1 > r2:
-        r1, r2 = r2, r1
-    return True, r1, r2, z.real, abs(z.imag)
-
-
-@numba.njit(cache=True)
-def _roots_match(c3, c2, c1, c0, r1, r2, E_r, omega_s, rtol=1e-6):
-    """Whether the roots r1, r2, E_r +- i omega_s give back the quartic's
-    coefficients (Vieta: the four elementary symmetric functions) to
-    ``rtol`` of the size of their terms."""
-    m2 = E_r * E_r + omega_s * omega_s
-    terms = ((-(r1 + r2 + 2.0 * E_r), c3, abs(r1) + abs(r2) + 2.0 * abs(E_r)),
-             (r1 * r2 + 2.0 * E_r * (r1 + r2) + m2, c2,
-              abs(r1 * r2) + 2.0 * abs(E_r) * (abs(r1) + abs(r2)) + m2),
-             (-(2.0 * E_r * r1 * r2 + (r1 + r2) * m2), c1,
-              2.0 * abs(E_r * r1 * r2) + (abs(r1) + abs(r2)) * m2),
-             (r1 * r2 * m2, c0, abs(r1 * r2) * m2))
-    for value, coefficient, size in terms:
-        if abs(value - coefficient) > rtol * max(size, abs(coefficient)):
-            return False
-    return True
-
-
-@numba.njit(cache=True)
 def _point_stability(B, E_max, instability, E_r, omega_s):
     """E_r, omega_s of the shimmy pair of [B] (Ferrari on its characteristic
     polynomial), E_max over all eigenvalues and the unstable mode (an
@@ -388,9 +260,9 @@ def _point_stability(B, E_max, instability, E_r, omega_s):
     if not np.isfinite(B).all():
         E_r[0], omega_s[0], E_max[0], instability[0] = np.nan, np.nan, np.nan, 0
         return False
-    c3, c2, c1, c0 = _characteristic_polynomial(B)
-    ok, r1, r2, er, om = _quartic_shimmy_roots(c3, c2, c1, c0)
-    if ok and not _roots_match(c3, c2, c1, c0, r1, r2, er, om):
+    c3, c2, c1, c0 = characteristic_polynomial(B)
+    ok, r1, r2, er, om = two_real_and_pair(c3, c2, c1, c0)
+    if ok and not roots_match(c3, c2, c1, c0, r1, r2, er, om):
         ok = False  # Ferrari lost the roots (eigenvalues ~1e12 apart, V0 -> 0): LAPACK
         z = np.linalg.eigvals(B.astype(np.complex128))
         tol = 1e-8 * np.abs(z).max()
@@ -413,35 +285,42 @@ def _point_stability(B, E_max, instability, E_r, omega_s):
     return ok
 
 
-@numba.njit(cache=True, parallel=True)
-def _stability_kernel(V0_grid, T_grid, N, p, E_r, omega_s, E_max, instability, ok):
-    """E_r, omega_s, E_max, instability (shape (T, V0)) of [B] (Eq. 24)
-    over the grid; ``ok`` is False (E_r, omega_s NaN) where [B] has not two
-    real eigenvalues and a complex pair."""
-    for j in numba.prange(T_grid.size):
-        B = np.empty((4, 4))
-        er, om, em = np.empty(1), np.empty(1), np.empty(1)
-        mode = np.empty(1, dtype=np.int8)
-        for i in range(V0_grid.size):
-            reduced_model.matrix(V0_grid[i], T_grid[j], N, p, B)
-            ok[j, i] = _point_stability(B, em, mode, er, om)
-            E_r[j, i], omega_s[j, i], E_max[j, i], instability[j, i] = er[0], om[0], em[0], mode[0]
+@numba.njit(inline="always")
+def stability_row(matrix, V0_grid, T, N, p, E_r, omega_s, E_max, instability, ok):
+    """E_r, omega_s, E_max, instability, ok (shape (V0,)) of [B] (Eq. 24)
+    along V0_grid (in/s) at trail T (in) and load N (lb), ``matrix(V0, T, N,
+    p, out)`` a compiled [B] (a variant's ``reduced_model.matrix``); ``ok``
+    is False (E_r, omega_s NaN) where [B] has not two real eigenvalues and a
+    complex pair.  Generic and inlined: ``generated/<variant>/linear_kernels.py``
+    binds it to each variant's [B] (``stability_kernel``, cached on disk)."""
+    B = np.empty((4, 4))
+    er, om, em = np.empty(1), np.empty(1), np.empty(1)
+    mode = np.empty(1, dtype=np.int8)
+    for i in range(V0_grid.size):
+        matrix(V0_grid[i], T, N, p, B)
+        ok[i] = _point_stability(B, em, mode, er, om)
+        E_r[i], omega_s[i], E_max[i], instability[i] = er[0], om[0], em[0], mode[0]
 
 
-def stability_grid(params: Parameters, V0_grid: np.ndarray, T_grid: np.ndarray) -> dict:
+def stability_grid(params: Parameters, V0_grid: np.ndarray, T_grid: np.ndarray, *,
+                   model=None) -> dict:
     """The arrays of `stability_map` (no checks): E_r, omega_s, E_max,
-    instability, ok on dims (T, V0)."""
+    instability, ok on dims (T, V0), for the variant ``model`` (None: the
+    paper's), by its compiled ``linear_kernels.stability_kernel``."""
+    model = models.resolve(model)
     shape = (T_grid.size, V0_grid.size)
     out = {"E_r": np.empty(shape), "omega_s": np.empty(shape), "E_max": np.empty(shape),
            "instability": np.empty(shape, dtype=np.int8), "ok": np.empty(shape, dtype=np.bool_)}
-    _stability_kernel(V0_grid, T_grid, params.N0, params.vector(reduced_model.PARAM_NAMES),
-                      out["E_r"], out["omega_s"], out["E_max"], out["instability"], out["ok"])
+    model.module("linear_kernels").stability_kernel(
+        V0_grid, T_grid, params.N0, params.vector(model.reduced_model.PARAM_NAMES),
+        out["E_r"], out["omega_s"], out["E_max"], out["instability"], out["ok"])
     return out
 
 
-def stability_map(params: Parameters, V0_grid, T_grid) -> xr.Dataset:
+def stability_map(params: Parameters, V0_grid, T_grid, *, model=None) -> xr.Dataset:
     """Stability of the reference case over the V0-T plane at the mean load
-    ``params.N0``: the data of Fig. 9.
+    ``params.N0``: the data of Fig. 9, for the variant ``model`` (None: the
+    paper's; its name is the attribute ``model_variant``).
 
     ``V0_grid`` (in/s, > 0) and ``T_grid`` (in) are 1-D, non-empty, finite
     and strictly increasing.  Returns a Dataset on dims (T, V0) with
@@ -458,7 +337,8 @@ def stability_map(params: Parameters, V0_grid, T_grid) -> xr.Dataset:
     V0_grid = _check_grid("V0_grid", V0_grid, "in/s", positive=True)
     T_grid = _check_grid("T_grid", T_grid, "in")
     check_speeds(params, float(V0_grid[0]), float(V0_grid[-1]), "V0_grid")
-    out = stability_grid(params, V0_grid, T_grid)
+    model = models.resolve(model)
+    out = stability_grid(params, V0_grid, T_grid, model=model)
     overflow = ~np.isfinite(out["E_max"])
     if overflow.any():
         j, i = np.argwhere(overflow)[0]
@@ -480,7 +360,7 @@ def stability_map(params: Parameters, V0_grid, T_grid) -> xr.Dataset:
         coords={"T": ("T", T_grid, {"units": "in", "long_name": "trail T (Eq. 25)"}),
                 "V0": ("V0", V0_grid, {"units": "in/s", "long_name": "forward speed V0"})},
         attrs={"N0": params.N0, "N0_units": "lb", "model": f"{params.perfect_case}, [B] of Eq. 24",
-               "parameter_set": params.header})
+               "model_variant": model.name, "parameter_set": params.header})
 
 
 # -- resonance: Eqs. 26-27 --------------------------------------------------------
@@ -490,11 +370,12 @@ _SCAN_POINTS = 256
 
 
 def resonance_speed(params: Parameters, T: float, harmonic: float = 1,
-                    V0_range: tuple[float, float] = (50.0, 3000.0)) -> float:
+                    V0_range: tuple[float, float] = (50.0, 3000.0), *, model=None) -> float:
     """The lowest speed V0 (in/s) in ``V0_range`` at which the wheel
     rotation rate omega_c = V0/R_e (Eq. 26) equals ``harmonic`` times the
     shimmy frequency: V0/R_e = harmonic * omega_s(V0, T) (Eq. 27), at trail
-    T (in) and the mean load ``params.N0``; R_e is ``params.R_e``.
+    T (in) and the mean load ``params.N0``; R_e is ``params.R_e``; omega_s
+    is that of the variant ``model`` (None: the paper's).
 
     The range is scanned at 256 speeds for the first sign change of
     V0/R_e - harmonic * omega_s, which is then refined by Brent's method
@@ -514,7 +395,7 @@ def resonance_speed(params: Parameters, T: float, harmonic: float = 1,
     if not low < high:
         raise ValueError(f"V0_range = ({low!r}, {high!r}) in/s is empty: must have low < high")
     speeds = np.linspace(low, high, _SCAN_POINTS)
-    omega_s = stability_map(params, speeds, [T])["omega_s"].values[0]
+    omega_s = stability_map(params, speeds, [T], model=model)["omega_s"].values[0]
     mismatch = speeds / params.R_e - harmonic * omega_s
     crossings = np.nonzero(np.sign(mismatch[:-1]) * np.sign(mismatch[1:]) <= 0)[0]
     if crossings.size == 0:
@@ -527,6 +408,6 @@ def resonance_speed(params: Parameters, T: float, harmonic: float = 1,
         return float(speeds[k])
 
     def equation(V0: float) -> float:
-        return V0 / params.R_e - harmonic * shimmy_mode(params, V0, T).omega_s
+        return V0 / params.R_e - harmonic * shimmy_mode(params, V0, T, model=model).omega_s
 
     return float(brentq(equation, speeds[k], speeds[k + 1], xtol=1e-10, rtol=1e-14))
