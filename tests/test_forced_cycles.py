@@ -138,7 +138,8 @@ def test_amplitude_map_finds_a_bistable_point_and_its_cycle_is_the_shooting_orbi
     params = Parameters.paper()
     # T = 4 in, V0 = 2400 in/s: just beyond the high-speed Hopf point, so
     # rolling is linearly stable, yet the large start settles on a cycle
-    ds = sweep.sweep("amplitude", {"T": [4.0], "V0": [2400.0]}, params)
+    ds = sweep.sweep("amplitude", {"T": [4.0], "V0": [2400.0]}, params, model="friction")
+    assert ds.attrs["model_variant"] == "friction"
     assert linear_growth(params, 2400.0, 4.0) < 0
     assert ds.bistable.item() == 1 and ds.amplitude_small.item() == 0
     amplitude = ds.amplitude.item()
@@ -146,7 +147,7 @@ def test_amplitude_map_finds_a_bistable_point_and_its_cycle_is_the_shooting_orbi
     # shooting on the autonomous 6-state system (hopf.RollingSystem, SciPy's
     # DOP853 flow) from the settled state: a stable orbit of that amplitude
     at = params.replace(T=4.0, V0=2400.0)
-    run = shimmy_map.settled_shimmy(at, shimmy_map.DEFAULTS["psi_large"])
+    run = shimmy_map.settled_shimmy(at, shimmy_map.DEFAULTS["psi_large"], model="friction")
     rs = hopf.RollingSystem(at, (), models.get("friction"))
     flow = cycles.ScipyFlow(rs.system, method="DOP853", rtol=1e-10, atol=1e-10)
     k = rs.states.index("psi")
@@ -161,7 +162,7 @@ def test_amplitude_map_finds_a_bistable_point_and_its_cycle_is_the_shooting_orbi
     # T = 5.6 in, V0 = 1000 in/s: beyond the Hopf point T = 5.5076 in even
     # the large start decays: the gear rolls straight
     assert linear_growth(params, 1000.0, 5.6) < 0
-    straight = shimmy_map.settled_shimmy(params.replace(T=5.6), 0.3)
+    straight = shimmy_map.settled_shimmy(params.replace(T=5.6), 0.3, model="friction")
     assert shimmy_map.OUTCOMES[straight.outcome] == "decayed"
 
 

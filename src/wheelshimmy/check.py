@@ -23,7 +23,7 @@ refined by a bounded scalar search between the neighbouring grid points,
 sign changes by Brent's method, both on `linear.eigenstability`.  Every
 speed must lie in the validity domain (C1 of Eq. 22 > 0 there:
 `validity.check_speeds`).  [B] is that of the model variant ``model``
-(`wheelshimmy.models`; None: the paper's) in every function below.
+(`wheelshimmy.models`; None: ``params.model``, the paper's by default) in every function below.
 
 The damper is found by doubling C_D from 1 in lb s until the margin holds,
 then by bisection (relative tolerance 1e-5); the value reported is rounded
@@ -267,8 +267,8 @@ def design_check(params: Parameters, speed_range: tuple[float, float] = (0.0, 30
     smallest stability margin and the smallest damper (module docstring).
     The road resonance is included when ``road_wavelength`` (in) is given,
     or when ``params.delta_p`` is not zero (then with ``params.lam``).
-    ``model``: the variant whose [B] is checked (None: the paper's)."""
-    model = models.resolve(model)
+    ``model``: the variant whose [B] is checked (None: ``params.model``, the paper's by default)."""
+    model = models.resolve(model, params)
     T = params.T if trail is None else float(trail)
     if not math.isfinite(T):
         raise ValueError(f"trail T = {T!r} in is not finite")

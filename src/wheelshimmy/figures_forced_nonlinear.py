@@ -152,7 +152,7 @@ def amplitude_map_figure(ds, params: Parameters, out_dir: Path) -> list[Path]:
     ax.plot([], [], "--", color="0.4", label="linear boundary E_max = 0 ([B], Fig. 9)")
     ax.set_xlabel("forward speed $V_0$ (in/s)")
     ax.set_ylabel("trail $T$ (in)")
-    ax.set_title(f"Shimmy amplitude, perfect wheel, model {ds.attrs.get('model', '')}")
+    ax.set_title(f"Shimmy amplitude, perfect wheel, model {ds.attrs.get('model_variant', '')}")
     ax.legend(fontsize=8, loc="upper right")
     png = out_dir / "amplitude_map.png"
     try:
@@ -161,7 +161,7 @@ def amplitude_map_figure(ds, params: Parameters, out_dir: Path) -> list[Path]:
         plt.close(fig)
     Tg, Vg = np.meshgrid(T, V0, indexing="ij")
     header = ("amplitude map: stable shimmy amplitude by simulation to steady state "
-              f"(shimmy_map), model {ds.attrs.get('model', '')}\n"
+              f"(shimmy_map), model {ds.attrs.get('model_variant', '')}\n"
               "columns: T (in), V0 (in/s), amplitude from psi_large (rad), from psi_small "
               "(rad), bistable (1/0), outcome from psi_large ("
               + ", ".join(f"{k}: {o}" for k, o in enumerate(shimmy_map.OUTCOMES)) + ")")

@@ -547,7 +547,7 @@ def shimmy_exponents(params: Parameters, V0: float, T: float, delta_N: float,
     zero or below (``validity.check_shimmy_cycle``; mu1 changing sign is
     reported in ``mu1_zero``), ``ParameterError`` for a bad V0, omega or case.
     """
-    model = models.resolve(model)
+    model = models.resolve(model, params)
     case_params = case_parameters(params, case)
     V0, T, delta_N, omega = (float(x) for x in (V0, T, delta_N, omega))
     cycle = check_shimmy_cycle(case_params, V0, T, delta_N, omega, case)
@@ -588,7 +588,7 @@ def floquet_points(params: Parameters, V0, T, delta_N, omega, case: str = "A", *
                    kernel: str = "magnus", model=None):
     """E_max (Eq. 31) at many points (V0_k, T_k, delta_N_k, omega_k), compiled, parallel.
 
-    model : the variant whose [B] is used (None: the paper's); its kernels
+    model : the variant whose [B] is used (None: ``params.model``, the paper's by default); its kernels
         are ``generated/<variant>/floquet_kernels.py``, cached on disk.
 
     V0 (in/s), T (in), delta_N (lb), omega (rad/s) : arrays broadcast
@@ -627,7 +627,7 @@ def floquet_points(params: Parameters, V0, T, delta_N, omega, case: str = "A", *
         return result["e_max"], result["liouville_error"], result["n_steps"]
     if kernel != "magnus":
         raise ParameterError(f"kernel = {kernel!r} is not one of magnus, switched")
-    model = models.resolve(model)
+    model = models.resolve(model, params)
     kernels = model.module("floquet_kernels")
     rows, shape = _point_rows(params, V0, T, delta_N, omega, case, model)
     periods = 2.0 * np.pi / rows[:, 4]
@@ -677,7 +677,7 @@ def switched_points(params: Parameters, V0, T, delta_N, omega, case: str = "A", 
     first as ``floquet_points``, and ``RuntimeError`` naming the first point
     whose check could not be met (``max_steps`` fine RK4 steps).
     """
-    model = models.resolve(model)
+    model = models.resolve(model, params)
     rows, shape = _point_rows(params, V0, T, delta_N, omega, case, model)
     e_max, estimate, steps, method, liouville, status = model.module(
         "floquet_kernels").batch_switched(rows, float(e_tol), int(max_steps))
@@ -747,7 +747,7 @@ def floquet_map(params: Parameters, V0_grid, T_grid, delta_N, omega, case: str =
     V0, T = np.meshgrid(V0_grid, T_grid)
     dN = _on_grid(delta_N, V0, T, "delta_N")
     om = _on_grid(omega, V0, T, "omega")
-    model = models.resolve(model)
+    model = models.resolve(model, params)
     e_max, error, steps = floquet_points(params, V0, T, dN, om, case, e_tol=e_tol,
                                          n_steps=n_steps, liouville_tol=liouville_tol,
                                          kernel=kernel, model=model)
@@ -772,7 +772,7 @@ def source_load(params: Parameters, source: str, *, model=None):
     steady load oscillation of an irregularity in ``params`` (Eq. 29-30,
     ``loads.normal_load(params.replace(V0=V0, T=T), source)``), e.g.
     ``source="imbalance"`` with ``params.e1 = 0.25``; ``model``: the
-    variant whose load harmonics are used (None: the paper's).
+    variant whose load harmonics are used (None: ``params.model``, the paper's by default).
 
     The load depends on V0 only, so it is computed once per speed (a grid
     of n speeds costs n ``normal_load`` calls, whatever the number of

@@ -115,7 +115,7 @@ def wobble_amplitudes(params: Parameters, V0: float, T: float, *, model=None) ->
     ``omega_c = V0/R_e`` (Eq. 26), at speed V0 (in/s), trail T (in) and the
     mean load ``params.N0`` (see the module docstring), from the generated
     ``reduced_model.matrix_undropped`` and ``wobble_forcing`` of the variant
-    ``model`` (a `models.Model`; None: the paper's).  Raises
+    ``model`` (a `models.Model`; None: ``params.model``, the paper's by default).  Raises
     `UnstableReferenceError` where the homogeneous system has an eigenvalue
     with a real part >= 0, ValueError for V0 <= 0 or a non-finite T, and
     `validity.OutOfDomainError` (a ValueError) for a tire constant of
@@ -123,7 +123,7 @@ def wobble_amplitudes(params: Parameters, V0: float, T: float, *, model=None) ->
     """
     V0, T = _checked_point(V0, T)
     check_speeds(params, V0, V0, "V0")
-    reduced = models.resolve(model).reduced_model
+    reduced = models.resolve(model, params).reduced_model
     p = params.vector(reduced.PARAM_NAMES)
     B = np.empty((4, 4))
     w = np.empty((4, 2))
@@ -142,8 +142,8 @@ def wobble_amplitudes(params: Parameters, V0: float, T: float, *, model=None) ->
 def wobble_response(params: Parameters, V0: float, T: float, *, model=None) -> float:
     """``|psi_ss| / beta`` (rad/rad) of the linear forced model at speed V0
     (in/s) and trail T (in): Fig. 10's linear theory (`wobble_amplitudes`,
-    for the variant ``model``; None: the paper's)."""
-    model = models.resolve(model)
+    for the variant ``model``; None: ``params.model``, the paper's by default)."""
+    model = models.resolve(model, params)
     amplitudes = wobble_amplitudes(params, V0, T, model=model)
     return float(abs(amplitudes[model.reduced_model.Y_NAMES.index("psi")]))
 
@@ -154,7 +154,7 @@ def slowest_decay_rate(params: Parameters, *, model=None) -> float:
     the paper's) at steady rolling of the perfect wheel at ``params``
     (`simulate.steady_rolling`, theta' = -V0/R_e; the two neutral
     eigenvalues of ``theta``, ``theta'`` excluded); <= 0 when unstable."""
-    full = models.resolve(model).full_model
+    full = models.resolve(model, params).full_model
     J = np.empty((8, 8))
     full.jacobian(0.0, sim.steady_rolling(params), params.vector(full.PARAM_NAMES), J)
     eigenvalues = np.linalg.eigvals(J)
@@ -173,13 +173,13 @@ class _Run:
     t_eval: np.ndarray
 
 
-def _plan(params: Parameters, V0: float, T: float, beta: float) -> _Run:
+def _plan(params: Parameters, V0: float, T: float, beta: float, model=None) -> _Run:
     V0, T = _checked_point(V0, T)
     beta = float(beta)
     if not (math.isfinite(beta) and beta != 0):
         raise ValueError(f"beta = {beta!r} must be a finite, nonzero wobble (rad)")
     run_params = params.replace(V0=V0, T=T, beta=beta)
-    decay = slowest_decay_rate(params.replace(V0=V0, T=T))
+    decay = slowest_decay_rate(params.replace(V0=V0, T=T), model=model)
     if not decay > 0:
         raise UnstableReferenceError(
             f"V0 = {V0!r} in/s, T = {T!r} in: the full model is not stable at steady rolling "
@@ -208,15 +208,17 @@ def _steady_amplitude(result: sim.SimulationResult) -> float:
 
 def wobble_response_simulated(params: Parameters, V0: float, T: float,
                               beta: float = DEFAULT_BETA, *, rtol: float = sim.DEFAULT_RTOL,
-                              atol: float = sim.DEFAULT_ATOL) -> float:
-    """``|psi_ss| / beta`` from the full nonlinear model (Eq. 21) with wobble
-    ``beta`` (rad) at speed V0 (in/s) and trail T (in), started from steady
-    rolling (psi = 0) and run until the transients have decayed (see the
-    module docstring).  Raises `UnstableReferenceError` where steady rolling
-    is unstable."""
-    run = _plan(params, V0, T, beta)
+                              atol: float = sim.DEFAULT_ATOL, model=None) -> float:
+    """``|psi_ss| / beta`` from the full nonlinear model (Eq. 21) of the
+    variant ``model`` (None: ``params.model``, the paper's by default) with
+    wobble ``beta`` (rad) at speed V0 (in/s) and trail T (in), started from
+    steady rolling (psi = 0) and run until the transients have decayed (see
+    the module docstring).  Raises `UnstableReferenceError` where steady
+    rolling is unstable."""
+    run = _plan(params, V0, T, beta, model)
     x0 = sim.steady_rolling(run.params)
-    result = sim.simulate(run.params, run.t_end, x0, rtol=rtol, atol=atol, t_eval=run.t_eval)
+    result = sim.simulate(run.params, run.t_end, x0, rtol=rtol, atol=atol, t_eval=run.t_eval,
+                          model=model)
     return _steady_amplitude(result) / abs(run.params.beta)
 
 
@@ -235,16 +237,17 @@ class WobbleSweep:
 
 
 def wobble_sweep(params: Parameters, trails=TRAILS, speeds=None, *, beta: float = DEFAULT_BETA,
-                 progress: bool = True, chunk: int = 8) -> WobbleSweep:
+                 progress: bool = True, chunk: int = 8, model=None) -> WobbleSweep:
     """`wobble_response` and `wobble_response_simulated` at every (trail,
-    speed); the simulations run in parallel batches of ``chunk``
+    speed) of the variant ``model`` (None: ``params.model``, the paper's by
+    default); the simulations run in parallel batches of ``chunk``
     (`simulate.simulate_batch`) with a progress bar."""
     trails = np.atleast_1d(np.asarray(trails, dtype=float))
     speeds = (np.linspace(*V0_RANGE, SIMULATED_SPEEDS) if speeds is None
               else np.atleast_1d(np.asarray(speeds, dtype=float)))
     points = [(T, V0) for T in trails for V0 in speeds]
-    runs = [_plan(params, V0, T, beta) for T, V0 in points]
-    linear = np.array([wobble_response(params, V0, T) for T, V0 in points])
+    runs = [_plan(params, V0, T, beta, model) for T, V0 in points]
+    linear = np.array([wobble_response(params, V0, T, model=model) for T, V0 in points])
     simulated = np.empty(len(runs))
     order = np.argsort([-run.t_end for run in runs])     # long runs first: balanced batches
     from tqdm import tqdm
@@ -254,7 +257,7 @@ def wobble_sweep(params: Parameters, trails=TRAILS, speeds=None, *, beta: float 
             results = sim.simulate_batch(
                 [run.params for run in batch], [run.t_end for run in batch],
                 np.array([sim.steady_rolling(run.params) for run in batch]),
-                t_eval=np.array([run.t_eval for run in batch]))
+                t_eval=np.array([run.t_eval for run in batch]), model=model)
             for k, result in zip(order[start:start + chunk], results):
                 simulated[k] = _steady_amplitude(result) / abs(beta)
             bar.update(len(batch))

@@ -151,7 +151,7 @@ class ForcedSystem:
 
     def __init__(self, params: Parameters, names=("V0",), model=None,
                  state_scale: np.ndarray | None = None, forced: bool = True):
-        self.model = models.get(model) if isinstance(model, str) or model is None else model
+        self.model = models.resolve(model, params)
         self.kernels = self.model.full_model
         self.params, self.names = params, tuple(names)
         for name in self.names:

@@ -28,7 +28,7 @@ solves Eq. 27 (wheel rotation rate = harmonic x shimmy frequency; speeds
 where [B] has no complex pair have no shimmy frequency and no resonance).
 
 Every function takes the model variant (``model``: a `models.Model`, or
-None for the paper's, `models.DEFAULT`; see `wheelshimmy.models`): its
+None for ``params.model`` (the paper's, `models.DEFAULT`, by default); see `wheelshimmy.models`): its
 [B] is that variant's ``reduced_model.matrix``, linearised about steady
 rolling (friction-limited and unilateral contact give the paper's [B] below
 their thresholds; the rolling wheel adds the terms its ``reduced_model``
@@ -197,7 +197,7 @@ def _matrix(params: Parameters, V0: float, T: float, model) -> np.ndarray:
     V0 = _check_speed("V0", V0)
     T = _real("T", T, "in")
     check_speeds(params, V0, V0, "V0")
-    reduced = models.resolve(model).reduced_model
+    reduced = models.resolve(model, params).reduced_model
     B = np.empty((4, 4))
     reduced.matrix(V0, T, params.N0, params.vector(reduced.PARAM_NAMES), B)
     return B
@@ -207,7 +207,7 @@ def eigenstability(params: Parameters, V0: float, T: float, *, model=None) -> Ei
     """Stability of the reference case at speed V0 (in/s) and trail T (in)
     from every eigenvalue of [B] (Eq. 24, LAPACK), whatever their structure
     (``params.V0``, ``params.T`` are not used), for the variant ``model``
-    (None: the paper's).  Raises ValueError for
+    (None: ``params.model``, the paper's by default).  Raises ValueError for
     V0 <= 0, a non-finite T, or a tire constant of Eq. 22 <= 0 at (N0, V0)
     (`validity.OutOfDomainError`)."""
     eigenvalues = np.linalg.eigvals(_matrix(params, V0, T, model))
@@ -220,7 +220,7 @@ def shimmy_mode(params: Parameters, V0: float, T: float, *, model=None) -> Shimm
     T (in): the complex pair E_r +- i omega_s of [B] (Eq. 24) at the mean
     normal load ``params.N0`` (``params.V0`` and ``params.T`` are not used),
     and E_max, the largest real part of all eigenvalues (the verdict), for
-    the variant ``model`` (None: the paper's).
+    the variant ``model`` (None: ``params.model``, the paper's by default).
 
     The eigenvalues are LAPACK's (numpy.linalg.eigvals), which returns the
     real ones with an imaginary part of exactly zero.  Raises ValueError
@@ -307,7 +307,7 @@ def stability_grid(params: Parameters, V0_grid: np.ndarray, T_grid: np.ndarray, 
     """The arrays of `stability_map` (no checks): E_r, omega_s, E_max,
     instability, ok on dims (T, V0), for the variant ``model`` (None: the
     paper's), by its compiled ``linear_kernels.stability_kernel``."""
-    model = models.resolve(model)
+    model = models.resolve(model, params)
     shape = (T_grid.size, V0_grid.size)
     out = {"E_r": np.empty(shape), "omega_s": np.empty(shape), "E_max": np.empty(shape),
            "instability": np.empty(shape, dtype=np.int8), "ok": np.empty(shape, dtype=np.bool_)}
@@ -337,7 +337,7 @@ def stability_map(params: Parameters, V0_grid, T_grid, *, model=None) -> xr.Data
     V0_grid = _check_grid("V0_grid", V0_grid, "in/s", positive=True)
     T_grid = _check_grid("T_grid", T_grid, "in")
     check_speeds(params, float(V0_grid[0]), float(V0_grid[-1]), "V0_grid")
-    model = models.resolve(model)
+    model = models.resolve(model, params)
     out = stability_grid(params, V0_grid, T_grid, model=model)
     overflow = ~np.isfinite(out["E_max"])
     if overflow.any():
@@ -375,7 +375,7 @@ def resonance_speed(params: Parameters, T: float, harmonic: float = 1,
     rotation rate omega_c = V0/R_e (Eq. 26) equals ``harmonic`` times the
     shimmy frequency: V0/R_e = harmonic * omega_s(V0, T) (Eq. 27), at trail
     T (in) and the mean load ``params.N0``; R_e is ``params.R_e``; omega_s
-    is that of the variant ``model`` (None: the paper's).
+    is that of the variant ``model`` (None: ``params.model``, the paper's by default).
 
     The range is scanned at 256 speeds for the first sign change of
     V0/R_e - harmonic * omega_s, which is then refined by Brent's method

@@ -52,7 +52,7 @@ def normal_load(params: Parameters, source: str, *, model=None) -> NormalLoad:
     first order in the irregularity (harmonic balance of the linearised eta
     equation); the other sources' amplitudes in ``params`` are ignored.
     ``model``: the variant whose generated ``loads`` module is used (a
-    `models.Model`; None: the paper's).
+    `models.Model`; None: ``params.model``, the paper's by default).
 
     The cycle N0 - |delta_N| <= N <= N0 + |delta_N| must lie in the validity
     domain (`validity.check_load_cycle`): ``LoadRangeError`` if N or a tire
@@ -63,7 +63,7 @@ def normal_load(params: Parameters, source: str, *, model=None) -> NormalLoad:
     if source not in SOURCES:
         raise ValueError(f"source = {source!r} is not one of {', '.join(SOURCES)}")
     i = SOURCES.index(source)
-    loads = models.resolve(model).loads
+    loads = models.resolve(model, params).loads
     p = params.vector(loads.PARAM_NAMES)
     coefficients = np.empty((len(SOURCES), 2))
     omegas = np.empty(len(SOURCES))

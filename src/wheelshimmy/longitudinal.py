@@ -304,8 +304,9 @@ def windowed_growth_rates(result: SimulationResult, window: float, step: float |
 # -- the shimmy mode of [B]: vectors, adiabatic correction ---------------------------
 
 def _B(params: Parameters, V: float, T: float) -> np.ndarray:
-    """[B] of Eq. 24 (generated, the paper's) at speed V, trail T and load ``params.N0``."""
-    reduced_model = models.get().reduced_model
+    """[B] of Eq. 24 (generated, of the variant ``params.model``) at speed V,
+    trail T and load ``params.N0``."""
+    reduced_model = models.resolve(None, params).reduced_model
     B = np.empty((4, 4))
     reduced_model.matrix(float(V), float(T), params.N0, params.vector(reduced_model.PARAM_NAMES), B)
     return B
@@ -370,21 +371,14 @@ def wkb_rate_scale(params: Parameters, V, T: float, a: float, rel_step: float = 
 _ETA, _ETA_DOT = (models.get().full_model.STATE_NAMES.index(name) for name in ("eta", "eta_dot"))
 
 
-def _model(model) -> models.Model:
-    """``model`` (a `models.Model`, a registered name, or None: the paper's)."""
-    if model is None:
-        return models.get()
-    return model if isinstance(model, models.Model) else models.get(model)
-
-
 def accelerated_equilibrium(params: Parameters, a: float, *, model=None) -> tuple[np.ndarray, float]:
-    """Steady rolling of the full model of ``model`` (None: the paper's)
+    """Steady rolling of the full model of ``model`` (None: ``params.model``, the paper's by default)
     under the acceleration ``a`` (in/s^2): the suspension deflection at
     which ``eta'' = 0`` with the d'Alembert force on fork and wheel
     (Newton's method on the generated rhs and Jacobian, at ``t = 0`` and
     speed ``params.V0``).  Returns the state (8,) and the normal load N
     (lb) there; for ``a = 0`` it is `steady_rolling` and N0."""
-    full_model = _model(model).full_model
+    full_model = models.resolve(model, params).full_model
     q = params.replace(a=float(a))
     p = q.vector(full_model.PARAM_NAMES)
     x = steady_rolling(q, 0.0)
@@ -412,7 +406,7 @@ def quasi_static_mode(params: Parameters, V: float, T: float, a: float, *,
     [B]) and eigenvector (8,) scaled to ``psi = 1``, and the equilibrium
     state: ``(lam, vector, x_equilibrium)``; ``model`` as in
     `accelerated_equilibrium` ([B] is the paper's)."""
-    full_model = _model(model).full_model
+    full_model = models.resolve(model, params).full_model
     q = params.replace(V0=float(V), T=float(T), a=float(a))
     x, _ = accelerated_equilibrium(q, a, model=model)
     J = np.empty((8, 8))
@@ -515,8 +509,11 @@ def acceleration_run(params: Parameters, path: PlanePath, *, psi0: float = 1e-4,
     Raises `simulate.LeftDomainError` (with the partial run) when the motion
     leaves the model's validity domain on the way, `WindowError` when
     ``window`` holds fewer than two periods of the shimmy.  ``model``: the
-    variant simulated (a `models.Model` or a name; None: the paper's); the
-    reference E_r is the paper's [B] (Eq. 24) in every case."""
+    variant simulated (a `models.Model` or a name; None: ``params.model``,
+    the paper's by default); the reference E_r is that variant's [B]
+    (Eq. 24)."""
+    model = models.resolve(model, params)
+    params = params.replace(model=model.name)     # the helpers below read params.model
     for name in ("T", "V_start", "V_end", "a"):
         value = getattr(path, name)
         if not math.isfinite(value):
@@ -566,7 +563,7 @@ def acceleration_run(params: Parameters, path: PlanePath, *, psi0: float = 1e-4,
 # -- braking and traction ------------------------------------------------------------------
 
 def braking_effect(params: Parameters, V0_grid, T_grid,
-                   fractions=BRAKING_FRACTIONS) -> xr.Dataset:
+                   fractions=BRAKING_FRACTIONS, *, model=None) -> xr.Dataset:
     """The change of the shimmy growth rate E_r of [B] (Eq. 24) over the
     V0-T plane when a constant force ``F_x = fraction x N0`` acts at the
     contact point (braking < 0 < traction), relative to F_x = 0 (the
@@ -575,8 +572,17 @@ def braking_effect(params: Parameters, V0_grid, T_grid,
     Returns a Dataset with ``E_r_ref`` (T, V0), ``E_r`` and ``delta_E_r``
     (fraction, T, V0), in 1/s, with coordinates ``fraction``, ``F_x`` (lb),
     ``T`` and ``V0``.  Everything goes through `linear.stability_map`,
-    which evaluates the generated [B] with F_x in its parameter vector.
+    which evaluates the generated [B] with F_x in its parameter vector, of
+    the variant ``model`` (None: ``params.model``, the paper's by default).
+    A variant with the rolling wheel (spin = rolling) is refused with
+    ValueError: its F_x is the slip force, not a parameter; its brake is the
+    torque M_b.
     """
+    model = models.resolve(model, params)
+    if model.options.get("spin") == "rolling":
+        raise ValueError(f"the braking study prescribes F_x, which the model {model.name!r} "
+                         "derives from the tire's slip: give its brake torque M_b instead")
+    params = params.replace(model=model.name)
     fractions = np.asarray(fractions, dtype=float)
     if fractions.ndim != 1 or fractions.size == 0 or not np.all(np.isfinite(fractions)):
         raise ValueError(f"fractions must be a non-empty list of finite numbers, got {fractions!r}")
@@ -644,19 +650,22 @@ def braking_summary(ds: xr.Dataset, negligible: float = NEGLIGIBLE_RATE) -> list
     return out
 
 
-def braking_grid(params: Parameters, fractions=BRAKING_FRACTIONS) -> xr.Dataset:
+def braking_grid(params: Parameters, fractions=BRAKING_FRACTIONS, *, model=None) -> xr.Dataset:
     """`braking_effect` on the grid `BRAKING_V0` x `BRAKING_T`."""
-    return braking_effect(params, np.linspace(*BRAKING_V0), np.linspace(*BRAKING_T), fractions)
+    return braking_effect(params, np.linspace(*BRAKING_V0), np.linspace(*BRAKING_T), fractions,
+                          model=model)
 
 
-def critical_trail(params: Parameters, V0: float, T_range: tuple[float, float] = (0.0, 8.0)) -> float:
+def critical_trail(params: Parameters, V0: float, T_range: tuple[float, float] = (0.0, 8.0), *,
+                   model=None) -> float:
     """The trail (in) at which E_r = 0 at speed V0 (in/s): the stability
-    boundary of Fig. 9, unstable below and stable above; E_r must change
-    sign once from ``T_range[0]`` to ``T_range[1]`` (refined by Brent's method)."""
+    boundary of Fig. 9 of the variant ``model`` (None: ``params.model``),
+    unstable below and stable above; E_r must change sign once from
+    ``T_range[0]`` to ``T_range[1]`` (refined by Brent's method)."""
     low, high = T_range
 
     def E_r(T: float) -> float:
-        return shimmy_mode(params, V0, T).E_r
+        return shimmy_mode(params, V0, T, model=model).E_r
 
     if not (E_r(low) > 0 > E_r(high)):
         raise ValueError(f"E_r at V0 = {V0!r} in/s does not go from unstable at T = {low!r} in "
@@ -665,7 +674,7 @@ def critical_trail(params: Parameters, V0: float, T_range: tuple[float, float] =
 
 
 def standard_runs(params: Parameters, *, model=None) -> list[AccelerationRun]:
-    """`acceleration_run` of ``model`` (None: the paper's) along `TAKE_OFF` and `LANDING`."""
+    """`acceleration_run` of ``model`` (None: ``params.model``, the paper's by default) along `TAKE_OFF` and `LANDING`."""
     return [acceleration_run(params, path, model=model) for path in (TAKE_OFF, LANDING)]
 
 
@@ -771,8 +780,10 @@ def acceleration_report(params: Parameters, runs: list[AccelerationRun]) -> str:
     return "\n".join(lines)
 
 
-def braking_report(params: Parameters, ds: xr.Dataset) -> str:
-    """Markdown: the braking-traction part of "Results of ref. [15] reproduced"."""
+def braking_report(params: Parameters, ds: xr.Dataset, *, model=None) -> str:
+    """Markdown: the braking-traction part of "Results of ref. [15] reproduced"
+    (for the variant ``model``; None: ``params.model``, the paper's by default)."""
+    params = params.replace(model=models.resolve(model, params).name)
     summaries = braking_summary(ds)
     V0 = ds["V0"].values
     lines = ["### Braking and traction forces ([B] of Eq. 24 with B41 += F_x cos(nu)/I_psi)", "",

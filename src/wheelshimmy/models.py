@@ -88,12 +88,14 @@ def _load(name: str) -> Model:
                  reduced_model=package.reduced_model, loads=package.loads)
 
 
-def resolve(model: Model | str | None = None) -> Model:
+def resolve(model: Model | str | None = None, params=None) -> Model:
     """The `Model` an analysis runs on: ``model`` itself, the registered
-    variant of that name, or the paper's (`DEFAULT`) for None.  Raises
-    `UnknownModelError` for an unknown name and TypeError for anything else."""
+    variant of that name, or for None the model of the parameter set
+    ``params`` (its ``model`` field: a file's ``[model]`` table), or the
+    paper's (`DEFAULT`) without one.  Raises `UnknownModelError` for an
+    unknown name and TypeError for anything else."""
     if model is None:
-        return get()
+        return get(getattr(params, "model", DEFAULT))
     if isinstance(model, Model):
         return model
     if isinstance(model, str):

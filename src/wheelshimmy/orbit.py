@@ -163,7 +163,7 @@ def _start(z) -> np.ndarray:
 def rolling_orbit(params: Parameters, *, samples: int = SAMPLES, model=None) -> RollingOrbit:
     """The full model's periodic rolling orbit (psi = 0) and the F_x holding its spin.
 
-    ``model``: a `models.Model` or a registered name (None: the paper's).
+    ``model``: a `models.Model` or a registered name (None: ``params.model``, the paper's by default).
     Shooting over one wheel revolution (module docstring): unknowns eta, eta',
     theta' at theta = 0 and the contact-point force F_x; ``params.F_x`` is
     replaced.  For a model with spin = rolling the tire's slip force holds
@@ -178,8 +178,7 @@ def rolling_orbit(params: Parameters, *, samples: int = SAMPLES, model=None) -> 
     does not converge otherwise or the orbit leaves the symmetric subspace.
     """
     check_symmetric(params)
-    model = models.get() if model is None else (
-        model if isinstance(model, models.Model) else models.get(model))
+    model = models.resolve(model, params)
     try:
         return _shoot(params, samples, model)
     except RuntimeError:
@@ -281,7 +280,7 @@ def orbit_exponents(params: Parameters, *, e_tol: float = 1e-6,
 
     params : the wheel (V0, T and the irregularities e1, e3; e2 = beta =
         delta_p = 0).  orbit : a `rolling_orbit` of it, computed if not given
-        (of ``model``, a `models.Model` or a name; None: the paper's).
+        (of ``model``, a `models.Model` or a name; None: ``params.model``, the paper's by default).
     e_tol : E_max accuracy (1/s), by step doubling.
 
     Without irregularities the orbit is steady rolling and E_max is the

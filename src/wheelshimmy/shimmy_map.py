@@ -70,7 +70,7 @@ CHUNK_PERIODS = 10
 SAMPLES_PER_PERIOD = 64
 OUTCOMES = ("decayed", "cycle", "runaway", "not settled", "left domain")
 """Outcome codes 0..4 of one settled run (module docstring)."""
-DEFAULTS = {"model": "friction", "psi_small": 0.01, "psi_large": 0.3, "psi_bound": 1.0,
+DEFAULTS = {"psi_small": 0.01, "psi_large": 0.3, "psi_bound": 1.0,
             "floor": 1e-3, "tol": 1e-4, "t_max": 30.0}
 """The options of the sweep quantity ``amplitude`` and of `settled_shimmy`."""
 
@@ -89,14 +89,15 @@ class Settled:
     message: str = ""
 
 
-def settled_shimmy(params: Parameters, psi0: float, *, model=DEFAULTS["model"],
+def settled_shimmy(params: Parameters, psi0: float, *, model=None,
                    psi_bound=DEFAULTS["psi_bound"], floor=DEFAULTS["floor"],
                    tol=DEFAULTS["tol"], t_max=DEFAULTS["t_max"]) -> Settled:
     """Simulate the perfect wheel at ``params`` (its V0, T) from steady
-    rolling with ``psi = psi0`` (rad) to steady state (module docstring)."""
+    rolling with ``psi = psi0`` (rad) to steady state (module docstring), with the
+    variant ``model`` (a `models.Model` or a name; None: ``params.model``)."""
     system = ForcedSystem(params, (), model, state_scale=np.ones(6), forced=False)
     flow = CompiledForcedFlow(system, rtol=1e-8, atol=1e-10, psi_bound=psi_bound)
-    omega = linear.shimmy_mode(params, params.V0, params.T).omega_s
+    omega = linear.shimmy_mode(params, params.V0, params.T, model=system.model).omega_s
     piece = CHUNK_PERIODS * 2 * math.pi / omega
     m = CHUNK_PERIODS * SAMPLES_PER_PERIOD
     t_out = piece * np.arange(m) / m
@@ -133,7 +134,8 @@ def _amplitude_block(definition, params: Parameters, start: int, stop: int):
     point by point (`settled_shimmy` from the two starts)."""
     V0, T = definition.coord("V0"), definition.coord("T")
     options = definition.option_dict
-    kw = {k: options[k] for k in ("model", "psi_bound", "floor", "tol", "t_max")}
+    kw = {k: options[k] for k in ("psi_bound", "floor", "tol", "t_max")}
+    kw["model"] = definition.model
     n = stop - start
     values = {"amplitude": np.full(n, np.nan), "amplitude_small": np.full(n, np.nan),
               "outcome": np.zeros(n, np.int8), "outcome_small": np.zeros(n, np.int8),

@@ -176,15 +176,6 @@ _EVENT_CAPACITY = 256
 with more is repeated with room for all of them)."""
 
 
-def _model(model) -> models.Model:
-    """``model`` (None: the paper's) as a `models.Model`."""
-    if model is None:
-        return models.get()
-    if isinstance(model, models.Model):
-        return model
-    return models.get(model)
-
-
 def _vectors(params: Parameters, model: models.Model, check: bool = True):
     """The full model's parameter vector ``p`` and the events' ``q`` =
     ``[check, *reduced_model parameters]`` (``integrators`` docstring)."""
@@ -382,7 +373,7 @@ def simulate(params: Parameters, t_end: float, x0=None, *, model=None,
              max_step: float = math.inf, max_steps: int = 10_000_000,
              progress: bool = False) -> SimulationResult:
     """Integrate the full model (Eq. 21) of ``model`` (a `models.Model` or
-    a registered name; None: the paper's) from ``t = 0`` to ``t_end`` (s).
+    a registered name; None: ``params.model``, the paper's by default) from ``t = 0`` to ``t_end`` (s).
 
     ``x0`` (8,) defaults to steady rolling with ``psi = 0.01 rad``
     (`steady_rolling`).  Output samples: ``t_eval`` (increasing, within
@@ -408,7 +399,7 @@ def simulate(params: Parameters, t_end: float, x0=None, *, model=None,
     ``progress=True`` shows a progress bar (the run is done in pieces;
     radau5 only).
     """
-    model = _model(model)
+    model = models.resolve(model, params)
     x0 = steady_rolling(params, 0.01) if x0 is None else _checked_x0(x0)
     t_end = _checked_t_end(t_end)
     t_eval = _output_times(t_end, t_eval, n_out)
@@ -464,7 +455,7 @@ def simulate_batch(params_list, t_end, x0=None, *, t_eval, model=None,
                    rtol: float = DEFAULT_RTOL, atol=DEFAULT_ATOL, max_psi: float = 0.5,
                    max_step: float = math.inf,
                    max_steps: int = 10_000_000) -> list[SimulationResult]:
-    """`simulate` (method radau5) of ``model`` (None: the paper's) for each of
+    """`simulate` (method radau5) of ``model`` (None: ``params.model``, the paper's by default) for each of
     ``params_list``, in parallel (numba ``prange`` over the runs).
 
     ``t_end``: scalar or one per run; ``x0``: None (steady rolling with
@@ -472,11 +463,15 @@ def simulate_batch(params_list, t_end, x0=None, *, t_eval, model=None,
     row of output times per run, each within [0, t_end of that run].  Each
     run stops where it leaves the validity domain, as in `simulate`.
     """
-    model = _model(model)
     params_list = list(params_list)
     n = len(params_list)
     if n == 0:
         raise ValueError("params_list is empty: nothing to simulate")
+    others = {q.model for q in params_list} - {params_list[0].model}
+    if model is None and others:
+        raise ValueError(f"params_list mixes the models {params_list[0].model!r} and "
+                         f"{sorted(others)[0]!r}: give model=, or simulate each model apart")
+    model = models.resolve(model, params_list[0])
     t_end = np.broadcast_to(np.asarray(t_end, dtype=float), (n,)).copy()
     for value in t_end:
         _checked_t_end(value)
@@ -740,14 +735,14 @@ def domain_values(params: Parameters, t: float, x, *, model=None) -> dict[str, f
     ``tire_constants``); the model holds while all are > 0.  For a model
     with phases, N is reported as +1 (not checked: N = 0 is a phase change)
     and, off the ground, every quantity as +1 (checked only in contact)."""
-    g = _event_values(_model(model), params, t, x)
+    g = _event_values(models.resolve(model, params), params, t, x)
     return dict(zip(DOMAIN_QUANTITIES, (float(v) for v in g[:_N_DOMAIN])))
 
 
 def domain_exit(params: Parameters, t: float, x, quantity: str, *, model=None) -> DomainExit:
     """The `DomainExit` of ``quantity`` at (t, x): its value, the load and
     speed there and, for a tire constant, the load where it is zero."""
-    model = _model(model)
+    model = models.resolve(model, params)
     values = domain_values(params, t, x, model=model)
     N = float(_outputs(model, params, [t], np.atleast_2d(x))[0, model.full_model.OUTPUT_NAMES.index("N")])
     V = params.V0 + params.a * t

@@ -25,9 +25,9 @@ A sweep evaluates one *quantity* at every point of a grid:
     where the orbit is not found or the Liouville check fails.
 
 Every quantity is computed for one model variant (``model``: a
-`models.Model` or a variant's name; None: the paper's): "shimmy" and
-"floquet" evaluate that variant's [B] through its compiled kernels;
-"orbit" needs the paper's model (`orbit` does not take a variant yet).
+`models.Model` or a variant's name; None: ``params.model``, the paper's by
+default): "shimmy" and "floquet" evaluate that variant's [B] through its
+compiled kernels, "orbit" and "amplitude" simulate its full model.
 The variant's name is part of the sweep's definition and digest (a store
 computed with another model is never resumed: `StaleStoreError`) and the
 Dataset's attribute ``model_variant``.
@@ -230,7 +230,7 @@ def _orbit_block(definition: SweepDefinition, params: Parameters, start: int, st
         j, i = divmod(flat, V0.size)
         try:
             result = orbit.orbit_exponents(params.replace(V0=float(V0[i]), T=float(T[j])),
-                                           e_tol=e_tol)
+                                           e_tol=e_tol, model=definition.model)
         except (validity.LoadRangeError, RuntimeError, floquet.LiouvilleError,
                 FloatingPointError) as err:
             values["status"][k] = validity.status_of(err)
@@ -397,19 +397,16 @@ def define(quantity: str, axes: dict, params: Parameters | None = None, *,
     corners of the grid (the tire constants of Eq. 22 are linear in N and
     in V0), for a grid where the quantity is undefined: V0 <= 0 or C1 <= 0
     ("shimmy"; Eq. 20 divides by C1), omega <= 0 or N, C, C1, K1 <= 0 over
-    the load cycle ("floquet", as `floquet.floquet_points` checks again),
-    and for "orbit" with a model other than the paper's.  ``model``: a
-    `models.Model`, a variant's name or None (the paper's);
+    the load cycle ("floquet", as `floquet.floquet_points` checks again).
+    ``model``: a `models.Model`, a variant's name or None (``params.model``,
+    the paper's by default);
     `models.UnknownModelError` for an unknown name.
     """
     if quantity not in QUANTITIES:
         raise ParameterError(f"unknown quantity {quantity!r} (known: {', '.join(QUANTITIES)})")
     spec = QUANTITIES[quantity]
     params = Parameters.paper() if params is None else params
-    model = models.resolve(model)
-    if quantity == "orbit" and model.name != models.DEFAULT:
-        raise ParameterError(f"quantity orbit is computed for the paper's model only "
-                             f"(orbit.orbit_exponents takes no variant), not {model.name!r}")
+    model = models.resolve(model, params)
     for name in options:
         if name not in spec.options:
             known = ", ".join(spec.options) or "none"
