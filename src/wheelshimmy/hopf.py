@@ -101,6 +101,18 @@ def _kernels(model) -> ModuleType:
     return getattr(model, "full_model", model)
 
 
+def _flows(kernels) -> ModuleType:
+    """The rendered ``flows`` module (derivation/templates/flows.py.in) of the
+    variant whose ``full_model`` is ``kernels``."""
+    import importlib
+
+    package, _, leaf = getattr(kernels, "__name__", "").rpartition(".")
+    if leaf != "full_model" or not package:
+        raise ValueError(f"model {getattr(kernels, '__name__', kernels)!r} has no compiled "
+                         "flows (derivation/templates/flows.py.in renders them per variant)")
+    return importlib.import_module(f"{package}.flows")
+
+
 class RollingSystem:
     """The autonomous system of steady rolling with free fields ``names``.
 
@@ -204,6 +216,29 @@ class RollingSystem:
         if np.abs(values[1] - values[0]).max() > 1e-11 * np.abs(values[0]).max():
             raise ValueError(f"model {self.model_name} depends on the wheel angle theta "
                              "at these parameters: no steady rolling equilibrium")
+
+    def flow(self, rtol: float = 1e-11, atol: float | None = None, atol_phi: float | None = None):
+        """The compiled flow of this system (`numerics.variational.CompiledFlow`
+        over the variant's rendered ``flows`` module, Radau IIA on the state and
+        the variational equation): the `numerics.cycles` interface
+        ``flow(u0, s, T) -> (u(T), Phi(T))`` with ``.samples`` and ``.state``,
+        in this system's scaled parameters and time unit.  ``atol`` defaults to
+        ``rtol``, ``atol_phi`` to ``atol``.  ValueError for kernels that have no
+        rendered flows (a model given as a bare object)."""
+        from .numerics.variational import CompiledFlow
+
+        flows = _flows(self.kernels)
+        if tuple(flows.ROLLING_STATES) != self.states:
+            raise ValueError(f"model {self.model_name}: its flows' states {flows.ROLLING_STATES} "
+                             f"are not {self.states}")
+        atol = rtol if atol is None else atol
+
+        def vector(s):
+            par, p = self._at(s)
+            return np.append(p, -par.V0 / par.R_e), self.time_scale
+
+        return CompiledFlow(flows.rolling_flow, flows.rolling_states, vector, rtol=rtol,
+                            atol=atol, atol_phi=atol_phi)
 
     def rolling_guess(self) -> np.ndarray:
         """Straight rolling at the static suspension deflection: ``eta = eta0``."""
