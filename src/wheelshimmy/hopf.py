@@ -395,7 +395,7 @@ def stability_boundary(params: Parameters, V0_range=(50.0, 3000.0), T_range=(0.0
 
 
 def cycle_branch(point: ShimmyHopf, distance: float = 0.01, max_points: int = 10,
-                 rtol: float = 1e-11, **kw):
+                 rtol: float = 1e-11, flow=None, **kw):
     """The branch of cycles born at the Hopf point ``point``, by branch
     switching with the normal form and pseudo-arclength continuation of
     single shooting (`numerics.continuation.cycles_from_hopf`).
@@ -444,7 +444,10 @@ def cycle_branch(point: ShimmyHopf, distance: float = 0.01, max_points: int = 10
     h = point.point
     target = point.value * (1 + distance * point.cycle_side) / rs.scale[h.k]
     rho = math.sqrt(-h.dmu * (target - h.parameter) / (h.omega * h.l1))
-    flow = cycles.ScipyFlow(rs.system, method="DOP853", rtol=rtol, atol=rtol)
+    if flow is None:
+        flow = cycles.ScipyFlow(rs.system, method="DOP853", rtol=rtol, atol=rtol)
+    elif flow == "radau":
+        flow = rs.flow(rtol=rtol)
     branch = continuation.cycles_from_hopf(rs.system, flow, h, rho, measure=psi_amplitude,
                                            max_points=max_points, name=point.name, **kw)
     keep, reason = _inside_domain(rs, flow, branch)
@@ -455,7 +458,8 @@ def cycle_branch(point: ShimmyHopf, distance: float = 0.01, max_points: int = 10
                                                   "label")}
     cut["parameter"] = cut["parameter"] * rs.scale[h.k]
     return dataclasses.replace(branch, **cut, stop_reason=reason or branch.stop_reason,
-                               special=[sp for sp in branch.special if sp.index < keep])
+                               special=[dataclasses.replace(sp, parameter=sp.parameter * rs.scale[h.k])
+                                        for sp in branch.special if sp.index < keep])
 
 
 def _inside_domain(rs: RollingSystem, flow, branch, samples: int = 200) -> tuple[int, str]:
@@ -485,3 +489,133 @@ def _inside_domain(rs: RollingSystem, flow, branch, samples: int = 200) -> tuple
         except validity.LoadRangeError as err:
             return i, f"left the validity domain: {err}"
     return len(branch.parameter), ""
+
+
+def branch_dataset(point: ShimmyHopf, branch, flow, samples: int = 400):
+    """The cycle branch ``branch`` of `cycle_branch` (born at ``point``) as an
+    ``xarray.Dataset`` over ``point``, with per cycle the quantities an
+    engineer sizes a gear with, from ``samples`` states per period of
+    ``flow`` (the flow the branch was computed with) and the generated
+    ``outputs``, the extremes refined by the parabola through the
+    neighbours (`numerics.cycles.extremes`):
+
+    the free field (its units), ``period`` (s), ``frequency`` (Hz),
+    ``max_psi`` (rad, max |psi|), ``max_psi_dot`` (rad/s), ``max_F_t``
+    (lb, max |F_t|, the cornering force of Eq. 11 or its friction-limited
+    form), ``min_N`` and ``max_N`` (lb, the load cycle), ``damper_torque``
+    (in lb, the peak steering-damper torque C_D max |psi'|), the Floquet
+    multipliers (``multiplier_re``, ``multiplier_im``, decreasing modulus),
+    ``trivial_error`` (|mu_trivial - 1|), ``unstable`` (number of
+    non-trivial multipliers outside the unit circle), ``stable``, ``label``
+    ("" or the special point: fold, period-doubling, torus, value).
+    Attributes: the Hopf point (value, omega, l1, criticality), the special
+    points and the stop reason.
+    """
+    import xarray as xr
+
+    from .numerics import cycles
+
+    rs = point.system
+    k = point.point.k
+    psi, psi_dot = rs.states.index("psi"), rs.states.index("psi_dot")
+    names = rs.kernels.OUTPUT_NAMES
+    i_F, i_N = names.index("F_t"), names.index("N")
+    out = np.empty(len(names))
+    rows = []
+    for value, x0, period in zip(branch.parameter, branch.x0, branch.period):
+        s = rs.s0.copy()
+        s[k] = value / rs.scale[k]
+        par, p = rs._at(s)
+        u = flow.samples(x0, s, period, samples)
+        loads = np.empty((len(u), 2))
+        for j, uj in enumerate(u):
+            rs.kernels.outputs(0.0, rs.full_state(uj, s), p, out)
+            loads[j] = out[i_F], out[i_N]
+        lo, hi = cycles.extremes(np.column_stack([u[:, psi], u[:, psi_dot], loads]))
+        peak = np.maximum(np.abs(lo), np.abs(hi))
+        rows.append((period * rs.time_scale, peak[0], peak[1], peak[2], lo[3], hi[3],
+                     par.C_D * peak[1]))
+    rows = np.array(rows).reshape(-1, 7)
+    info = FIELD_INFO[point.name]
+    special = "; ".join(f"{sp.kind} at {point.name} = {sp.parameter:.10g} "
+                        f"{info.units} (max |psi| {sp.orbit.amplitude:.6g} rad)"
+                        for sp in branch.special)
+    point_vars = {
+        "period": (rows[:, 0], "s", "period of the cycle"),
+        "frequency": (1.0 / rows[:, 0], "Hz", "shimmy frequency"),
+        "max_psi": (rows[:, 1], "rad", "max |psi|, the steer amplitude"),
+        "max_psi_dot": (rows[:, 2], "rad/s", "max |psi'|"),
+        "max_F_t": (rows[:, 3], "lb", "max |F_t|, the lateral tire force"),
+        "min_N": (rows[:, 4], "lb", "least normal load along the cycle"),
+        "max_N": (rows[:, 5], "lb", "largest normal load along the cycle"),
+        "damper_torque": (rows[:, 6], "in lb", "peak steering-damper torque C_D max |psi'|"),
+        "trivial_error": (branch.trivial_error, "1", "|trivial multiplier - 1|"),
+        "unstable": (branch.unstable, "1", "non-trivial multipliers outside the unit circle"),
+        "stable": (branch.stable, "1", "the cycle is orbitally stable"),
+        "label": (branch.label.astype(str), "", "special point"),
+    }
+    data = {name: ("point", v, {"units": units, "long_name": long})
+            for name, (v, units, long) in point_vars.items()}
+    data["multiplier_re"] = (("point", "multiplier"), branch.multipliers.real)
+    data["multiplier_im"] = (("point", "multiplier"), branch.multipliers.imag)
+    data["x0"] = (("point", "state"), branch.x0, {"long_name": "a point of the cycle"})
+    return xr.Dataset(
+        data,
+        coords={point.name: ("point", np.asarray(branch.parameter, float),
+                             {"units": info.units, "long_name": point.name}),
+                "state": ("state", list(rs.states))},
+        attrs={"model": rs.model_name, "parameter": point.name,
+               "hopf_value": point.value, "hopf_omega": point.omega, "hopf_l1": point.l1,
+               "criticality": "supercritical" if point.supercritical else "subcritical",
+               "special_points": special, "stop_reason": branch.stop_reason,
+               "spin": "theta' = -V0/R_e held (Eq. 23)"})
+
+
+def long_simulation(system: RollingSystem, s, u0, t_end: float, dt: float = 2e-4,
+                    rtol: float = 1e-9, atol: float = 1e-11):
+    """A long simulation of the free 8-state model (Eq. 21, the spin free,
+    not held) at the scaled parameters ``s`` of ``system``, started at the
+    rolling system's state ``u0`` (theta = 0, theta' = -V0/R_e): the
+    independent check of the cycles.  The compiled Radau IIA of the
+    variant's rendered ``flows`` (``full_states``), states every ``dt``
+    seconds; returns ``(t, x)`` with ``x`` of shape (len(t), 8) in the
+    model's STATE_NAMES.  `numerics.equilibria.NoConvergence` if the
+    integration fails."""
+    from .numerics import radau
+
+    flows = _flows(system.kernels)
+    p = system._at(np.asarray(s, float))[1]
+    t = np.arange(0.0, t_end + 0.5 * dt, dt)
+    x = np.empty((len(t), len(system.kernels.STATE_NAMES)))
+    counts = np.zeros(radau.N_COUNTS, dtype=np.int64)
+    status = flows.full_states(p, system.full_state(u0, s), t, rtol, atol, 10_000_000, x, counts)
+    if status != radau.SUCCESS:
+        raise equilibria.NoConvergence(f"long_simulation: radau status {status} after "
+                                       f"{counts[radau.STEPS]} steps")
+    return t, x
+
+
+def oscillation(t, y, periods: int = 20) -> tuple[float, float]:
+    """The amplitude (max |y|) and the period of the oscillation ``y(t)``
+    over its last ``periods`` periods: the period from the upward zero
+    crossings (linear interpolation between samples), the amplitude from
+    the extremes of each of those periods refined by the parabola through
+    the neighbouring samples, their largest |value|.  ValueError if ``y``
+    crosses zero fewer than ``periods + 1`` times."""
+    up = np.flatnonzero((y[:-1] < 0) & (y[1:] >= 0))
+    if len(up) < periods + 1:
+        raise ValueError(f"oscillation: {len(up)} upward zero crossings, "
+                         f"fewer than {periods + 1}")
+    up = up[-(periods + 1):]
+    tc = t[up] - y[up] * (t[up + 1] - t[up]) / (y[up + 1] - y[up])
+    period = float((tc[-1] - tc[0]) / periods)
+    seg = y[up[0]:up[-1] + 2]
+
+    def refine(j):
+        a, b, c = seg[j - 1], seg[j], seg[j + 1]
+        den = a - 2 * b + c
+        return b if den == 0 else b - (c - a) ** 2 / (8 * den)
+
+    inner = np.abs(seg[1:-1])
+    j = int(np.argmax(inner)) + 1
+    return float(abs(refine(j))), period
