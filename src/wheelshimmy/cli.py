@@ -52,6 +52,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "wheelshimmy.report",
     "wheelshimmy.check",
     "wheelshimmy.tire_fit_cli",
+    "wheelshimmy.continue_cli",
 )
 """Modules that register further commands with `command` (or figures with
 `figures.figure`)."""

@@ -619,3 +619,27 @@ def oscillation(t, y, periods: int = 20) -> tuple[float, float]:
     inner = np.abs(seg[1:-1])
     j = int(np.argmax(inner)) + 1
     return float(abs(refine(j))), period
+
+
+def simulate_cycles(point: ShimmyHopf, data, indices, t_end: float = 6.0, periods: int = 20,
+                    offset: float = 1e-3) -> np.ndarray:
+    """Long simulations of the free 8-state model (`long_simulation`) started
+    near the cycles ``indices`` of the branch dataset ``data``
+    (`branch_dataset`): at the cycle's point moved away from steady rolling
+    by the fraction ``offset``, for ``t_end`` seconds.  Returns rows
+    (parameter, max |psi| (rad), period (s)) of the last ``periods``
+    periods (`oscillation`); for a stable cycle they must agree with the
+    branch (0.5 % is the issue's criterion)."""
+    rs = point.system
+    k = point.point.k
+    psi = rs.states.index("psi")
+    rows = []
+    for i in indices:
+        s = rs.s0.copy()
+        s[k] = float(data[point.name].values[i]) / rs.scale[k]
+        eq = equilibria.equilibrium(rs.system, rs.rolling_guess(), s)
+        u0 = data.x0.values[i]
+        t, x = long_simulation(rs, s, u0 + offset * (u0 - eq), t_end)
+        amplitude, period = oscillation(t, x[:, rs._keep[psi]], periods)
+        rows.append((s[k] * rs.scale[k], amplitude, period))
+    return np.array(rows).reshape(-1, 3)

@@ -1,0 +1,133 @@
+"""The bifurcation diagram of the shimmy cycles (issue 13, section 4): max
+|psi| of the limit cycles against the free parameter, from the branch
+datasets of `hopf.branch_dataset`.
+
+Stable cycles are solid, unstable ones dashed; steady rolling is the line
+at 0 (solid where the equilibrium is stable, dashed where it is not, from
+its largest eigenvalue real part E_max if given); Hopf points are circles
+on it, folds of cycles triangles, period doublings and tori squares;
+long-simulation points (the amplitude the free 8-state model settles on,
+`hopf.long_simulation`) are crosses.  The bistable ranges are where a
+stable cycle coexists with stable rolling: they are shaded.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .figures import save_csv, save_png
+
+MARKERS = {"fold": ("^", "fold of cycles"), "period-doubling": ("s", "period doubling"),
+           "torus": ("D", "torus")}
+
+
+def _segments(x, y, flag, overlap=True):
+    """Runs of consecutive points with the same ``flag`` (with ``overlap``
+    each run shares its end point with the next, so that a curve drawn from
+    them is continuous)."""
+    start = 0
+    for i in range(1, len(x) + 1):
+        if i == len(x) or flag[i] != flag[start]:
+            stop = min(i + 1, len(x)) if overlap else i
+            yield x[start:stop], y[start:stop], flag[start]
+            start = i
+
+
+def bistable_ranges(branches, equilibrium=None) -> list[tuple[float, float]]:
+    """Parameter intervals where a stable cycle of ``branches`` coexists with
+    stable steady rolling.  Rolling's stability comes from ``equilibrium``
+    (a Dataset with ``E_max`` over the parameter, interpolated) or, without
+    it, from the Hopf point's criticality (rolling is stable on the side of
+    a subcritical point where its cycles lie).  Each interval runs over the
+    stable cycles (a fold ends one) where rolling is stable, and stops at
+    the Hopf point exactly where that lies inside the run."""
+    ranges = []
+    for data in branches:
+        name = data.attrs["parameter"]
+        p = data[name].values
+        h = data.attrs["hopf_value"]
+        stable = data.stable.values | (data.label.values == "fold")   # a fold ends a range
+        if equilibrium is not None:
+            rolling_stable = np.interp(p, equilibrium[name].values, equilibrium.E_max.values) < 0
+        elif data.attrs["criticality"] == "subcritical":
+            rolling_stable = np.sign(p - h) == np.sign(p[0] - h)
+        else:
+            rolling_stable = np.zeros(len(p), bool)
+        index = np.arange(len(p))
+        for run, _, flag in _segments(index, index, stable, overlap=False):
+            both = run[rolling_stable[run]]
+            if not flag or len(both) < 1 or len(run) < 2:
+                continue
+            a, b = float(p[both].min()), float(p[both].max())
+            if p[run].min() < h < p[run].max():          # the run crosses the Hopf value
+                if abs(a - h) < abs(b - h):
+                    a = h
+                else:
+                    b = h
+            ranges.append((float(min(a, b)), float(max(a, b))))
+    return ranges
+
+
+def bifurcation_diagram(branches, path, equilibrium=None, simulated=(), title=None) -> Path:
+    """Draw the diagram of the branch datasets ``branches`` (one or a list,
+    same parameter) into the PNG ``path`` and the plotted branch points into
+    ``path`` with suffix .csv; ``simulated``: (parameter, max |psi|) pairs of
+    long simulations."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    if not isinstance(branches, (list, tuple)):
+        branches = [branches]
+    name = branches[0].attrs["parameter"]
+    units = branches[0][name].attrs.get("units", "")
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    rows = []
+    for data in branches:
+        p, a, st = data[name].values, data.max_psi.values, data.stable.values
+        ax.plot([data.attrs["hopf_value"], p[0]], [0.0, a[0]], "-" if st[0] else "--",
+                color="C0" if st[0] else "C3", lw=1.6)            # from the Hopf point
+        for xs, ys, flag in _segments(p, a, st):
+            ax.plot(xs, ys, "-" if flag else "--", color="C0" if flag else "C3", lw=1.6)
+        for kind, (marker, _) in MARKERS.items():
+            sel = data.label.values == kind
+            ax.plot(p[sel], a[sel], marker, color="k", ms=7, ls="none")
+        ax.plot([data.attrs["hopf_value"]], [0.0], "o", color="k", ms=6, mfc="w")
+        rows.append(np.column_stack([p, a, st, data.period.values]))
+    lo = min(float(d[name].min()) for d in branches)
+    hi = max(float(d[name].max()) for d in branches)
+    hopfs = sorted(d.attrs["hopf_value"] for d in branches)
+    lo, hi = min(lo, hopfs[0]), max(hi, hopfs[-1])
+    if equilibrium is not None:
+        grid, E = equilibrium[name].values, equilibrium.E_max.values
+        inside = (grid >= lo - 0.05 * (hi - lo)) & (grid <= hi + 0.05 * (hi - lo))
+        for xs, ys, flag in _segments(grid[inside], 0 * grid[inside], E[inside] < 0):
+            ax.plot(xs, ys, "-" if flag else "--", color="0.3", lw=1.2)
+    for a, b in bistable_ranges(branches, equilibrium):
+        ax.axvspan(a, b, color="C1", alpha=0.15, lw=0)
+    if len(simulated):
+        sim = np.asarray(simulated, float)
+        ax.plot(sim[:, 0], sim[:, 1], "x", color="C2", ms=8, mew=1.8, ls="none")
+    handles = [plt.Line2D([], [], color="C0", label="stable cycles"),
+               plt.Line2D([], [], color="C3", ls="--", label="unstable cycles"),
+               plt.Line2D([], [], marker="o", color="k", mfc="w", ls="none", label="Hopf point")]
+    handles += [plt.Line2D([], [], marker=m, color="k", ls="none", label=lab)
+                for kind, (m, lab) in MARKERS.items()
+                if any((d.label.values == kind).any() for d in branches)]
+    if len(simulated):
+        handles.append(plt.Line2D([], [], marker="x", color="C2", ls="none",
+                                  label="long simulation (8 states)"))
+    if bistable_ranges(branches, equilibrium):
+        handles.append(plt.Rectangle((0, 0), 1, 1, color="C1", alpha=0.15, label="bistable"))
+    ax.legend(handles=handles, fontsize=8, loc="best")
+    ax.set_xlabel(f"{name} ({units})" if units else name)
+    ax.set_ylabel("max |psi| (rad)")
+    ax.set_ylim(bottom=-0.02)
+    ax.set_title(title or f"Shimmy cycles of model {branches[0].attrs['model']}", fontsize=10)
+    ax.grid(alpha=0.3)
+    path = Path(path)
+    save_csv(path.with_suffix(".csv"), f"bifurcation diagram: max |psi| (rad) of the cycles "
+             f"against {name}", [name, "max_psi", "stable", "period"], np.vstack(rows))
+    return save_png(fig, path)
