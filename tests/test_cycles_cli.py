@@ -22,6 +22,7 @@ from wheelshimmy import cli
     (["continue", "cycles", "--max-psi", "0"], "--max-psi"),
     (["continue", "equilibrium", "--plot", "x.png"], "--plot"),
     (["continue", "hopf-curve", "--parameter", "T"], "--parameter"),
+    (["continue", "cycles", "--at", "4,x"], "--at 4,x"),
 ])
 def test_bad_input(tmp_path, capsys, argv, words):
     out = tmp_path / "c.nc"
@@ -50,11 +51,12 @@ def test_equilibrium_scan(tmp_path, capsys):
 def test_short_cycle_branch(tmp_path, capsys):
     out = tmp_path / "cy.nc"
     assert cli.main(["continue", "cycles", "--model", "friction", "--parameter", "T",
-                     "--range", "0.5:8:30", "--max-points", "3", "--simulate", "2",
+                     "--range", "0.5:8:30", "--max-points", "4", "--simulate", "2", "--at", "5.452",
                      "--out", str(out), "--plot", str(tmp_path / "cy.png"), "--json"]) == 0
     summary = json.loads(capsys.readouterr().out)
     data = xr.open_dataset(out)
-    assert summary["points"] == data.sizes["point"] == 3
+    assert summary["points"] == data.sizes["point"] == 4
+    assert list(data.T.values[data.label.values == "value"]) == pytest.approx([5.452], rel=1e-9)
     assert np.all(data.stable.values) and data.attrs["criticality"] == "supercritical"
     sim = np.isfinite(data.simulated_max_psi.values)
     assert sim.sum() == 2

@@ -93,8 +93,14 @@ def test_subcritical_point_folds_into_a_stable_cycle(bistable):
     assert mu[1] < 1e-5                                       # a second multiplier at 1
     i = fold.index
     assert np.all(branch.unstable[:i] == 1) and np.all(branch.unstable[i + 1:] == 0)
+    # the trivial multiplier is 1 to 1e-8, except next to the fold, where a
+    # second multiplier within 1e-2 of 1 makes the pair near-double
+    # (continue_cycles then checks Phi f(x0) = f(x0) instead)
     ordinary = branch.label == ""
-    assert branch.trivial_error[ordinary].max() < 1e-8
+    loose = ordinary & (branch.trivial_error > 1e-8)
+    gap = np.sort(np.abs(branch.multipliers - 1.0), axis=1)[:, 1]
+    assert np.all(gap[loose] < 1e-2) and loose.sum() <= 3
+    assert branch.trivial_error[ordinary].max() < 1e-6
 
 
 def test_bistable_range_by_long_simulation(bistable):

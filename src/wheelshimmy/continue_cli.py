@@ -18,7 +18,10 @@ What to continue (the first argument):
   friction-limited tire slides over most of the cycle and the model's
   small-slip tire law is stretched) or ``--max-points``; per cycle the
   quantities of `hopf.branch_dataset`, with the folds (the bistable
-  ranges), period doublings and tori.
+  ranges), period doublings and tori, the cycles at the ``--at`` values,
+  and ``--simulate`` stable cycles checked by long simulations of the free
+  8-state model (``simulated_max_psi``, ``simulated_period``; the summary's
+  ``simulation_worst_relative_error``).
 
 ``--model NAME`` chooses the variant (`wheelshimmy.models`; default the
 paper's); ``--set NAME=VALUE`` changes fields of the parameters (e.g.
@@ -59,6 +62,16 @@ def _range(text: str, option: str, points: bool = True):
     return values[0], values[1], int(n)
 
 
+def _values(text: str, option: str) -> list[float]:
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise UsageError(f"{option} {text}: expected numbers separated by commas") from None
+    if not all(map(math.isfinite, values)):
+        raise UsageError(f"{option} {text}: expected finite numbers")
+    return values
+
+
 def _arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("what", choices=WHAT, help="what to continue")
     parser.add_argument("--parameter", dest="param", default="V0", metavar="NAME",
@@ -79,6 +92,9 @@ def _arguments(parser: argparse.ArgumentParser) -> None:
                         help=f"cycles: stop at this steer amplitude (rad, default {MAX_PSI})")
     parser.add_argument("--max-points", type=int, default=200, metavar="N",
                         help="cycles: at most N branch points (default 200)")
+    parser.add_argument("--at", default=None, metavar="V1,V2,...",
+                        help="cycles: also locate the cycles at these values of the free field "
+                             "(label 'value')")
     parser.add_argument("--simulate", type=int, default=5, metavar="K",
                         help="cycles: check K stable cycles (evenly spread) by long simulations "
                              "of the free 8-state model (default 5; 0: none)")
@@ -160,6 +176,7 @@ def _continue(args: argparse.Namespace, params: Parameters) -> int:
     plot = output_file("--plot", args.plot) if args.plot else None
     if plot is not None and args.what != "cycles":
         raise UsageError("--plot: applies to cycles only")
+    at = _values(args.at, "--at") if args.at else []
     grid = np.linspace(lo, hi, n)
     summary = {"what": args.what, "model": getattr(model, "name", "paper"),
                "parameter": args.param, "out": str(out), "csv": str(csv)}
@@ -188,7 +205,8 @@ def _continue(args: argparse.Namespace, params: Parameters) -> int:
                                            rtol=1e-10, ds=0.2, ds_max=1.0,
                                            max_amplitude=args.max_psi,
                                            p_range=(lo / point.system.scale[0],
-                                                    hi / point.system.scale[0]))
+                                                    hi / point.system.scale[0]),
+                                           values=[v / point.system.scale[0] for v in at])
                 data = hopf.branch_dataset(point, branch, flow)
                 data = _with_simulations(point, data, args.simulate)
                 summary.update(_cycle_summary(data))

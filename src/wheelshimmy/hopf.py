@@ -448,6 +448,8 @@ def cycle_branch(point: ShimmyHopf, distance: float = 0.01, max_points: int = 10
         flow = cycles.ScipyFlow(rs.system, method="DOP853", rtol=rtol, atol=rtol)
     elif flow == "radau":
         flow = rs.flow(rtol=rtol)
+    if not isinstance(flow, cycles.ScipyFlow):
+        kw.setdefault("chord", True)
     branch = continuation.cycles_from_hopf(rs.system, flow, h, rho, measure=psi_amplitude,
                                            max_points=max_points, name=point.name, **kw)
     keep, reason = _inside_domain(rs, flow, branch)

@@ -20,7 +20,8 @@ those of the problem referred to their own point.
 Step control: a step whose corrector fails, or whose tangent turns by more
 than ``max_turn`` radians, is retried at half the length, down to ``ds_min``;
 a step that converges in at most 3 Newton iterations lets the next one grow
-by 1.5 (up to ``ds_max``), one that needs more than 6 shrinks it by 0.7.
+by 1.5 (up to ``ds_max``), one that needs more than 6 shrinks it by 0.7
+(6 and 12 iterations of the chord corrector, which converges linearly).
 """
 
 from __future__ import annotations
@@ -62,15 +63,20 @@ def tangent(DGu: np.ndarray, t_prev: np.ndarray | None = None) -> np.ndarray:
     return t
 
 
-def correct(G, DG, u_pred, t, tol=1e-10, maxiter=12):
+def correct(G, DG, u_pred, t, tol=1e-10, maxiter=12, J0=None):
     """Newton on ``G(u) = 0, t.(u - u_pred) = 0``; returns ``(u, DG(u), iterations)``.
 
-    Converged when the Newton update is below ``tol * (1 + |u|)``; raises
-    ``ContinuationError`` otherwise.
+    With ``J0`` (the Jacobian ``DG`` at the point the step starts from) the
+    iteration is the chord method: ``J0`` throughout, so only ``G`` is
+    evaluated until convergence and ``DG`` once at the converged point
+    (linear convergence at a rate ``O(|u - u_a|)``, ample for continuation
+    steps; worth it when ``DG`` costs much more than ``G``, as the monodromy
+    of a shooting problem does).  Converged when the update is below ``tol
+    * (1 + |u|)``; raises ``ContinuationError`` otherwise.
     """
     u = np.array(u_pred, dtype=float)
     for it in range(1, maxiter + 1):
-        J = DG(u)
+        J = DG(u) if J0 is None else J0
         r = np.concatenate([G(u), [t @ (u - u_pred)]])
         if not np.all(np.isfinite(r)):
             break
@@ -81,31 +87,37 @@ def correct(G, DG, u_pred, t, tol=1e-10, maxiter=12):
     raise ContinuationError(f"corrector did not converge in {maxiter} iterations")
 
 
-def step(problem_at: Problem, u: np.ndarray, t: np.ndarray, s: float, tol=1e-10):
-    """One predictor-corrector step of length ``s`` from ``(u, t)``.
+def step(problem_at: Problem, u: np.ndarray, t: np.ndarray, s: float, tol=1e-10,
+         chord=False):
+    """One predictor-corrector step of length ``s`` from ``(u, t)`` (with
+    ``chord`` the corrector is the chord method on ``DG(u)``, see `correct`).
 
     The new tangent is that of the problem referred to the new point (the
     curve of a reference-dependent residual, such as a phase condition,
     depends on the reference), so consecutive tangents are comparable.
     """
     G, DG = problem_at(u)
-    u_new, _, it = correct(G, DG, u + s * t, t, tol=tol)
+    u_new, _, it = correct(G, DG, u + s * t, t, tol=tol, maxiter=20 if chord else 12,
+                           J0=DG(u) if chord else None)
     return Step(u_new, tangent(problem_at(u_new)[1](u_new), t), s, it)
 
 
 def trace(problem_at: Problem, u0, t0, ds, ds_min, ds_max, tol=1e-10,
-          max_turn=0.3) -> Iterator[Step]:
-    """Yield successive points of the curve through ``u0`` in direction ``t0``.
+          max_turn=0.3, chord=False) -> Iterator[Step]:
+    """Yield successive points of the curve through ``u0`` in direction ``t0``
+    (``chord``: the chord corrector of `correct`; the step control then
+    counts its iterations against 6 and 12 instead of 3 and 6).
 
     The generator runs until the caller stops iterating; it raises
     ``ContinuationError`` when no step down to ``ds_min`` converges.
     """
+    grow, shrink = (6, 12) if chord else (3, 6)
     u, t = np.asarray(u0, float), np.asarray(t0, float)
     while True:
         s = ds
         while True:
             try:
-                nxt = step(problem_at, u, t, s, tol=tol)
+                nxt = step(problem_at, u, t, s, tol=tol, chord=chord)
                 if np.arccos(np.clip(nxt.t @ t, -1.0, 1.0)) <= max_turn:
                     break
             except (ContinuationError, np.linalg.LinAlgError):
@@ -115,16 +127,16 @@ def trace(problem_at: Problem, u0, t0, ds, ds_min, ds_max, tol=1e-10,
                 raise ContinuationError(f"step size fell below ds_min = {ds_min:g}")
         yield nxt
         u, t = nxt.u, nxt.t
-        if nxt.iterations <= 3:
+        if nxt.iterations <= grow:
             ds = min(1.5 * s, ds_max)
-        elif nxt.iterations > 6:
+        elif nxt.iterations > shrink:
             ds = max(0.7 * s, ds_min)
         else:
             ds = s
 
 
 def locate(problem_at: Problem, a: Step, s_b: float, test: Callable[[Step], float],
-           xtol=1e-12) -> Step:
+           xtol=1e-12, chord=False) -> Step:
     """The point between ``a`` and the step ``s_b`` from it where ``test`` vanishes.
 
     ``test(step) -> float`` must change sign between ``a`` and the point
@@ -134,8 +146,8 @@ def locate(problem_at: Problem, a: Step, s_b: float, test: Callable[[Step], floa
     cache: dict[float, Step] = {}
 
     def g(s):
-        cache[s] = step(problem_at, a.u, a.t, s) if s != 0.0 else a
+        cache[s] = step(problem_at, a.u, a.t, s, chord=chord) if s != 0.0 else a
         return test(cache[s])
 
     s = brentq(g, 0.0, s_b, xtol=xtol * max(1.0, abs(s_b)), rtol=4 * np.finfo(float).eps)
-    return cache[s] if s in cache else step(problem_at, a.u, a.t, s)
+    return cache[s] if s in cache else step(problem_at, a.u, a.t, s, chord=chord)

@@ -101,6 +101,23 @@ class CycleBranch:
             attrs={"parameter": self.name, "stop_reason": self.stop_reason})
 
 
+def _near_fold(orbit: PeriodicOrbit, gap=1e-2) -> bool:
+    """A second multiplier within ``gap`` of 1 (near a fold of cycles)."""
+    return bool(np.any(np.abs(orbit.nontrivial - 1.0) < gap))
+
+
+def _flow_residual(system: System, orbit: PeriodicOrbit, entry) -> float:
+    """``|Phi f(x0) - f(x0)| / |f(x0)|``: the flow direction is the trivial
+    multiplier's eigenvector, exactly.  Near a fold a second multiplier
+    approaches 1 and the pair's eigenvalues lose half their digits (a
+    near-double eigenvalue), so ``|mu_trivial - 1|`` then measures that
+    conditioning, not the monodromy; this residual stays a sharp check."""
+    if entry is None or entry[2] is None:
+        return np.inf
+    f0 = np.asarray(system.f(orbit.x0, orbit.p))
+    return float(np.linalg.norm(entry[2] @ f0 - f0) / np.linalg.norm(f0))
+
+
 def _pd_test(orbit: PeriodicOrbit) -> float:
     return float(np.prod(1.0 + orbit.nontrivial).real)
 
@@ -119,7 +136,8 @@ def continue_cycles(system: System, flow: Flow, start: PeriodicOrbit, k: int, *,
                     ds_min=1e-7, ds_max=0.2, direction=1.0, p_range=(-np.inf, np.inf),
                     max_amplitude=np.inf, min_amplitude=0.0, max_period=np.inf,
                     max_points=100, measure=half_peak_to_peak, detect=True, tol=1e-10,
-                    trivial_tol=1e-8, values=(), name="p", period=None) -> CycleBranch:
+                    trivial_tol=1e-8, values=(), name="p", period=None,
+                    chord=False) -> CycleBranch:
     """Continue the periodic orbit ``start`` in ``p[k]``.
 
     With ``period`` (a callable ``p -> T``) the orbit is a forced response of
@@ -135,12 +153,17 @@ def continue_cycles(system: System, flow: Flow, start: PeriodicOrbit, k: int, *,
     when the corrector fails at ``ds_min``, or when the trivial multiplier of
     a new point is further than ``trivial_tol`` from 1 (the monodromy is not
     accurate enough to judge stability: tighten the integrator; that point is
-    not kept).  The point that crosses a parameter, amplitude or period limit
+    not kept) -- except near a fold of cycles (a second multiplier within
+    1e-2 of 1), where the pair is a near-double eigenvalue and the check is
+    ``|Phi f(x0) - f(x0)| / |f(x0)| <= trivial_tol`` instead (the flow
+    direction is the trivial eigenvector exactly).  The point that crosses a parameter, amplitude or period limit
     is kept as the last one, so special points just inside the limit are
     still located.
     ``detect`` locates folds, period doublings and tori; ``values`` are
     parameter values at which the branch points are located too (label
-    "value", e.g. to compare with simulations there).  Special points found
+    "value", e.g. to compare with simulations there).  ``chord``: the chord
+    corrector (`arclength.correct`): one monodromy per point instead of one
+    per Newton iteration.  Special points found
     in one step are inserted in the order of the arclength.
     """
     n = len(start.x0)
@@ -179,9 +202,11 @@ def continue_cycles(system: System, flow: Flow, start: PeriodicOrbit, k: int, *,
     prev_orbit = start
     reason = f"max_points = {max_points}"
     try:
-        for st in arclength.trace(problem_at, u0, t0, ds, ds_min, ds_max, tol=tol):
+        for st in arclength.trace(problem_at, u0, t0, ds, ds_min, ds_max, tol=tol, chord=chord):
             orb = orbit_of(st.u)
-            if orb.trivial_error > trivial_tol:
+            if orb.trivial_error > trivial_tol and not (
+                    not forced and _near_fold(orb)
+                    and _flow_residual(system, orb, memo.get(st.u.tobytes())) <= trivial_tol):
                 reason = (f"trivial multiplier off by {orb.trivial_error:.2g} > {trivial_tol:g} "
                           f"at {name} = {st.u[-1]:.10g}: monodromy too inaccurate")
                 break
@@ -189,7 +214,8 @@ def continue_cycles(system: System, flow: Flow, start: PeriodicOrbit, k: int, *,
             for kind, test, confirm in tests:
                 if test(prev, prev_orbit) * test(st, orb) < 0:
                     at = arclength.locate(problem_at, prev, st.ds,
-                                          lambda s, test=test: test(s, orbit_of(s.u, False)))
+                                          lambda s, test=test: test(s, orbit_of(s.u, False)),
+                                          chord=chord)
                     o = orbit_of(at.u)
                     if confirm is None or confirm(o):
                         located.append((at.ds, kind, o))

@@ -193,11 +193,12 @@ def cycle_problem(system: System, flow: Flow, p, k: int, u_ref, h_rel=1e-6, memo
     """``(G, DG)`` of the shooting equations in ``u = (x0, T, p_k)`` with the
     phase condition referred to ``u_ref`` (module docstring).
 
-    ``memo`` (a dict, optional) keeps the last flow evaluation as
-    ``{u.tobytes(): [p, x(T), Phi(T), top rows of DG or None]}`` so the
-    caller can reuse the monodromy of the converged point, and a problem
+    ``memo`` (a dict, optional) keeps the last four flow evaluations as
+    ``{u.tobytes(): [p, x(T), Phi(T) or None, top rows of DG or None]}`` so
+    the caller can reuse the monodromy of the converged point, and a problem
     referred to a new point reuses the flows there (only the phase row of
-    ``DG`` depends on the reference).
+    ``DG`` depends on the reference).  ``G`` alone integrates the state only
+    (``flow.state``, if the flow has it), ``DG`` the variational equation too.
     """
     n = len(u_ref) - 2
     x_ref = u_ref[:n]
@@ -207,21 +208,27 @@ def cycle_problem(system: System, flow: Flow, p, k: int, u_ref, h_rel=1e-6, memo
     memo = {} if memo is None else memo
     state = getattr(flow, "state", lambda x0, p, T: flow(x0, p, T)[0])
 
-    def evaluate(u):
+    def evaluate(u, full):
         key = u.tobytes()
-        if key not in memo:
+        entry = memo.get(key)
+        if entry is None or (full and entry[2] is None):
             pp = np.array(p, float)
             pp[k] = u[-1]
-            memo.clear()
-            memo[key] = [pp, *flow(u[:n], pp, u[n]), None]
-        return memo[key]
+            if full or not hasattr(flow, "state"):
+                entry = [pp, *flow(u[:n], pp, u[n]), None]
+            else:
+                entry = [pp, flow.state(u[:n], pp, u[n]), None, None]
+            memo[key] = entry
+            while len(memo) > 4:
+                memo.pop(next(iter(memo)))
+        return entry
 
     def G(u):
-        _, xT, _, _ = evaluate(u)
+        _, xT, _, _ = evaluate(u, False)
         return np.concatenate([xT - u[:n], [f_ref @ (u[:n] - x_ref)]])
 
     def DG(u):
-        entry = evaluate(u)
+        entry = evaluate(u, True)
         pp, xT, Phi, top = entry
         if top is None:
             h = h_rel * (1.0 + abs(u[-1]))
