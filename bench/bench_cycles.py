@@ -13,9 +13,10 @@ baseline: at the branch's stable cycles (the unstable ones cannot be reached
           compiled Radau IIA (`hopf.long_simulation`, rtol 1e-9) from a small
           disturbance of straight rolling (psi = 0.3 rad offset: rolling is
           stable in the bistable range, so the start must be beyond the
-          unstable cycle) in pieces of 2 s, until the amplitude over the last
-          10 periods changes by less than 1e-4 of itself from one piece to the
-          next (0.1 % amplitude accuracy with margin); timed on 10 stable
+          unstable cycle) in pieces of 4 s, until the amplitude over the last
+          10 periods of a piece has converged to 0.05 % by the geometric
+          estimate of the remaining change (d_k r / (1 - r), r = d_k / d_(k-1)
+          the ratio of the last two changes; 0.1 % accuracy with margin); timed on 10 stable
           points spread evenly along the branch and scaled to 200 points
           (``scale``).  The note gives
           both sides' accuracy: the worst relative difference of the
@@ -44,7 +45,7 @@ def _hopf():
 def ours():
     h = _hopf()
     flow = h.system.flow(rtol=1e-10)
-    branch = hopf.cycle_branch(h, max_points=POINTS, flow=flow, rtol=1e-10, ds=0.2, ds_max=0.3,
+    branch = hopf.cycle_branch(h, max_points=POINTS, flow=flow, rtol=1e-10, ds=0.03, ds_max=0.03,
                                max_amplitude=0.9)
     _state["branch"] = branch
     return branch
@@ -56,16 +57,19 @@ def _steady_amplitude(V0):
     u = hopf.steady_rolling(rs.parameters(s), MODEL)
     psi = rs.states.index("psi")
     u[psi] += 0.3
-    previous, t_total = None, 0.0
+    history, t_total = [], 0.0
     x0 = rs.full_state(u, s)
-    while t_total < 200.0:
-        t, x = _piece(rs, s, x0, 2.0)
-        t_total += 2.0
-        amplitude, _ = hopf.oscillation(t, x[:, 2], 10)
-        if previous is not None and abs(amplitude - previous) < 1e-4 * amplitude:
-            return amplitude
-        previous, x0 = amplitude, x[-1]
-    raise RuntimeError(f"no steady state at V0 = {V0} in 200 s")
+    while t_total < 400.0:
+        t, x = _piece(rs, s, x0, 4.0)
+        t_total += 4.0
+        history.append(hopf.oscillation(t, x[:, 2], 10)[0])
+        x0 = x[-1]
+        if len(history) >= 3:
+            d1, d2 = abs(history[-2] - history[-3]), abs(history[-1] - history[-2])
+            rate = d2 / d1 if d1 > 0 else 0.0
+            if rate < 1 and d2 * rate / (1 - rate) < 5e-4 * history[-1]:
+                return history[-1]
+    raise RuntimeError(f"no steady state at V0 = {V0} in 400 s")
 
 
 def _piece(rs, s, x0, t_end, dt=2e-4):
@@ -120,6 +124,7 @@ if __name__ == "__main__":
     t0 = time.perf_counter()
     ours()
     t1 = time.perf_counter()
+    print(f"branch {t1 - t0:.1f} s", flush=True)
     b = baseline()
     t2 = time.perf_counter()
     print(f"branch {t1 - t0:.1f} s; baseline {t2 - t1:.1f} s at {len(b)} points, "

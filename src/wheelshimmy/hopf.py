@@ -67,6 +67,41 @@ Numbers (paper model; measured by tests/test_hopf.py, shared machine)
 * Holding theta': along that cycle (0.12 rad at T = 1.01 T_H) the free
   8-state model spins down by 0.17 % of V0/R_e per shimmy period, while
   its lateral states return to 1.6e-11 after one period.
+
+Numbers (friction-limited variant, ``models.get("friction")``; measured by
+tests/test_cycles_friction.py, tests/test_cycles_cli.py and ``wheelshimmy
+continue``, shared machine)
+-----------------------------------------------------------------------
+* The Hopf points are the paper model's (the tire law is linear at zero
+  slip): V0 = 118.1728 and 2345.153 in/s at T = 4 in, T = 5.507570 in at
+  V0 = 1000 in/s, each within 1e-10 of the eigenvalue crossing of the
+  generated 8 x 8 Jacobian.  The saturation changes l1: -1.83e-3 at
+  118 in/s and -1.58e-4 at T = 5.5076 in (supercritical: stable cycles where
+  rolling is unstable), +1.05e-4 at 2345 in/s (subcritical).
+* Reference gear at V0 = 1000 in/s: the stable cycle grows from the Hopf
+  point at T = 5.5076 in as T falls, 0.736 rad at 5.42 Hz at T = 4.00 in
+  (the SciPy simulation of the last session: 0.738 rad, ~5.5 Hz), max |F_t|
+  2191 lb; below T = 3.9657 in its load cycle reaches N = 2366 lb, where mu1
+  of Eq. 22 vanishes, and the branch ends there (the validity domain).
+* Bistable range at T = 4 in: the cycles born at 2345.153 in/s are unstable
+  and turn at a fold of cycles at V0 = 2469.588 in/s (0.242 rad), then come
+  back stable (0.318 rad at 2420 in/s, 0.73 rad at 1740 in/s) to a second
+  fold at V0 = 1718.29 in/s (0.85 rad; `bench/bench_cycles.py`): for 2345 <
+  V0 < 2469.6 in/s straight rolling is linearly stable, yet a disturbance
+  beyond the unstable cycle (0.152 rad at 2420 in/s) grows to a 0.318 rad
+  shimmy (long simulations of the free 8-state model started at 0.8 and
+  1.2 times the unstable cycle decay and grow to it, within 0.5 %).
+* Stable cycles against long simulations of the free 8-state model (spin
+  free; `simulate_cycles`): amplitude and period within 1e-8 .. 1e-3
+  relative (worst where the cycle's multipliers are near 1 and the 6 s run
+  has not fully settled).  The free spin speeds up along the cycle
+  (theta' +67 % in 20 s at 0.318 rad) without measurable effect on the
+  lateral motion: holding it at -V0/R_e changes amplitude and period by less
+  than 1e-8.
+
+The compiled flow (`RollingSystem.flow`, derivation/templates/flows.py.in)
+agrees with SciPy's DOP853 on x(T) and Phi(T) to 1e-10 relative; a 200-point
+branch and its baseline are in bench/bench_cycles.py.
 """
 from __future__ import annotations
 
@@ -402,7 +437,13 @@ def cycle_branch(point: ShimmyHopf, distance: float = 0.01, max_points: int = 10
 
     The first cycle is the normal-form one at ``distance`` (relative) from
     the Hopf value, on the side where l1 puts the cycles, corrected by
-    shooting.  The flow is SciPy's DOP853 on the state and the variational
+    shooting.  ``flow="radau"`` (or a `numerics.variational.CompiledFlow`
+    from `RollingSystem.flow`) uses the compiled Radau IIA on the state and
+    its variational equation, with the chord corrector of
+    `numerics.arclength` (one monodromy per branch point): measured 0.2 s
+    per point on the friction variant at rtol 1e-10 (loaded 2-core
+    machine), about 3x fewer flows than Newton.  By default (``flow=None``)
+    the flow is SciPy's DOP853 on the state and the variational
     equation with the generated rhs and Jacobian (`numerics.cycles.ScipyFlow`,
     ``rtol = atol``): an explicit method, which the tire-lag eigenvalue
     (~ -1e4 1/s at 100 in/s) holds to small steps, yet measured (shared
