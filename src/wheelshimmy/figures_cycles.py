@@ -131,3 +131,68 @@ def bifurcation_diagram(branches, path, equilibrium=None, simulated=(), title=No
     save_csv(path.with_suffix(".csv"), f"bifurcation diagram: max |psi| (rad) of the cycles "
              f"against {name}", [name, "max_psi", "stable", "period"], np.vstack(rows))
     return save_png(fig, path)
+
+
+REFERENCE_TRAIL = 4.0
+"""Trail (in) of `reference_diagram`: the reference gear's T = 4 in line of Fig. 9."""
+
+
+def reference_diagram(params, out_dir, model: str = "friction", T: float = REFERENCE_TRAIL,
+                      V0_range=(50.0, 3000.0), max_psi: float = 0.8, simulations: int = 5):
+    """The bifurcation diagram in V0 of the gear ``params`` at trail ``T``
+    with the friction-limited tire (beyond the paper): the cycle branches
+    born at every Hopf point of steady rolling in ``V0_range`` (in/s),
+    continued up to ``max_psi`` (rad), the validity domain or the range,
+    steady rolling's stability from its eigenvalues, and ``simulations``
+    stable cycles per branch checked by long simulations of the free
+    8-state model (`hopf.simulate_cycles`; each must agree within 0.5 % in
+    amplitude and period, else ValueError).  Writes
+    ``cycles-V0-T<T>.png``, its CSV and the branches as NetCDF
+    (``...-branch<k>.nc``); returns the paths."""
+    from pathlib import Path
+
+    from . import hopf, models
+    from .continue_cli import _eigen_scan
+
+    out_dir = Path(out_dir)
+    variant = models.get(model)
+    base = params.replace(T=T)
+    grid = np.linspace(V0_range[0], V0_range[1], 60)
+    points = hopf.hopf_points(base, "V0", grid, variant)
+    branches, simulated, paths = [], [], []
+    stem = f"cycles-V0-T{T:g}"
+    for k, point in enumerate(points):
+        flow = point.system.flow(rtol=1e-10)
+        scale = point.system.scale[0]
+        branch = hopf.cycle_branch(point, max_points=120, flow=flow, rtol=1e-10, ds=0.2,
+                                   ds_max=0.5, max_amplitude=max_psi,
+                                   p_range=(V0_range[0] / scale, V0_range[1] / scale))
+        data = hopf.branch_dataset(point, branch, flow)
+        stable = np.flatnonzero(data.stable.values & (data.label.values == ""))
+        if simulations and len(stable):
+            pick = stable[np.unique(np.linspace(0, len(stable) - 1, simulations).round()
+                                    .astype(int))]
+            rows = hopf.simulate_cycles(point, data, pick)
+            worst = max(np.abs(rows[:, 1] / data.max_psi.values[pick] - 1).max(),
+                        np.abs(rows[:, 2] / data.period.values[pick] - 1).max())
+            if worst > 5e-3:
+                raise ValueError(f"reference_diagram: a stable cycle disagrees with its long "
+                                 f"simulation by {worst:.2g} (> 0.5 %)")
+            simulated.extend(rows[:, :2].tolist())
+        path = out_dir / f"{stem}-branch{k + 1}.nc"
+        data.to_netcdf(path)
+        paths.append(path)
+        branches.append(data)
+    if not branches:
+        raise ValueError(f"reference_diagram: no Hopf point of V0 in {V0_range} at T = {T:g} in")
+    equilibrium = _eigen_scan(base, "V0", np.linspace(V0_range[0], V0_range[1], 600), variant)
+    png = bifurcation_diagram(branches, out_dir / f"{stem}.png", equilibrium=equilibrium,
+                              simulated=simulated,
+                              title=f"Shimmy cycles, {model} tire, T = {T:g} in "
+                                    f"(bistable: {_ranges_text(branches, equilibrium)})")
+    return [png, png.with_suffix(".csv"), *paths]
+
+
+def _ranges_text(branches, equilibrium) -> str:
+    ranges = bistable_ranges(branches, equilibrium)
+    return ", ".join(f"{a:.1f}-{b:.1f}" for a, b in ranges) or "none"

@@ -86,7 +86,7 @@ continue``, shared machine)
 * Bistable range at T = 4 in: the cycles born at 2345.153 in/s are unstable
   and turn at a fold of cycles at V0 = 2469.588 in/s (0.242 rad), then come
   back stable (0.318 rad at 2420 in/s, 0.73 rad at 1740 in/s) to a second
-  fold at V0 = 1718.29 in/s (0.85 rad; `bench/bench_cycles.py`): for 2345 <
+  fold at V0 = 1718.29 in/s (0.801 rad, 4.95 Hz; `bench/bench_cycles.py`): for 2345 <
   V0 < 2469.6 in/s straight rolling is linearly stable, yet a disturbance
   beyond the unstable cycle (0.152 rad at 2420 in/s) grows to a 0.318 rad
   shimmy (long simulations of the free 8-state model started at 0.8 and
