@@ -14,9 +14,12 @@ What to continue (the first argument):
   ``--parameter`` (the ``--hopf``-th found over ``--range``, default the
   first), by branch switching and pseudo-arclength continuation of
   shooting with the compiled flow (`hopf.cycle_branch`, ``flow="radau"``),
-  stopped at ``--max-psi`` (rad, default 0.8: beyond it the
-  friction-limited tire slides over most of the cycle and the model's
-  small-slip tire law is stretched) or ``--max-points``; per cycle the
+  stopped at ``--max-psi`` (rad, default 0.8 = 46 degrees, beyond any
+  steer angle a nose gear's shimmy can physically reach; on the reference
+  gear at T = 4 in the friction variant's branches leave the validity
+  domain anyway near 0.87-0.88 rad, where the load cycle's minimum reaches
+  mu1 = 0 of Eq. 22), at the end of ``--range`` or after ``--max-points``;
+  per cycle the
   quantities of `hopf.branch_dataset`, with the folds (the bistable
   ranges), period doublings and tori, the cycles at the ``--at`` values,
   and ``--simulate`` stable cycles checked by long simulations of the free
