@@ -16,6 +16,8 @@ independent routes:
   inside it the shimmy decays to straight rolling, just outside it grows to
   the stable cycle).
 """
+import ast
+
 import numpy as np
 import pytest
 from scipy.optimize import brentq
@@ -125,3 +127,22 @@ def test_bistable_range_by_long_simulation(bistable):
     amplitude, period = hopf.oscillation(t, x[:, 2], 10)
     assert amplitude == pytest.approx(branch.amplitude[outer], rel=5e-3)
     assert period == pytest.approx(branch.period[outer], rel=5e-3)
+
+
+def test_bautin_point_on_the_stability_boundary(points):
+    """The friction variant's Hopf curve in (V0, T) is the paper model's
+    boundary (the tire law is linear at zero slip) and carries one Bautin
+    point, where l1 changes sign between the supercritical low-speed and the
+    subcritical high-speed part; a one-parameter Hopf point in T at the
+    Bautin speed has l1 ~ 0 there, and the curve passes through the V0 Hopf
+    points of T = 4 in."""
+    curve = hopf.stability_boundary(REF, ds_max=0.05, model=MODEL)
+    (V0_b, T_b), = ast.literal_eval(curve.attrs["bautin_V0_T"])
+    l1 = curve.l1.values
+    assert np.all(l1[curve.V0.values < 0.9 * V0_b] < 0) and np.all(l1[curve.V0.values > 1.1 * V0_b] > 0)
+    at = hopf.hopf_point(REF.replace(V0=V0_b), "T", T_b, MODEL)
+    assert at.value == pytest.approx(T_b, rel=1e-8)
+    assert abs(at.l1) < 1e-3 * np.abs(l1).max()
+    for h in points["V0"]:
+        T_curve = np.interp(h.value, curve.V0.values, curve["T"].values)
+        assert T_curve == pytest.approx(4.0, abs=2e-3)

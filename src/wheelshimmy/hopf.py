@@ -78,6 +78,12 @@ continue``, shared machine)
   generated 8 x 8 Jacobian.  The saturation changes l1: -1.83e-3 at
   118 in/s and -1.58e-4 at T = 5.5076 in (supercritical: stable cycles where
   rolling is unstable), +1.05e-4 at 2345 in/s (subcritical).
+* The Hopf curve in (V0, T) (`stability_boundary`, ``wheelshimmy continue
+  hopf-curve --model friction``) is the paper model's (peak T = 5.5135 in)
+  and carries one Bautin point, V0 = 1623.92 in/s, T = 5.06324 in: below
+  that speed the boundary is supercritical, above it subcritical, so a
+  bistable band (between the boundary and a fold of cycles) runs along the
+  high-speed part of the boundary.
 * Reference gear at V0 = 1000 in/s: the stable cycle grows from the Hopf
   point at T = 5.5076 in as T falls, 0.736 rad at 5.42 Hz at T = 4.00 in
   (the SciPy simulation of the last session: 0.738 rad, ~5.5 Hz), max |F_t|
