@@ -1,5 +1,5 @@
 """The bifurcation diagram of the shimmy cycles (issue 13, section 4): max
-|psi| of the limit cycles against the free parameter, from the branch
+abs(psi) of the limit cycles against the free parameter, from the branch
 datasets of `hopf.branch_dataset`.
 
 Stable cycles are solid, unstable ones dashed; steady rolling is the line
@@ -72,7 +72,7 @@ def bistable_ranges(branches, equilibrium=None) -> list[tuple[float, float]]:
 def bifurcation_diagram(branches, path, equilibrium=None, simulated=(), title=None) -> Path:
     """Draw the diagram of the branch datasets ``branches`` (one or a list,
     same parameter) into the PNG ``path`` and the plotted branch points into
-    ``path`` with suffix .csv; ``simulated``: (parameter, max |psi|) pairs of
+    ``path`` with suffix .csv; ``simulated``: (parameter, max abs(psi)) pairs of
     long simulations."""
     import matplotlib
 

@@ -68,10 +68,11 @@ Numbers (paper model; measured by tests/test_hopf.py, shared machine)
   8-state model spins down by 0.17 % of V0/R_e per shimmy period, while
   its lateral states return to 1.6e-11 after one period.
 
-Numbers (friction-limited variant, ``models.get("friction")``; measured by
-tests/test_cycles_friction.py, tests/test_cycles_cli.py and ``wheelshimmy
-continue``, shared machine)
------------------------------------------------------------------------
+Numbers (friction-limited variant)
+----------------------------------
+``models.get("friction")``; measured by tests/test_cycles_friction.py,
+tests/test_cycles_cli.py and ``wheelshimmy continue`` (shared machine).
+
 * The Hopf points are the paper model's (the tire law is linear at zero
   slip): V0 = 118.1728 and 2345.153 in/s at T = 4 in, T = 5.507570 in at
   V0 = 1000 in/s, each within 1e-10 of the eigenvalue crossing of the
@@ -86,7 +87,7 @@ continue``, shared machine)
   high-speed part of the boundary.
 * Reference gear at V0 = 1000 in/s: the stable cycle grows from the Hopf
   point at T = 5.5076 in as T falls, 0.736 rad at 5.42 Hz at T = 4.00 in
-  (the SciPy simulation of the last session: 0.738 rad, ~5.5 Hz), max |F_t|
+  (the SciPy simulation of the last session: 0.738 rad, ~5.5 Hz), max abs(F_t)
   2191 lb; below T = 3.9657 in its load cycle reaches N = 2366 lb, where mu1
   of Eq. 22 vanishes, and the branch ends there (the validity domain).
 * Bistable range at T = 4 in: the cycles born at 2345.153 in/s are unstable
@@ -549,12 +550,12 @@ def branch_dataset(point: ShimmyHopf, branch, flow, samples: int = 400):
     neighbours (`numerics.cycles.extremes`):
 
     the free field (its units), ``period`` (s), ``frequency`` (Hz),
-    ``max_psi`` (rad, max |psi|), ``max_psi_dot`` (rad/s), ``max_F_t``
-    (lb, max |F_t|, the cornering force of Eq. 11 or its friction-limited
+    ``max_psi`` (rad, max abs(psi)), ``max_psi_dot`` (rad/s), ``max_F_t``
+    (lb, max abs(F_t), the cornering force of Eq. 11 or its friction-limited
     form), ``min_N`` and ``max_N`` (lb, the load cycle), ``damper_torque``
-    (in lb, the peak steering-damper torque C_D max |psi'|), the Floquet
+    (in lb, the peak steering-damper torque C_D max abs(psi')), the Floquet
     multipliers (``multiplier_re``, ``multiplier_im``, decreasing modulus),
-    ``trivial_error`` (|mu_trivial - 1|), ``unstable`` (number of
+    ``trivial_error`` (``|mu_trivial - 1|``), ``unstable`` (number of
     non-trivial multipliers outside the unit circle), ``stable``, ``label``
     ("" or the special point: fold, period-doubling, torus, value).
     Attributes: the Hopf point (value, omega, l1, criticality), the special
@@ -645,11 +646,11 @@ def long_simulation(system: RollingSystem, s, u0, t_end: float, dt: float = 2e-4
 
 
 def oscillation(t, y, periods: int = 20) -> tuple[float, float]:
-    """The amplitude (max |y|) and the period of the oscillation ``y(t)``
+    """The amplitude (max abs(y)) and the period of the oscillation ``y(t)``
     over its last ``periods`` periods: the period from the upward zero
     crossings (linear interpolation between samples), the amplitude from
     the extremes of each of those periods refined by the parabola through
-    the neighbouring samples, their largest |value|.  ValueError if ``y``
+    the neighbouring samples, their largest absolute value.  ValueError if ``y``
     crosses zero fewer than ``periods + 1`` times."""
     up = np.flatnonzero((y[:-1] < 0) & (y[1:] >= 0))
     if len(up) < periods + 1:
@@ -676,7 +677,7 @@ def simulate_cycles(point: ShimmyHopf, data, indices, t_end: float = 6.0, period
     near the cycles ``indices`` of the branch dataset ``data``
     (`branch_dataset`): at the cycle's point moved away from steady rolling
     by the fraction ``offset``, for ``t_end`` seconds.  Returns rows
-    (parameter, max |psi| (rad), period (s)) of the last ``periods``
+    (parameter, max abs(psi) (rad), period (s)) of the last ``periods``
     periods (`oscillation`); for a stable cycle they must agree with the
     branch (0.5 % is the issue's criterion)."""
     rs = point.system
