@@ -23,6 +23,7 @@ from wheelshimmy import cli
     (["continue", "equilibrium", "--plot", "x.png"], "--plot"),
     (["continue", "hopf-curve", "--parameter", "T"], "--parameter"),
     (["continue", "cycles", "--at", "4,x"], "--at 4,x"),
+    (["continue", "cycles", "--distance", "0"], "--distance 0"),
 ])
 def test_bad_input(tmp_path, capsys, argv, words):
     out = tmp_path / "c.nc"
@@ -65,3 +66,16 @@ def test_short_cycle_branch(tmp_path, capsys):
     np.testing.assert_allclose(data.simulated_period.values[sim], data.period.values[sim],
                                rtol=5e-3)
     assert (tmp_path / "cy.png").stat().st_size > 1000 and (tmp_path / "cy.csv").exists()
+
+
+def test_failed_shooting_is_one_line_status_1(tmp_path, capsys):
+    """C_D = 30 in lb s at T = 4 in puts the high-speed Hopf point next to a
+    Bautin point (l1 ~ -1e-5): the normal-form cycle at 1 % is far off and
+    shooting fails; the command says so in one line, exit 1, nothing written."""
+    out = tmp_path / "cy.nc"
+    status = cli.main(["continue", "cycles", "--model", "friction", "--set", "T=4", "--set",
+                       "C_D=30", "--hopf", "2", "--max-points", "3", "--simulate", "0",
+                       "--out", str(out)])
+    err = capsys.readouterr().err
+    assert status == 1 and len(err.strip().splitlines()) == 1 and "--distance" in err
+    assert list(tmp_path.iterdir()) == []

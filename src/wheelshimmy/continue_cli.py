@@ -32,17 +32,26 @@ paper's); ``--set NAME=VALUE`` changes fields of the parameters (e.g.
 ``continue-WHAT.nc``) and the same table as CSV beside it (``FILE.csv``);
 ``--json`` prints a summary on stdout; ``--plot FILE.png`` (cycles) the
 bifurcation diagram (`figures_cycles.bifurcation_diagram`).
+
+Exit status: 0 done; 2 bad input (one line on stderr, nothing written); 1
+the computation failed (shooting or the continuation did not converge: one
+line naming why); 3 the first cycle already leaves the validity domain.
 """
 from __future__ import annotations
 
 import argparse
 import json
 import math
+import sys
 
 import numpy as np
 
+from . import validity
 from .cli import UsageError, command, output_file
+from .numerics.arclength import ContinuationError
+from .numerics.equilibria import NoConvergence
 from .params import FIELD_INFO, Parameters, ParameterError
+from .simulate_cli import EXIT_FAILED, EXIT_LEFT_DOMAIN
 
 WHAT = ("equilibrium", "hopf-curve", "cycles")
 MAX_PSI = 0.8
@@ -91,6 +100,9 @@ def _arguments(parser: argparse.ArgumentParser) -> None:
                         help="change a field of the parameters (repeatable)")
     parser.add_argument("--hopf", type=int, default=1, metavar="K",
                         help="cycles: start at the K-th Hopf point found over --range (default 1)")
+    parser.add_argument("--distance", type=float, default=0.01, metavar="REL",
+                        help="cycles: the first cycle's relative distance from the Hopf value "
+                             "(normal form, default 0.01; smaller where l1 is near 0)")
     parser.add_argument("--max-psi", type=float, default=MAX_PSI, metavar="RAD",
                         help=f"cycles: stop at this steer amplitude (rad, default {MAX_PSI})")
     parser.add_argument("--max-points", type=int, default=200, metavar="N",
@@ -162,6 +174,8 @@ def _continue(args: argparse.Namespace, params: Parameters) -> int:
         raise UsageError(f"--parameter {args.param}: not a field of Parameters")
     if args.max_psi is None or not args.max_psi > 0 or not math.isfinite(args.max_psi):
         raise UsageError(f"--max-psi {args.max_psi}: must be a finite number > 0 (rad)")
+    if not 0 < args.distance < 0.5:
+        raise UsageError(f"--distance {args.distance}: must be > 0 and < 0.5")
     if args.simulate < 0:
         raise UsageError(f"--simulate {args.simulate}: must be >= 0")
     if args.max_points < 2:
@@ -204,7 +218,8 @@ def _continue(args: argparse.Namespace, params: Parameters) -> int:
                                      f"{args.param} in {lo:g}..{hi:g}")
                 point = points[args.hopf - 1]
                 flow = point.system.flow(rtol=1e-10)
-                branch = hopf.cycle_branch(point, max_points=args.max_points, flow=flow,
+                branch = hopf.cycle_branch(point, distance=args.distance,
+                                           max_points=args.max_points, flow=flow,
                                            rtol=1e-10, ds=0.2, ds_max=1.0,
                                            max_amplitude=args.max_psi,
                                            p_range=(lo / point.system.scale[0],
@@ -216,8 +231,15 @@ def _continue(args: argparse.Namespace, params: Parameters) -> int:
                 equilibrium = _eigen_scan(params, args.param, grid, model)
     except ParameterError as err:
         raise UsageError(str(err)) from None
+    except validity.LoadRangeError as err:
+        return _failed(f"continue {args.what}: the first cycle left the validity domain: {err}",
+                       EXIT_LEFT_DOMAIN)
     except ValueError as err:
         raise UsageError(f"{args.what}: {err}") from None
+    except (NoConvergence, ContinuationError) as err:
+        return _failed(f"continue {args.what}: {err}"
+                       + (" (a smaller --distance starts nearer the Hopf point)"
+                          if args.what == "cycles" else ""), EXIT_FAILED)
     _write(data, out, csv)
     if plot is not None:
         from .figures_cycles import bifurcation_diagram
@@ -232,6 +254,12 @@ def _continue(args: argparse.Namespace, params: Parameters) -> int:
         for key, value in summary.items():
             print(f"{key}: {value}")
     return 0
+
+
+def _failed(message: str, status: int) -> int:
+    """One line on stderr, nothing written, the exit status."""
+    print(f"wheelshimmy: error: {' '.join(message.split())}", file=sys.stderr)
+    return status
 
 
 def _eigen_scan(params, name, grid, model):
