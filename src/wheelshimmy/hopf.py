@@ -98,6 +98,14 @@ tests/test_cycles_cli.py and ``wheelshimmy continue`` (shared machine).
   beyond the unstable cycle (0.152 rad at 2420 in/s) grows to a 0.318 rad
   shimmy (long simulations of the free 8-state model started at 0.8 and
   1.2 times the unstable cycle decay and grow to it, within 0.5 %).
+* A steering damper narrows and then removes the bistable range at
+  T = 4 in (``wheelshimmy continue cycles --set C_D=...``): C_D = 10 in lb s,
+  Hopf points 130.85 (super) and 2201.26 in/s (sub, l1 = +7.0e-5), fold at
+  2246.34 in/s, one branch joining both points, at most 0.487 rad and
+  280 in lb of damper torque; C_D = 30 in lb s, both supercritical (1916.74
+  in/s: l1 = -9.9e-6, close to a Bautin point, so the branch starts at
+  1e-5 relative distance), every cycle stable, no fold, at most 0.339 rad
+  and 656 in lb.
 * Stable cycles against long simulations of the free 8-state model (spin
   free; `simulate_cycles`): amplitude and period within 1e-8 .. 1e-3
   relative (worst where the cycle's multipliers are near 1 and the 6 s run
