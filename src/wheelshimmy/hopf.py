@@ -67,6 +67,56 @@ Numbers (paper model; measured by tests/test_hopf.py, shared machine)
 * Holding theta': along that cycle (0.12 rad at T = 1.01 T_H) the free
   8-state model spins down by 0.17 % of V0/R_e per shimmy period, while
   its lateral states return to 1.6e-11 after one period.
+
+Numbers (friction-limited variant)
+----------------------------------
+``models.get("friction")``; measured by tests/test_cycles_friction.py,
+tests/test_cycles_cli.py and ``wheelshimmy continue`` (shared machine).
+
+* The Hopf points are the paper model's (the tire law is linear at zero
+  slip): V0 = 118.1728 and 2345.153 in/s at T = 4 in, T = 5.507570 in at
+  V0 = 1000 in/s, each within 1e-10 of the eigenvalue crossing of the
+  generated 8 x 8 Jacobian.  The saturation changes l1: -1.83e-3 at
+  118 in/s and -1.58e-4 at T = 5.5076 in (supercritical: stable cycles where
+  rolling is unstable), +1.05e-4 at 2345 in/s (subcritical).
+* The Hopf curve in (V0, T) (`stability_boundary`, ``wheelshimmy continue
+  hopf-curve --model friction``) is the paper model's (peak T = 5.5135 in)
+  and carries one Bautin point, V0 = 1623.92 in/s, T = 5.06324 in: below
+  that speed the boundary is supercritical, above it subcritical, so a
+  bistable band (between the boundary and a fold of cycles) runs along the
+  high-speed part of the boundary.
+* Reference gear at V0 = 1000 in/s: the stable cycle grows from the Hopf
+  point at T = 5.5076 in as T falls, 0.736 rad at 5.42 Hz at T = 4.00 in
+  (the SciPy simulation of the last session: 0.738 rad, ~5.5 Hz), max abs(F_t)
+  2191 lb; below T = 3.9657 in its load cycle reaches N = 2366 lb, where mu1
+  of Eq. 22 vanishes, and the branch ends there (the validity domain).
+* Bistable range at T = 4 in: the cycles born at 2345.153 in/s are unstable
+  and turn at a fold of cycles at V0 = 2469.588 in/s (0.242 rad), then come
+  back stable (0.318 rad at 2420 in/s, 0.73 rad at 1740 in/s) to a second
+  fold at V0 = 1718.29 in/s (0.801 rad, 4.95 Hz; `bench/bench_cycles.py`): for 2345 <
+  V0 < 2469.6 in/s straight rolling is linearly stable, yet a disturbance
+  beyond the unstable cycle (0.152 rad at 2420 in/s) grows to a 0.318 rad
+  shimmy (long simulations of the free 8-state model started at 0.8 and
+  1.2 times the unstable cycle decay and grow to it, within 0.5 %).
+* A steering damper narrows and then removes the bistable range at
+  T = 4 in (``wheelshimmy continue cycles --set C_D=...``): C_D = 10 in lb s,
+  Hopf points 130.85 (super) and 2201.26 in/s (sub, l1 = +7.0e-5), fold at
+  2246.34 in/s, one branch joining both points, at most 0.487 rad and
+  280 in lb of damper torque; C_D = 30 in lb s, both supercritical (1916.74
+  in/s: l1 = -9.9e-6, close to a Bautin point, so the branch starts at
+  1e-5 relative distance), every cycle stable, no fold, at most 0.339 rad
+  and 656 in lb.
+* Stable cycles against long simulations of the free 8-state model (spin
+  free; `simulate_cycles`): amplitude and period within 1e-8 .. 1e-3
+  relative (worst where the cycle's multipliers are near 1 and the 6 s run
+  has not fully settled).  The free spin speeds up along the cycle
+  (theta' +67 % in 20 s at 0.318 rad) without measurable effect on the
+  lateral motion: holding it at -V0/R_e changes amplitude and period by less
+  than 1e-8.
+
+The compiled flow (`RollingSystem.flow`, derivation/templates/flows.py.in)
+agrees with SciPy's DOP853 on x(T) and Phi(T) to 1e-10 relative; a 200-point
+branch and its baseline are in bench/bench_cycles.py.
 """
 from __future__ import annotations
 
@@ -99,6 +149,18 @@ def _kernels(model) -> ModuleType:
     if model is None:
         return _paper_full_model
     return getattr(model, "full_model", model)
+
+
+def _flows(kernels) -> ModuleType:
+    """The rendered ``flows`` module (derivation/templates/flows.py.in) of the
+    variant whose ``full_model`` is ``kernels``."""
+    import importlib
+
+    package, _, leaf = getattr(kernels, "__name__", "").rpartition(".")
+    if leaf != "full_model" or not package:
+        raise ValueError(f"model {getattr(kernels, '__name__', kernels)!r} has no compiled "
+                         "flows (derivation/templates/flows.py.in renders them per variant)")
+    return importlib.import_module(f"{package}.flows")
 
 
 class RollingSystem:
@@ -204,6 +266,29 @@ class RollingSystem:
         if np.abs(values[1] - values[0]).max() > 1e-11 * np.abs(values[0]).max():
             raise ValueError(f"model {self.model_name} depends on the wheel angle theta "
                              "at these parameters: no steady rolling equilibrium")
+
+    def flow(self, rtol: float = 1e-11, atol: float | None = None, atol_phi: float | None = None):
+        """The compiled flow of this system (`numerics.variational.CompiledFlow`
+        over the variant's rendered ``flows`` module, Radau IIA on the state and
+        the variational equation): the `numerics.cycles` interface
+        ``flow(u0, s, T) -> (u(T), Phi(T))`` with ``.samples`` and ``.state``,
+        in this system's scaled parameters and time unit.  ``atol`` defaults to
+        ``rtol``, ``atol_phi`` to ``atol``.  ValueError for kernels that have no
+        rendered flows (a model given as a bare object)."""
+        from .numerics.variational import CompiledFlow
+
+        flows = _flows(self.kernels)
+        if tuple(flows.ROLLING_STATES) != self.states:
+            raise ValueError(f"model {self.model_name}: its flows' states {flows.ROLLING_STATES} "
+                             f"are not {self.states}")
+        atol = rtol if atol is None else atol
+
+        def vector(s):
+            par, p = self._at(s)
+            return np.append(p, -par.V0 / par.R_e), self.time_scale
+
+        return CompiledFlow(flows.rolling_flow, flows.rolling_states, vector, rtol=rtol,
+                            atol=atol, atol_phi=atol_phi)
 
     def rolling_guess(self) -> np.ndarray:
         """Straight rolling at the static suspension deflection: ``eta = eta0``."""
@@ -360,14 +445,20 @@ def stability_boundary(params: Parameters, V0_range=(50.0, 3000.0), T_range=(0.0
 
 
 def cycle_branch(point: ShimmyHopf, distance: float = 0.01, max_points: int = 10,
-                 rtol: float = 1e-11, **kw):
+                 rtol: float = 1e-11, flow=None, **kw):
     """The branch of cycles born at the Hopf point ``point``, by branch
     switching with the normal form and pseudo-arclength continuation of
     single shooting (`numerics.continuation.cycles_from_hopf`).
 
     The first cycle is the normal-form one at ``distance`` (relative) from
     the Hopf value, on the side where l1 puts the cycles, corrected by
-    shooting.  The flow is SciPy's DOP853 on the state and the variational
+    shooting.  ``flow="radau"`` (or a `numerics.variational.CompiledFlow`
+    from `RollingSystem.flow`) uses the compiled Radau IIA on the state and
+    its variational equation, with the chord corrector of
+    `numerics.arclength` (one monodromy per branch point): measured 0.2 s
+    per point on the friction variant at rtol 1e-10 (loaded 2-core
+    machine), about 3x fewer flows than Newton.  By default (``flow=None``)
+    the flow is SciPy's DOP853 on the state and the variational
     equation with the generated rhs and Jacobian (`numerics.cycles.ScipyFlow`,
     ``rtol = atol``): an explicit method, which the tire-lag eigenvalue
     (~ -1e4 1/s at 100 in/s) holds to small steps, yet measured (shared
@@ -409,7 +500,12 @@ def cycle_branch(point: ShimmyHopf, distance: float = 0.01, max_points: int = 10
     h = point.point
     target = point.value * (1 + distance * point.cycle_side) / rs.scale[h.k]
     rho = math.sqrt(-h.dmu * (target - h.parameter) / (h.omega * h.l1))
-    flow = cycles.ScipyFlow(rs.system, method="DOP853", rtol=rtol, atol=rtol)
+    if flow is None:
+        flow = cycles.ScipyFlow(rs.system, method="DOP853", rtol=rtol, atol=rtol)
+    elif flow == "radau":
+        flow = rs.flow(rtol=rtol)
+    if not isinstance(flow, cycles.ScipyFlow):
+        kw.setdefault("chord", True)
     branch = continuation.cycles_from_hopf(rs.system, flow, h, rho, measure=psi_amplitude,
                                            max_points=max_points, name=point.name, **kw)
     keep, reason = _inside_domain(rs, flow, branch)
@@ -420,7 +516,8 @@ def cycle_branch(point: ShimmyHopf, distance: float = 0.01, max_points: int = 10
                                                   "label")}
     cut["parameter"] = cut["parameter"] * rs.scale[h.k]
     return dataclasses.replace(branch, **cut, stop_reason=reason or branch.stop_reason,
-                               special=[sp for sp in branch.special if sp.index < keep])
+                               special=[dataclasses.replace(sp, parameter=sp.parameter * rs.scale[h.k])
+                                        for sp in branch.special if sp.index < keep])
 
 
 def _inside_domain(rs: RollingSystem, flow, branch, samples: int = 200) -> tuple[int, str]:
@@ -450,3 +547,157 @@ def _inside_domain(rs: RollingSystem, flow, branch, samples: int = 200) -> tuple
         except validity.LoadRangeError as err:
             return i, f"left the validity domain: {err}"
     return len(branch.parameter), ""
+
+
+def branch_dataset(point: ShimmyHopf, branch, flow, samples: int = 400):
+    """The cycle branch ``branch`` of `cycle_branch` (born at ``point``) as an
+    ``xarray.Dataset`` over ``point``, with per cycle the quantities an
+    engineer sizes a gear with, from ``samples`` states per period of
+    ``flow`` (the flow the branch was computed with) and the generated
+    ``outputs``, the extremes refined by the parabola through the
+    neighbours (`numerics.cycles.extremes`):
+
+    the free field (its units), ``period`` (s), ``frequency`` (Hz),
+    ``max_psi`` (rad, max abs(psi)), ``max_psi_dot`` (rad/s), ``max_F_t``
+    (lb, max abs(F_t), the cornering force of Eq. 11 or its friction-limited
+    form), ``min_N`` and ``max_N`` (lb, the load cycle), ``damper_torque``
+    (in lb, the peak steering-damper torque C_D max abs(psi')), the Floquet
+    multipliers (``multiplier_re``, ``multiplier_im``, decreasing modulus),
+    ``trivial_error`` (``|mu_trivial - 1|``), ``unstable`` (number of
+    non-trivial multipliers outside the unit circle), ``stable``, ``label``
+    ("" or the special point: fold, period-doubling, torus, value).
+    Attributes: the Hopf point (value, omega, l1, criticality), the special
+    points and the stop reason.
+    """
+    import xarray as xr
+
+    from .numerics import cycles
+
+    rs = point.system
+    k = point.point.k
+    psi, psi_dot = rs.states.index("psi"), rs.states.index("psi_dot")
+    names = rs.kernels.OUTPUT_NAMES
+    i_F, i_N = names.index("F_t"), names.index("N")
+    out = np.empty(len(names))
+    rows = []
+    for value, x0, period in zip(branch.parameter, branch.x0, branch.period):
+        s = rs.s0.copy()
+        s[k] = value / rs.scale[k]
+        par, p = rs._at(s)
+        u = flow.samples(x0, s, period, samples)
+        loads = np.empty((len(u), 2))
+        for j, uj in enumerate(u):
+            rs.kernels.outputs(0.0, rs.full_state(uj, s), p, out)
+            loads[j] = out[i_F], out[i_N]
+        lo, hi = cycles.extremes(np.column_stack([u[:, psi], u[:, psi_dot], loads]))
+        peak = np.maximum(np.abs(lo), np.abs(hi))
+        rows.append((period * rs.time_scale, peak[0], peak[1], peak[2], lo[3], hi[3],
+                     par.C_D * peak[1]))
+    rows = np.array(rows).reshape(-1, 7)
+    info = FIELD_INFO[point.name]
+    special = "; ".join(f"{sp.kind} at {point.name} = {sp.parameter:.10g} "
+                        f"{info.units} (max |psi| {sp.orbit.amplitude:.6g} rad)"
+                        for sp in branch.special)
+    point_vars = {
+        "period": (rows[:, 0], "s", "period of the cycle"),
+        "frequency": (1.0 / rows[:, 0], "Hz", "shimmy frequency"),
+        "max_psi": (rows[:, 1], "rad", "max |psi|, the steer amplitude"),
+        "max_psi_dot": (rows[:, 2], "rad/s", "max |psi'|"),
+        "max_F_t": (rows[:, 3], "lb", "max |F_t|, the lateral tire force"),
+        "min_N": (rows[:, 4], "lb", "least normal load along the cycle"),
+        "max_N": (rows[:, 5], "lb", "largest normal load along the cycle"),
+        "damper_torque": (rows[:, 6], "in lb", "peak steering-damper torque C_D max |psi'|"),
+        "trivial_error": (branch.trivial_error, "1", "|trivial multiplier - 1|"),
+        "unstable": (branch.unstable, "1", "non-trivial multipliers outside the unit circle"),
+        "stable": (branch.stable, "1", "the cycle is orbitally stable"),
+        "label": (branch.label.astype(str), "", "special point"),
+    }
+    data = {name: ("point", v, {"units": units, "long_name": long})
+            for name, (v, units, long) in point_vars.items()}
+    data["multiplier_re"] = (("point", "multiplier"), branch.multipliers.real)
+    data["multiplier_im"] = (("point", "multiplier"), branch.multipliers.imag)
+    data["x0"] = (("point", "state"), branch.x0, {"long_name": "a point of the cycle"})
+    return xr.Dataset(
+        data,
+        coords={point.name: ("point", np.asarray(branch.parameter, float),
+                             {"units": info.units, "long_name": point.name}),
+                "state": ("state", list(rs.states))},
+        attrs={"model": rs.model_name, "parameter": point.name,
+               "hopf_value": point.value, "hopf_omega": point.omega, "hopf_l1": point.l1,
+               "criticality": "supercritical" if point.supercritical else "subcritical",
+               "special_points": special, "stop_reason": branch.stop_reason,
+               "spin": "theta' = -V0/R_e held (Eq. 23)"})
+
+
+def long_simulation(system: RollingSystem, s, u0, t_end: float, dt: float = 2e-4,
+                    rtol: float = 1e-9, atol: float = 1e-11):
+    """A long simulation of the free 8-state model (Eq. 21, the spin free,
+    not held) at the scaled parameters ``s`` of ``system``, started at the
+    rolling system's state ``u0`` (theta = 0, theta' = -V0/R_e): the
+    independent check of the cycles.  The compiled Radau IIA of the
+    variant's rendered ``flows`` (``full_states``), states every ``dt``
+    seconds; returns ``(t, x)`` with ``x`` of shape (len(t), 8) in the
+    model's STATE_NAMES.  `numerics.equilibria.NoConvergence` if the
+    integration fails."""
+    from .numerics import radau
+
+    flows = _flows(system.kernels)
+    p = system._at(np.asarray(s, float))[1]
+    t = np.arange(0.0, t_end + 0.5 * dt, dt)
+    x = np.empty((len(t), len(system.kernels.STATE_NAMES)))
+    counts = np.zeros(radau.N_COUNTS, dtype=np.int64)
+    status = flows.full_states(p, system.full_state(u0, s), t, rtol, atol, 10_000_000, x, counts)
+    if status != radau.SUCCESS:
+        raise equilibria.NoConvergence(f"long_simulation: radau status {status} after "
+                                       f"{counts[radau.STEPS]} steps")
+    return t, x
+
+
+def oscillation(t, y, periods: int = 20) -> tuple[float, float]:
+    """The amplitude (max abs(y)) and the period of the oscillation ``y(t)``
+    over its last ``periods`` periods: the period from the upward zero
+    crossings (linear interpolation between samples), the amplitude from
+    the extremes of each of those periods refined by the parabola through
+    the neighbouring samples, their largest absolute value.  ValueError if ``y``
+    crosses zero fewer than ``periods + 1`` times."""
+    up = np.flatnonzero((y[:-1] < 0) & (y[1:] >= 0))
+    if len(up) < periods + 1:
+        raise ValueError(f"oscillation: {len(up)} upward zero crossings, "
+                         f"fewer than {periods + 1}")
+    up = up[-(periods + 1):]
+    tc = t[up] - y[up] * (t[up + 1] - t[up]) / (y[up + 1] - y[up])
+    period = float((tc[-1] - tc[0]) / periods)
+    seg = y[up[0]:up[-1] + 2]
+
+    def refine(j):
+        a, b, c = seg[j - 1], seg[j], seg[j + 1]
+        den = a - 2 * b + c
+        return b if den == 0 else b - (c - a) ** 2 / (8 * den)
+
+    inner = np.abs(seg[1:-1])
+    j = int(np.argmax(inner)) + 1
+    return float(abs(refine(j))), period
+
+
+def simulate_cycles(point: ShimmyHopf, data, indices, t_end: float = 6.0, periods: int = 20,
+                    offset: float = 1e-3) -> np.ndarray:
+    """Long simulations of the free 8-state model (`long_simulation`) started
+    near the cycles ``indices`` of the branch dataset ``data``
+    (`branch_dataset`): at the cycle's point moved away from steady rolling
+    by the fraction ``offset``, for ``t_end`` seconds.  Returns rows
+    (parameter, max abs(psi) (rad), period (s)) of the last ``periods``
+    periods (`oscillation`); for a stable cycle they must agree with the
+    branch (0.5 % is the issue's criterion)."""
+    rs = point.system
+    k = point.point.k
+    psi = rs.states.index("psi")
+    rows = []
+    for i in indices:
+        s = rs.s0.copy()
+        s[k] = float(data[point.name].values[i]) / rs.scale[k]
+        eq = equilibria.equilibrium(rs.system, rs.rolling_guess(), s)
+        u0 = data.x0.values[i]
+        t, x = long_simulation(rs, s, u0 + offset * (u0 - eq), t_end)
+        amplitude, period = oscillation(t, x[:, rs._keep[psi]], periods)
+        rows.append((s[k] * rs.scale[k], amplitude, period))
+    return np.array(rows).reshape(-1, 3)
