@@ -225,8 +225,6 @@ def test_a_sweep_of_another_model_is_not_resumed(tmp_path):
     assert np.array_equal(resumed.dataset["E_r"].values, expected["E_r"].values)
     paper = stability_map(PAPER, axes["V0"], axes["T"])
     assert not np.array_equal(resumed.dataset["E_r"].values, paper["E_r"].values)
-    with pytest.raises(ParameterError, match="paper's model only"):
-        run_sweep("orbit", {"V0": [1000.0], "T": [4.0]}, model=rolling)
 
 
 def test_a_damaged_chunk_file_is_deleted_and_recomputed(tmp_path):

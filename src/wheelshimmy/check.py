@@ -402,7 +402,9 @@ def _check(args: argparse.Namespace, params: Parameters) -> int:
     except ValueError as err:
         raise UsageError(str(err)) from None
     if args.json:
-        print_json(args, params, asdict(result), units=JSON_UNITS)
+        results = asdict(result)
+        del results["model"]            # the document's own "model" names it, with its options
+        print_json(args, params, results, units=JSON_UNITS)
     else:
         print(format_check(result), end="")
     note_unused(params, "check", used=("delta_p",))   # the road-resonance row (with lam)
