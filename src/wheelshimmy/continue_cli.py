@@ -40,14 +40,13 @@ line naming why); 3 the first cycle already leaves the validity domain.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 
 import numpy as np
 
 from . import validity
-from .cli import UsageError, command, output_file
+from .cli import ANALYSIS, UsageError, command, output_file, print_json
 from .numerics.arclength import ContinuationError
 from .numerics.equilibria import NoConvergence
 from .params import FIELD_INFO, Parameters, ParameterError
@@ -94,8 +93,6 @@ def _arguments(parser: argparse.ArgumentParser) -> None:
                              "points (default 60); default V0 50:3000, T 0.5:8")
     parser.add_argument("--T-range", metavar="A:B", default="0:8",
                         help="hopf-curve: the trail range (in; default 0:8)")
-    parser.add_argument("--model", default=None, metavar="NAME",
-                        help="model variant (wheelshimmy.models; default: the paper's)")
     parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                         help="change a field of the parameters (repeatable)")
     parser.add_argument("--hopf", type=int, default=1, metavar="K",
@@ -117,18 +114,6 @@ def _arguments(parser: argparse.ArgumentParser) -> None:
                         help="NetCDF output (default continue-WHAT.nc); the CSV goes beside it")
     parser.add_argument("--plot", default=None, metavar="FILE.png",
                         help="cycles: the bifurcation diagram")
-    parser.add_argument("--json", action="store_true", help="a JSON summary on stdout")
-
-
-def _model(name):
-    from . import models
-
-    if name is None:
-        return None
-    try:
-        return models.get(name)
-    except models.UnknownModelError as err:
-        raise UsageError(f"--model: {err}") from None
 
 
 def _parameters(params: Parameters, settings) -> Parameters:
@@ -164,11 +149,11 @@ def _hopf_table(points):
 
 @command("continue", "continuation: steady rolling and its Hopf points along a parameter, the "
          "Hopf curve in (V0, T), the branch of shimmy cycles from a Hopf point; NetCDF + CSV out",
-         _arguments)
+         _arguments, model=ANALYSIS, json=True)
 def _continue(args: argparse.Namespace, params: Parameters) -> int:
     from . import hopf
 
-    model = _model(args.model)
+    model = args.model
     params = _parameters(params, args.set)
     if args.param not in FIELD_INFO:
         raise UsageError(f"--parameter {args.param}: not a field of Parameters")
@@ -195,8 +180,7 @@ def _continue(args: argparse.Namespace, params: Parameters) -> int:
         raise UsageError("--plot: applies to cycles only")
     at = _values(args.at, "--at") if args.at else []
     grid = np.linspace(lo, hi, n)
-    summary = {"what": args.what, "model": getattr(model, "name", "paper"),
-               "parameter": args.param, "out": str(out), "csv": str(csv)}
+    summary = {"what": args.what, "parameter": args.param, "out": str(out), "csv": str(csv)}
     try:
         if args.what == "hopf-curve":
             if args.param != "V0":
@@ -249,7 +233,12 @@ def _continue(args: argparse.Namespace, params: Parameters) -> int:
                             simulated=np.column_stack([simulated[args.param].values,
                                                        simulated.simulated_max_psi.values]))
     if args.json:
-        print(json.dumps(summary, indent=1))
+        unit = FIELD_INFO[args.param].units
+        print_json(args, params, summary, units={
+            "hopf.value": unit, "hopf.omega": "rad/s",
+            "hopf.l1": "1 (first Lyapunov coefficient of the scaled system; its sign matters)",
+            "T_max": "in", "bautin_V0_T": "[in/s, in]", "max_psi_stable": "rad",
+            "max_damper_torque": "in lb", "max_F_t": "lb", "simulation_worst_relative_error": "1"})
     else:
         for key, value in summary.items():
             print(f"{key}: {value}")

@@ -126,7 +126,7 @@ from types import ModuleType
 
 import numpy as np
 
-from .generated import full_model as _paper_full_model
+from . import models
 from .numerics import equilibria
 from .numerics.system import System
 from . import validity
@@ -143,11 +143,12 @@ or t; a constant acceleration makes the speed vary; a longitudinal force F_x
 spins the held wheel up or down."""
 
 
-def _kernels(model) -> ModuleType:
-    """The generated full-model module of ``model`` (a module, or a registry
-    ``Model`` with a ``full_model`` attribute; None: the paper's)."""
-    if model is None:
-        return _paper_full_model
+def _kernels(model, params: Parameters) -> ModuleType:
+    """The generated full-model module of ``model`` (a module, a registry
+    ``Model`` or a variant's name; None: ``params.model``, the paper's by
+    default)."""
+    if model is None or isinstance(model, str):
+        return models.resolve(model, params).full_model
     return getattr(model, "full_model", model)
 
 
@@ -183,7 +184,7 @@ class RollingSystem:
 
     def __init__(self, params: Parameters, names, model=None, time_scale: float = 1.0):
         self.params, self.names, self.time_scale = params, tuple(names), float(time_scale)
-        self.kernels = _kernels(model)
+        self.kernels = _kernels(model, params)
         self.model_name = str(getattr(model, "name", None)
                               or getattr(self.kernels, "__name__", type(self.kernels).__name__))
         for name in self.names:
