@@ -27,7 +27,11 @@ from wheelshimmy import cli
 ])
 def test_bad_input(tmp_path, capsys, argv, words):
     out = tmp_path / "c.nc"
-    assert cli.main(argv + ["--out", str(out)]) == 2
+    try:
+        status = cli.main(argv + ["--out", str(out)])
+    except SystemExit as exit_:         # an option's type check is argparse's (--model)
+        status = exit_.code
+    assert status == 2
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1 and words in err and "Traceback" not in err
     assert not out.exists()

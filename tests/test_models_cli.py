@@ -50,7 +50,7 @@ def test_models_lists_the_variants_the_derivation_registers(capsys):
 
 
 def test_every_analysis_command_takes_model_and_json():
-    analyses = {"stability", "check", "simulate", "floquet", "longitudinal", "sweep"}
+    analyses = {"stability", "check", "simulate", "floquet", "longitudinal", "sweep", "continue"}
     assert {name for name, cmd in COMMANDS.items() if cmd.model == ANALYSIS} == analyses | {"params"}
     assert {name for name, cmd in COMMANDS.items() if cmd.json} == analyses | {"models"}
     assert COMMANDS["reproduce"].model == COMMANDS["figures"].model == cli.PAPER_ONLY
