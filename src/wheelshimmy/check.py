@@ -31,13 +31,52 @@ up to four significant digits and checked again.  Bisection assumes max
 E_max falls as C_D grows, which holds for the paper's gear between 0 and the
 damping that makes a real eigenvalue the rightmost; beyond it more damping
 slows that mode towards 0 and no damper gives the margin.
+
+Shimmy cycles (``cycles=True``, ``check --cycles``; issue 13)
+-------------------------------------------------------------
+Opt-in, because continuation costs ~30-60 s per branch (shared 2-core
+machine).  For the chosen model's full model (Eq. 21, perfect wheel, flat
+road, the spin held at -V0/R_e: `hopf.RollingSystem`) at the trail T over
+the speed window:
+
+* the Hopf points of steady rolling along V0 (`hopf.hopf_points` on the
+  check's speed grid, refined by Newton on the defining system), each with
+  omega (rad/s) and the first Lyapunov coefficient l1: supercritical
+  (l1 < 0, stable cycles where rolling is unstable) or subcritical (l1 > 0,
+  unstable cycles where rolling is stable);
+* the branch of cycles born at each of them (`hopf.cycle_branch`: branch
+  switching at 1 % from the Hopf value, pseudo-arclength continuation of
+  shooting with the compiled flow, rtol 1e-10), folds of cycles located,
+  the cycles at the window's ends located too, stopped when V0 leaves the
+  window, when max |psi| exceeds ``max_psi`` (rad, default
+  `continue_cli.MAX_PSI`), when the load cycle leaves the validity domain
+  (`validity.check_load_cycle`) or after ``MAX_BRANCH_POINTS`` points;
+* the bistable speed intervals: where stable rolling (E_max < 0 of the full
+  model's Jacobian) coexists with a stable cycle
+  (`figures_cycles.bistable_ranges`): between a subcritical Hopf point and
+  a fold of cycles (or the window's end), merged over the branches;
+* the largest stable cycle amplitude max |psi| (rad) and the largest
+  steering-damper torque C_D max |psi'| (in lb) over the stable cycles in
+  the window, with the speed where each occurs (the largest over the branch
+  points, which include the folds and the window's ends).
+
+Nothing is extrapolated: a branch that stops before V0 leaves the window
+(the amplitude limit, the validity domain, the point limit, a failed
+continuation) is reported with where and why it stopped; if a stable
+branch stops so while stable (or any branch stops at the point limit or a
+failed continuation), the largest amplitude is only the largest computed
+and is marked ``complete = False``; the values are those up to ``max_psi``; without stable cycles in the window the largest
+amplitude and torque are None, with the reason.  The paper's linear tire
+gives no stable cycle: its Hopf points are subcritical and the unstable
+cycles grow until the load cycle leaves the validity domain (`hopf`).
 """
 from __future__ import annotations
 
 import argparse
 import json
 import math
-from dataclasses import asdict, dataclass
+import sys
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
@@ -46,7 +85,10 @@ from .cli import ANALYSIS, UsageError, command, model_kwargs, note_unused, numbe
 from .linear import (EigenstructureError, Instability, NoResonanceError, eigenstability,
                      resonance_speed, shimmy_mode, stability_map)
 from . import models
+from .numerics.arclength import ContinuationError
+from .numerics.equilibria import NoConvergence
 from .params import Parameters
+from .simulate_cli import EXIT_FAILED
 from .validity import check_speeds
 
 DEFAULT_MARGIN = 0.5
@@ -55,6 +97,8 @@ DEFAULT_POINTS = 601
 """Speeds in the grid (601 over 0-3000 in/s: a step of 5 in/s)."""
 _C_D_LIMIT = 1e6
 _C_D_RTOL = 1e-5
+MAX_BRANCH_POINTS = 200
+"""At most this many points per branch of cycles (``cycles=True``)."""
 
 
 @dataclass(frozen=True)
@@ -95,6 +139,80 @@ class Damper:
 
 
 @dataclass(frozen=True)
+class HopfSummary:
+    """A Hopf point of steady rolling at ``V0`` (in/s): the shimmy frequency
+    ``omega`` (rad/s), the first Lyapunov coefficient ``l1`` (its sign
+    matters: `hopf.ShimmyHopf`) and the ``criticality``."""
+
+    V0: float
+    omega: float
+    l1: float
+    criticality: str
+
+
+@dataclass(frozen=True)
+class BranchSummary:
+    """The branch of cycles born at the Hopf point ``hopf_V0`` (in/s), as
+    far as it was continued: ``points`` cycles, of which ``stable`` are
+    orbitally stable, over V0 from ``V0_min`` to ``V0_max`` (in/s); the
+    folds of cycles (V0 in/s); where it stopped: ``end_V0`` (in/s),
+    ``end_max_psi`` (rad, max |psi| of its last cycle), ``end_stable``, and
+    ``end``: "speed range" (V0 left the window: the branch is complete
+    there), "amplitude limit", "validity domain", "point limit" or
+    "continuation failed", with the continuation's ``stop_reason``."""
+
+    hopf_V0: float
+    points: int
+    stable: int
+    V0_min: float | None
+    V0_max: float | None
+    folds: list
+    end: str
+    end_V0: float | None
+    end_max_psi: float | None
+    end_stable: bool | None
+    stop_reason: str
+
+
+@dataclass(frozen=True)
+class CycleExtreme:
+    """The stable cycle where a quantity is largest: ``value`` (rad for the
+    amplitude, in lb for the damper torque) at ``V0`` (in/s), the cycle's
+    ``max_psi`` (rad), ``max_psi_dot`` (rad/s) and ``period`` (s), the Hopf
+    point ``hopf_V0`` (in/s) of its branch, ``x0`` a point of the cycle
+    (reduced states `hopf.RollingSystem.states`: in, rad, rad, in, rad/s,
+    in/s); ``complete``: False when a branch stopped before the window's end
+    while stable, or incomplete (module docstring): the value is then only
+    the largest computed."""
+
+    value: float
+    V0: float
+    max_psi: float
+    max_psi_dot: float
+    period: float
+    hopf_V0: float
+    x0: list
+    complete: bool
+
+
+@dataclass(frozen=True)
+class CycleCheck:
+    """The shimmy cycles of the check (module docstring): the Hopf points,
+    the branches, the ``bistable`` (from, to) speed intervals (in/s), the
+    largest stable amplitude ``max_psi`` and damper torque
+    ``max_damper_torque`` (`CycleExtreme`, None without stable cycles) and
+    ``note`` (why a value is missing or only a lower bound; "" if none)."""
+
+    max_psi_limit: float
+    hopf: list
+    branches: list
+    bistable: list
+    max_psi: CycleExtreme | None
+    max_damper_torque: CycleExtreme | None
+    note: str = ""
+
+
+@dataclass(frozen=True)
 class DesignCheck:
     """The result of `design_check` (units: in, lb, s)."""
 
@@ -110,6 +228,7 @@ class DesignCheck:
     parameter_set: str = ""      # `Parameters.header`: the set's name and its tire
     case: str = "reference case"  # `Parameters.perfect_case`: the words for the perfect wheel
     model: str = models.DEFAULT  # the model variant's name (`wheelshimmy.models`)
+    cycles: CycleCheck | None = None   # the shimmy cycles (``cycles=True``), None if not computed
 
     def to_json(self) -> str:
         """The check as a JSON document."""
@@ -258,13 +377,141 @@ def smallest_damper(params: Parameters, speeds: np.ndarray, T: float,
     return result(rounded if excess(rounded) <= 0 else high)
 
 
+_ENDS = (("V0 left", "speed range"), ("amplitude >", "amplitude limit"),
+         ("left the validity domain", "validity domain"), ("max_points", "point limit"))
+
+
+def _end(stop_reason: str) -> str:
+    """The kind of a branch's stop (`BranchSummary.end`) from its reason."""
+    return next((kind for start, kind in _ENDS if stop_reason.startswith(start)),
+                "continuation failed")
+
+
+def _extreme(data, i: int, value: float, hopf_V0: float, complete: bool) -> CycleExtreme:
+    return CycleExtreme(value=float(value), V0=float(data.V0.values[i]),
+                        max_psi=float(data.max_psi.values[i]),
+                        max_psi_dot=float(data.max_psi_dot.values[i]),
+                        period=float(data.period.values[i]), hopf_V0=hopf_V0,
+                        x0=[float(v) for v in data.x0.values[i]], complete=complete)
+
+
+def _merged(intervals) -> list:
+    """The union of (from, to) intervals, sorted."""
+    out: list = []
+    for a, b in sorted(intervals):
+        if out and a <= out[-1][1]:
+            out[-1] = (out[-1][0], max(out[-1][1], b))
+        else:
+            out.append((a, b))
+    return out
+
+
+def cycle_check(params: Parameters, speeds: np.ndarray, T: float, *, model=None,
+                max_psi: float | None = None) -> CycleCheck:
+    """The shimmy cycles of the full model of ``model`` (None:
+    ``params.model``) at trail T (in) over the speed grid ``speeds`` (in/s):
+    Hopf points, branches of cycles, bistable intervals, the largest stable
+    amplitude and damper torque (module docstring; ``max_psi`` in rad,
+    default `continue_cli.MAX_PSI`).  The perfect wheel on a flat road at
+    constant speed: the fields of `hopf.AUTONOMY` are set to 0."""
+    from . import hopf, validity
+    from .continue_cli import MAX_PSI, _eigen_scan
+    from .figures_cycles import bistable_ranges
+
+    limit = MAX_PSI if max_psi is None else float(max_psi)
+    if not (math.isfinite(limit) and limit > 0):
+        raise ValueError(f"max_psi = {limit!r} rad is out of range: must be a finite number > 0")
+    base = params.replace(T=T, **{name: 0.0 for name in hopf.AUTONOMY})
+    low, high = float(speeds[0]), float(speeds[-1])
+    points = hopf.hopf_points(base, "V0", speeds, model)
+    summaries, datasets, notes = [], [], []
+    for point in points:
+        scale = point.system.scale[0]
+        flow = point.system.flow(rtol=1e-10)
+        try:
+            branch = hopf.cycle_branch(point, max_points=MAX_BRANCH_POINTS, flow=flow, rtol=1e-10,
+                                       ds=0.2, ds_max=0.5, max_amplitude=limit,
+                                       p_range=(low / scale, high / scale),
+                                       values=[low / scale, high / scale])
+        except validity.LoadRangeError as err:
+            summaries.append(BranchSummary(point.value, 0, 0, None, None, [], "validity domain",
+                                           None, None, None, f"the first cycle left the validity "
+                                                             f"domain: {err}"))
+            continue
+        except (NoConvergence, ContinuationError) as err:
+            summaries.append(BranchSummary(point.value, 0, 0, None, None, [],
+                                           "continuation failed", None, None, None, str(err)))
+            continue
+        data = hopf.branch_dataset(point, branch, flow)
+        inside = (data.V0.values >= low * (1 - 1e-12)) & (data.V0.values <= high * (1 + 1e-12))
+        data = data.isel(point=np.flatnonzero(inside))
+        datasets.append((point, data))
+        V0 = data.V0.values
+        summaries.append(BranchSummary(
+            hopf_V0=point.value, points=int(V0.size), stable=int(data.stable.values.sum()),
+            V0_min=float(V0.min()) if V0.size else None,
+            V0_max=float(V0.max()) if V0.size else None,
+            folds=[sp.parameter for sp in branch.special if sp.kind == "fold"],
+            end=_end(branch.stop_reason), end_V0=float(branch.parameter[-1]),
+            end_max_psi=float(branch.amplitude[-1]), end_stable=bool(branch.stable[-1]),
+            stop_reason=(f"V0 left the speed range {low:g}-{high:g} in/s"
+                         if _end(branch.stop_reason) == "speed range" else branch.stop_reason)))
+    hopf_list = [HopfSummary(h.value, h.omega, h.l1,
+                             "supercritical" if h.supercritical else "subcritical")
+                 for h in points]
+    for b in summaries:
+        if b.end != "speed range":
+            state = ("" if b.end_stable is None else
+                     " (stable)" if b.end_stable else " (unstable)")
+            where = (f" at V0 = {b.end_V0:.6g} in/s, max |psi| = {b.end_max_psi:.4g} rad{state}"
+                     if b.end_V0 is not None else "")
+            notes.append(f"the branch from the Hopf point at {b.hopf_V0:.7g} in/s stopped{where}: "
+                         f"{b.end}: {b.stop_reason}")
+    for point, data in datasets:
+        if data.sizes["point"] and not data.stable.values.any():
+            k = int(np.argmax(data.max_psi.values))
+            notes.append(f"the {data.sizes['point']} cycles of the branch from the "
+                         f"{'supercritical' if point.supercritical else 'subcritical'} Hopf point "
+                         f"at {point.value:.7g} in/s in the range are all unstable (max |psi| up "
+                         f"to {data.max_psi.values[k]:.4g} rad at V0 = {data.V0.values[k]:.6g} "
+                         f"in/s): nothing there bounds a disturbance beyond them")
+    bistable: list = []
+    if datasets:
+        equilibrium = _eigen_scan(base, "V0", speeds, model)
+        bistable = _merged(bistable_ranges([d for _, d in datasets], equilibrium))
+    stable = [(point, data, i) for point, data in datasets for i in np.flatnonzero(data.stable.values)]
+    if not stable:
+        notes.insert(0, "no stable cycle in the speed range" + (": no Hopf point" if not points else ""))
+        return CycleCheck(limit, hopf_list, summaries, bistable, None, None, "; ".join(notes))
+    complete = not any(b.end in ("point limit", "continuation failed")
+                       or b.end in ("amplitude limit", "validity domain") and b.end_stable
+                       for b in summaries)
+
+    def largest(values):
+        k = int(np.argmax([values(d, i) for _, d, i in stable]))
+        point, data, i = stable[k]
+        return point, data, i, values(data, i)
+
+    point, data, i, value = largest(lambda d, i: d.max_psi.values[i])
+    amplitude = _extreme(data, i, value, point.value, complete)
+    point, data, i, value = largest(lambda d, i: d.max_psi_dot.values[i])
+    torque = _extreme(data, i, base.C_D * value, point.value, complete)
+    if not complete:
+        notes.insert(0, "a branch stopped inside the speed range while stable or incomplete: "
+                        "the largest values are those computed, a lower bound")
+    return CycleCheck(limit, hopf_list, summaries, bistable, amplitude, torque, "; ".join(notes))
+
+
 def design_check(params: Parameters, speed_range: tuple[float, float] = (0.0, 3000.0), *,
                  points: int = DEFAULT_POINTS, trail: float | None = None,
                  road_wavelength: float | None = None,
-                 margin: float = DEFAULT_MARGIN, model=None) -> DesignCheck:
+                 margin: float = DEFAULT_MARGIN, model=None, cycles: bool = False,
+                 max_psi: float | None = None) -> DesignCheck:
     """The design check of the gear ``params`` over ``speed_range`` (in/s) at
     trail ``trail`` (in, default ``params.T``): resonance speeds, the
-    smallest stability margin and the smallest damper (module docstring).
+    smallest stability margin and the smallest damper (module docstring);
+    with ``cycles`` also the shimmy cycles of the model's full model
+    (`cycle_check`, up to ``max_psi`` rad; slow: ~30-60 s per branch).
     The road resonance is included when ``road_wavelength`` (in) is given,
     or when ``params.delta_p`` is not zero (then with ``params.lam``).
     ``model``: the variant whose [B] is checked (None: ``params.model``, the paper's by default)."""
@@ -303,7 +550,9 @@ def design_check(params: Parameters, speed_range: tuple[float, float] = (0.0, 30
                        speeds_evaluated=(window[0], window[1], int(speeds.size)), C_D=params.C_D,
                        resonances=resonances, margin=stability_margin(params, speeds, T, model=model),
                        damper=smallest_damper(params, speeds, T, margin, model=model),
-                       parameter_set=params.header, case=params.perfect_case, model=model.name)
+                       parameter_set=params.header, case=params.perfect_case, model=model.name,
+                       cycles=cycle_check(params, speeds, T, model=model, max_psi=max_psi)
+                       if cycles else None)
 
 
 def format_check(result: DesignCheck) -> str:
@@ -337,7 +586,38 @@ def format_check(result: DesignCheck) -> str:
         lines.append(f"smallest steering damper for max E_max <= -{d.margin:g} 1/s over the range: "
                      f"C_D = {d.C_D:.4g} in lb s (then max E_max = {d.max_E_max:.4f} 1/s at "
                      f"V0 = {d.V0:.1f} in/s)")
+    if result.cycles is not None:
+        lines += ["", *_cycle_lines(result.cycles, result.model, result.T)]
     return "\n".join(lines) + "\n"
+
+
+def _cycle_lines(c: CycleCheck, model: str, T: float) -> list[str]:
+    """The text section of the shimmy cycles."""
+    lines = [f"shimmy cycles (full model {model}, T = {T:g} in, continued up to max |psi| = "
+             f"{c.max_psi_limit:g} rad):"]
+    if not c.hopf:
+        lines.append("  no Hopf point of steady rolling in the speed range")
+    for h in c.hopf:
+        lines.append(f"  Hopf point V0 = {h.V0:.7g} in/s, omega = {h.omega:.4g} rad/s, "
+                     f"l1 = {h.l1:+.3g} ({h.criticality})")
+    for b in c.branches:
+        span = (f", V0 {b.V0_min:.1f}-{b.V0_max:.1f} in/s" if b.V0_min is not None else "")
+        folds = "".join(f", fold at {v:.7g} in/s" for v in b.folds)
+        lines.append(f"  branch from {b.hopf_V0:.7g} in/s: {b.points} cycles in the range "
+                     f"({b.stable} stable){span}{folds}; ends: {b.end}"
+                     + ("" if b.end == "speed range" else f" ({b.stop_reason})"))
+    ranges = ", ".join(f"{a:.7g}-{b:.7g} in/s" for a, b in c.bistable) or "none"
+    lines.append(f"  bistable (stable rolling and a stable shimmy cycle): {ranges}")
+    for label, x, unit in (("largest stable cycle: max |psi|", c.max_psi, "rad"),
+                           ("largest damper torque: C_D max |psi'|", c.max_damper_torque, "in lb")):
+        if x is None:
+            lines.append(f"  {label}: none (no stable cycle)")
+        else:
+            lines.append(f"  {label} = {x.value:.4g} {unit} at V0 = {x.V0:.1f} in/s "
+                         f"({1 / x.period:.3g} Hz)" + ("" if x.complete else " (a lower bound)"))
+    if c.note:
+        lines.append(f"  note: {c.note}")
+    return lines
 
 
 # -- command line ----------------------------------------------------------------
@@ -360,7 +640,21 @@ JSON_UNITS = {
     "speeds_evaluated": "[first and last speed in/s, number of speeds]", "C_D": "in lb s",
     "resonances.V0": "in/s", "resonances.E_r": "1/s", "margin.max_E_max": "1/s",
     "margin.V0": "in/s", "margin.unstable": "[from in/s, to in/s, modes]", "damper.margin": "1/s",
-    "damper.C_D": "in lb s", "damper.max_E_max": "1/s", "damper.V0": "in/s"}
+    "damper.C_D": "in lb s", "damper.max_E_max": "1/s", "damper.V0": "in/s",
+    "cycles.max_psi_limit": "rad", "cycles.hopf.V0": "in/s", "cycles.hopf.omega": "rad/s",
+    "cycles.hopf.l1": "1 (first Lyapunov coefficient of the scaled system; its sign matters)",
+    "cycles.branches.hopf_V0": "in/s", "cycles.branches.V0_min": "in/s",
+    "cycles.branches.V0_max": "in/s", "cycles.branches.folds": "in/s",
+    "cycles.branches.end_V0": "in/s", "cycles.branches.end_max_psi": "rad",
+    "cycles.bistable": "[from in/s, to in/s]",
+    "cycles.max_psi.value": "rad", "cycles.max_damper_torque.value": "in lb",
+    "cycles.max_psi.V0": "in/s", "cycles.max_damper_torque.V0": "in/s",
+    "cycles.max_psi.max_psi": "rad", "cycles.max_damper_torque.max_psi": "rad",
+    "cycles.max_psi.max_psi_dot": "rad/s", "cycles.max_damper_torque.max_psi_dot": "rad/s",
+    "cycles.max_psi.period": "s", "cycles.max_damper_torque.period": "s",
+    "cycles.max_psi.hopf_V0": "in/s", "cycles.max_damper_torque.hopf_V0": "in/s",
+    "cycles.max_psi.x0": "[in, rad, rad, in, rad/s, in/s] (Delta, psi_t, psi, eta, psi', eta')",
+    "cycles.max_damper_torque.x0": "[in, rad, rad, in, rad/s, in/s]"}
 """The units of the keys of ``check --json`` (dotted: a key inside a key)."""
 
 
@@ -376,10 +670,19 @@ def _arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--margin", type=float, default=DEFAULT_MARGIN, metavar="PER_S",
                         help=f"stability margin for the damper: max E_max <= -margin "
                              f"(1/s, default {DEFAULT_MARGIN:g})")
+    parser.add_argument("--cycles", action="store_true",
+                        help="also the shimmy cycles of the model's full model (slow: ~30-60 s "
+                             "per branch): the Hopf points of steady rolling with l1, the "
+                             "bistable speed intervals, the largest stable cycle amplitude "
+                             "max |psi| (rad) and damper torque C_D max |psi'| (in lb)")
+    parser.add_argument("--max-psi", type=float, default=None, metavar="RAD",
+                        help="with --cycles: continue each branch up to this max |psi| (rad, "
+                             "default 0.8)")
 
 
 @command("check", "design check over an operating speed range: resonance speeds, the smallest "
-         "stability margin (E_max of all eigenvalues) and the smallest steering damper C_D", _arguments,
+         "stability margin (E_max of all eigenvalues) and the smallest steering damper C_D; "
+         "with --cycles the Hopf points, bistable ranges and largest shimmy cycle", _arguments,
          model=ANALYSIS, json=True)
 def _check(args: argparse.Namespace, params: Parameters) -> int:
     low, high, points = args.speeds
@@ -391,20 +694,34 @@ def _check(args: argparse.Namespace, params: Parameters) -> int:
         raise UsageError(f"--speeds: {err}" if not str(err).startswith("--speeds") else str(err)) from None
     for name, value, ok in (("--road-wavelength", args.road_wavelength, lambda v: v > 0),
                             ("--trail", args.trail, lambda v: True),
-                            ("--margin", args.margin, lambda v: v >= 0)):
+                            ("--margin", args.margin, lambda v: v >= 0),
+                            ("--max-psi", args.max_psi, lambda v: v > 0)):
         if value is not None and not (math.isfinite(value) and ok(value)):
             raise UsageError(f"{name} = {number(value)} is out of range: must be a finite number"
-                             + {"--road-wavelength": " > 0 (in)", "--margin": " >= 0 (1/s)"}.get(name, " (in)"))
+                             + {"--road-wavelength": " > 0 (in)", "--margin": " >= 0 (1/s)",
+                                "--max-psi": " > 0 (rad)"}.get(name, " (in)"))
+    if args.max_psi is not None and not args.cycles:
+        raise UsageError("--max-psi: applies with --cycles only")
+    if args.cycles:
+        print(f"wheelshimmy: note: check --cycles: continuing the shimmy cycles of model "
+              f"{args.model.name} (~30-60 s per branch) ...", file=sys.stderr, flush=True)
     try:
         result = design_check(params, (low, high), points=points, trail=args.trail,
                               road_wavelength=args.road_wavelength, margin=args.margin,
+                              cycles=args.cycles, max_psi=args.max_psi,
                               **model_kwargs(args.model))
     except ValueError as err:
         raise UsageError(str(err)) from None
+    except (NoConvergence, ContinuationError) as err:
+        print(f"wheelshimmy: error: check --cycles: {' '.join(str(err).split())}", file=sys.stderr)
+        return EXIT_FAILED
     if args.json:
         results = asdict(result)
         del results["model"]            # the document's own "model" names it, with its options
-        print_json(args, params, results, units=JSON_UNITS)
+        reasons = ({"cycles": "not computed: give --cycles"} if result.cycles is None else
+                   {f"cycles.{key}": f"no stable cycle in the speed range: {result.cycles.note}"
+                    for key in ("max_psi", "max_damper_torque")})
+        print_json(args, params, results, units=JSON_UNITS, reasons=reasons)
     else:
         print(format_check(result), end="")
     note_unused(params, "check", used=("delta_p",))   # the road-resonance row (with lam)
