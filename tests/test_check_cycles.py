@@ -7,10 +7,12 @@ cycle of the design check, against independent routes:
   against the eigenvalue crossing of the generated 8 x 8 Jacobian and the
   defining system from another guess (`hopf.hopf_point`); the bistable
   interval's ends against that Hopf point and against the fold located by
-  ``wheelshimmy continue cycles`` (other step sizes), both to 1e-6; the
+  ``wheelshimmy continue cycles`` on another path (its first cycle at 0.3 %
+  from the Hopf point instead of 1 %, so other branch points), both to
+  1e-6 (measured: 2e-15 and 4e-13); the
   largest amplitude, its period and max |psi'| (so the damper torque)
   against a long simulation of the free 8-state model started near the
-  cycle, within 0.5 %;
+  cycle, within 0.5 % (measured: 7e-6, 1e-6, 5e-6);
 * the paper's linear tire through the command line: its subcritical Hopf
   point gives only unstable cycles, and the check says where its branch
   stops and why instead of an amplitude.
@@ -71,7 +73,8 @@ def test_bistable_interval_ends_at_the_hopf_point_and_the_fold(cycles, tmp_path)
     assert a == pytest.approx(defining.value, rel=1e-6)
     out = tmp_path / "cycles.nc"
     done = run("continue", "cycles", "--model", "friction", "--set", "C_D=10", "--set", "T=4",
-               "--range", f"{WINDOW[0]:g}:{WINDOW[1]:g}:15", "--simulate", "0", "--out", out)
+               "--range", f"{WINDOW[0]:g}:{WINDOW[1]:g}:15", "--distance", "0.003",
+               "--simulate", "0", "--out", out)
     assert done.returncode == 0, done.stderr
     with xr.open_dataset(out) as data:
         folds = data.V0.values[data.label.values == "fold"]

@@ -57,8 +57,18 @@ the speed window:
   a fold of cycles (or the window's end), merged over the branches;
 * the largest stable cycle amplitude max |psi| (rad) and the largest
   steering-damper torque C_D max |psi'| (in lb) over the stable cycles in
-  the window, with the speed where each occurs (the largest over the branch
-  points, which include the folds and the window's ends).
+  the window and the folds that end them, with the speed where each occurs
+  (the largest over the branch points, which include the folds and the
+  window's ends).
+
+Measured (friction variant, reference gear, T = 4 in, 5-3000 in/s, shared
+2-core machine: 45 s): Hopf points 118.1728 (l1 < 0) and 2345.153 in/s
+(l1 > 0), bistable 2345.153-2469.588 in/s, largest stable cycle 0.80 rad at
+the fold of cycles near 1718.3 in/s (a lower bound: the branch from
+118 in/s stops at 1015 in/s, 0.75 rad, where its trivial multiplier is off
+by 1.2e-8); with C_D = 10 in lb s over 2190-2260 in/s (8 s): Hopf point
+2201.258 in/s, bistable up to the fold at 2246.341 in/s, 0.263 rad and
+198 in lb at 2190 in/s (tests/test_check_cycles.py).
 
 Nothing is extrapolated: a branch that stops before V0 leaves the window
 (the amplitude limit, the validity domain, the point limit, a failed
@@ -158,8 +168,11 @@ class BranchSummary:
     folds of cycles (V0 in/s); where it stopped: ``end_V0`` (in/s),
     ``end_max_psi`` (rad, max |psi| of its last cycle), ``end_stable``, and
     ``end``: "speed range" (V0 left the window: the branch is complete
-    there), "amplitude limit", "validity domain", "point limit" or
-    "continuation failed", with the continuation's ``stop_reason``."""
+    there), "amplitude limit", "validity domain", "point limit", "monodromy
+    too inaccurate" (the trivial multiplier is off by more than 1e-8, so
+    stability cannot be judged) or "continuation failed", with the
+    continuation's ``stop_reason`` (its parameter values are scaled by the
+    parameters' V0)."""
 
     hopf_V0: float
     points: int
@@ -378,7 +391,8 @@ def smallest_damper(params: Parameters, speeds: np.ndarray, T: float,
 
 
 _ENDS = (("V0 left", "speed range"), ("amplitude >", "amplitude limit"),
-         ("left the validity domain", "validity domain"), ("max_points", "point limit"))
+         ("left the validity domain", "validity domain"), ("max_points", "point limit"),
+         ("trivial multiplier", "monodromy too inaccurate"))
 
 
 def _end(stop_reason: str) -> str:
@@ -407,13 +421,14 @@ def _merged(intervals) -> list:
 
 
 def cycle_check(params: Parameters, speeds: np.ndarray, T: float, *, model=None,
-                max_psi: float | None = None) -> CycleCheck:
+                max_psi: float | None = None, progress=None) -> CycleCheck:
     """The shimmy cycles of the full model of ``model`` (None:
     ``params.model``) at trail T (in) over the speed grid ``speeds`` (in/s):
     Hopf points, branches of cycles, bistable intervals, the largest stable
     amplitude and damper torque (module docstring; ``max_psi`` in rad,
     default `continue_cli.MAX_PSI`).  The perfect wheel on a flat road at
-    constant speed: the fields of `hopf.AUTONOMY` are set to 0."""
+    constant speed: the fields of `hopf.AUTONOMY` are set to 0.  ``progress``:
+    None or a callable given one line (str) when the continuation starts."""
     from . import hopf, validity
     from .continue_cli import MAX_PSI, _eigen_scan
     from .figures_cycles import bistable_ranges
@@ -424,6 +439,9 @@ def cycle_check(params: Parameters, speeds: np.ndarray, T: float, *, model=None,
     base = params.replace(T=T, **{name: 0.0 for name in hopf.AUTONOMY})
     low, high = float(speeds[0]), float(speeds[-1])
     points = hopf.hopf_points(base, "V0", speeds, model)
+    if progress is not None and points:
+        progress(f"continuing the cycles born at {len(points)} Hopf point(s) of model "
+                 f"{models.resolve(model, params).name} (~30-60 s per branch) ...")
     summaries, datasets, notes = [], [], []
     for point in points:
         scale = point.system.scale[0]
@@ -479,11 +497,12 @@ def cycle_check(params: Parameters, speeds: np.ndarray, T: float, *, model=None,
     if datasets:
         equilibrium = _eigen_scan(base, "V0", speeds, model)
         bistable = _merged(bistable_ranges([d for _, d in datasets], equilibrium))
-    stable = [(point, data, i) for point, data in datasets for i in np.flatnonzero(data.stable.values)]
+    stable = [(point, data, i) for point, data in datasets           # a fold ends the stable cycles
+              for i in np.flatnonzero(data.stable.values | (data.label.values == "fold"))]
     if not stable:
         notes.insert(0, "no stable cycle in the speed range" + (": no Hopf point" if not points else ""))
         return CycleCheck(limit, hopf_list, summaries, bistable, None, None, "; ".join(notes))
-    complete = not any(b.end in ("point limit", "continuation failed")
+    complete = not any(b.end in ("point limit", "continuation failed", "monodromy too inaccurate")
                        or b.end in ("amplitude limit", "validity domain") and b.end_stable
                        for b in summaries)
 
@@ -506,12 +525,13 @@ def design_check(params: Parameters, speed_range: tuple[float, float] = (0.0, 30
                  points: int = DEFAULT_POINTS, trail: float | None = None,
                  road_wavelength: float | None = None,
                  margin: float = DEFAULT_MARGIN, model=None, cycles: bool = False,
-                 max_psi: float | None = None) -> DesignCheck:
+                 max_psi: float | None = None, progress=None) -> DesignCheck:
     """The design check of the gear ``params`` over ``speed_range`` (in/s) at
     trail ``trail`` (in, default ``params.T``): resonance speeds, the
     smallest stability margin and the smallest damper (module docstring);
     with ``cycles`` also the shimmy cycles of the model's full model
-    (`cycle_check`, up to ``max_psi`` rad; slow: ~30-60 s per branch).
+    (`cycle_check`, up to ``max_psi`` rad, ``progress`` a callable given a
+    line when the continuation starts; slow: ~30-60 s per branch).
     The road resonance is included when ``road_wavelength`` (in) is given,
     or when ``params.delta_p`` is not zero (then with ``params.lam``).
     ``model``: the variant whose [B] is checked (None: ``params.model``, the paper's by default)."""
@@ -551,7 +571,8 @@ def design_check(params: Parameters, speed_range: tuple[float, float] = (0.0, 30
                        resonances=resonances, margin=stability_margin(params, speeds, T, model=model),
                        damper=smallest_damper(params, speeds, T, margin, model=model),
                        parameter_set=params.header, case=params.perfect_case, model=model.name,
-                       cycles=cycle_check(params, speeds, T, model=model, max_psi=max_psi)
+                       cycles=cycle_check(params, speeds, T, model=model, max_psi=max_psi,
+                                          progress=progress)
                        if cycles else None)
 
 
@@ -680,6 +701,11 @@ def _arguments(parser: argparse.ArgumentParser) -> None:
                              "default 0.8)")
 
 
+def _progress(message: str) -> None:
+    """A progress line on stderr, printed at once (the continuation is slow)."""
+    print(f"wheelshimmy: note: check --cycles: {message}", file=sys.stderr, flush=True)
+
+
 @command("check", "design check over an operating speed range: resonance speeds, the smallest "
          "stability margin (E_max of all eigenvalues) and the smallest steering damper C_D; "
          "with --cycles the Hopf points, bistable ranges and largest shimmy cycle", _arguments,
@@ -702,13 +728,10 @@ def _check(args: argparse.Namespace, params: Parameters) -> int:
                                 "--max-psi": " > 0 (rad)"}.get(name, " (in)"))
     if args.max_psi is not None and not args.cycles:
         raise UsageError("--max-psi: applies with --cycles only")
-    if args.cycles:
-        print(f"wheelshimmy: note: check --cycles: continuing the shimmy cycles of model "
-              f"{args.model.name} (~30-60 s per branch) ...", file=sys.stderr, flush=True)
     try:
         result = design_check(params, (low, high), points=points, trail=args.trail,
                               road_wavelength=args.road_wavelength, margin=args.margin,
-                              cycles=args.cycles, max_psi=args.max_psi,
+                              cycles=args.cycles, max_psi=args.max_psi, progress=_progress,
                               **model_kwargs(args.model))
     except ValueError as err:
         raise UsageError(str(err)) from None
