@@ -14,7 +14,8 @@ cycle of the design check, against independent routes:
   against a long simulation of the free 8-state model started near the
   cycle, within 0.5 % (measured: 7e-6, 1e-6, 5e-6);
 * the paper's linear tire through the command line: its subcritical Hopf
-  point gives only unstable cycles, and the check says where its branch
+  point at 118 in/s gives only unstable cycles, which grow until the load
+  cycle leaves the validity domain, and the check says where its branch
   stops and why instead of an amplitude.
 """
 import json
@@ -124,23 +125,25 @@ def test_text_section(cycles):
 
 
 def test_paper_model_reports_its_unbounded_branch():
-    """The paper's linear tire at T = 4 in: the Hopf point at 2345 in/s is
-    subcritical and its cycles are unstable, growing with V0; stopped at
-    max |psi| = 0.15 rad, the check names that stop and gives no amplitude."""
-    done = run("check", "--model", "paper", "--trail", "4", "--speeds", "2330:2600:28",
-               "--cycles", "--max-psi", "0.15", "--json")
+    """The paper's linear tire at T = 4 in: the Hopf point at 118 in/s is
+    subcritical and its cycles are unstable, growing as V0 falls until the
+    load cycle leaves the validity domain (mu1 of Eq. 22 reaches 0); the
+    check names that stop and gives no amplitude."""
+    done = run("check", "--model", "paper", "--trail", "4", "--speeds", "40:130:19", "--cycles",
+               "--json")
     assert done.returncode == 0, done.stderr
-    assert "check --cycles" in done.stderr
+    assert "check --cycles: continuing" in done.stderr
     report = json.loads(done.stdout)
     c = report["cycles"]
     (h,) = c["hopf"]
     assert h["criticality"] == "subcritical" and h["l1"] > 0
     (branch,) = c["branches"]
-    assert branch["stable"] == 0 and branch["folds"] == [] and branch["end"] == "amplitude limit"
-    assert branch["end_max_psi"] > 0.15 and branch["end_stable"] is False
-    assert branch["V0_min"] > h["V0"]                       # where rolling is stable
+    assert branch["stable"] == 0 and branch["folds"] == [] and branch["end"] == "validity domain"
+    assert "mu1" in branch["stop_reason"] and branch["end_stable"] is False
+    assert 40.0 < branch["end_V0"] < branch["V0_max"] < h["V0"]   # below it, where rolling is stable
+    assert branch["end_max_psi"] > 0.5
     assert c["bistable"] == [] and c["max_psi"] is None and c["max_damper_torque"] is None
     assert "no stable cycle" in report["nulls"]["cycles.max_psi"]
     assert f"stopped at V0 = {branch['end_V0']:.6g} in/s" in c["note"]
-    assert "all unstable" in c["note"]
+    assert "all unstable" in c["note"] and "left the validity domain" in c["note"]
     assert report["units"]["cycles.max_damper_torque.value"] == "in lb"
