@@ -86,7 +86,7 @@ import argparse
 import json
 import math
 import sys
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
@@ -166,7 +166,8 @@ class BranchSummary:
     far as it was continued: ``points`` cycles, of which ``stable`` are
     orbitally stable, over V0 from ``V0_min`` to ``V0_max`` (in/s); the
     folds of cycles (V0 in/s); where it stopped: ``end_V0`` (in/s),
-    ``end_max_psi`` (rad, max |psi| of its last cycle), ``end_stable``, and
+    ``end_max_psi`` (rad, the steer amplitude of its last cycle, half the
+    peak-to-peak of psi: max |psi| by the mirror symmetry), ``end_stable``, and
     ``end``: "speed range" (V0 left the window: the branch is complete
     there), "amplitude limit", "validity domain", "point limit", "monodromy
     too inaccurate" (the trivial multiplier is off by more than 1e-8, so
