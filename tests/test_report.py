@@ -16,8 +16,11 @@ import pytest
 from wheelshimmy import Parameters
 from wheelshimmy.claims import Measurement, evaluate, load_claim_modules
 from wheelshimmy.cli import UsageError
+from wheelshimmy.figures import BEYOND_THE_PAPER, FIGURES
 from wheelshimmy.report import (CAPTIONS, Document, FigureRun, build_report, check_out_dir,
                                 figure_heading, load_errata, render_html, render_markdown)
+from wheelshimmy.report_beyond import (BEYOND_TITLES, cycles_caption, forced_caption,
+                                       rolling_change, rolling_sentence)
 
 ROOT = Path(__file__).resolve().parents[1]
 CLAIMS = load_claim_modules()      # the registry with the claims of CLAIM_MODULES
@@ -75,8 +78,10 @@ def test_report_shows_every_figure_with_the_papers_caption(reproduced):
         assert f"### {figure_heading(key)}" in markdown
         assert caption.paper in markdown
     assert f"![{figure_heading('9')}](fig09_stability_diagram.png)" in markdown
-    for heading in ("## Claims", "## Errata found by the audit", "## Our choices", "## Timings"):
-        assert heading in markdown
+    headings = [line for line in markdown.splitlines() if line.startswith("## ")]
+    assert headings == ["## Figures", "## Claims", "## Errata found by the audit",
+                        "## Our choices (values the paper does not print)", "## Beyond the paper",
+                        "## Parameters", "## Timings"]      # beyond the paper: after the paper's parts
     for choice in ("R_e = R0 - N0/(3 K_T)", "g = 386.088", "V0 50-3000 in/s, T 0-8 in", "mu1f = 8900"):
         assert choice in markdown
 
@@ -201,3 +206,96 @@ def test_failed_figure_is_reported(tmp_path):
     assert "This figure failed: ValueError: no shimmy mode" in markdown
     assert "Figures that failed: 9." in markdown
     assert "| FAIL |" in markdown
+
+
+# -- beyond the paper: the section and its captions from the run's files -------
+
+def test_beyond_the_paper_is_registered_and_reported(reproduced):
+    """The beyond figures are registered figures; the paper-only run
+    (``--only 9``) lists them as not requested, outside the paper's part."""
+    out, _ = reproduced
+    assert BEYOND_THE_PAPER == ["cycles", "10-nonlinear"]
+    assert all(key in FIGURES and key not in CAPTIONS for key in BEYOND_THE_PAPER)
+    markdown = (out / "report.md").read_text()
+    paper, beyond = markdown.split("## Beyond the paper", 1)
+    assert "Beyond the paper: 0 figures made; not requested: cycles, 10-nonlinear." in paper
+    for key in BEYOND_THE_PAPER:
+        assert BEYOND_TITLES[key] not in paper and f"### {BEYOND_TITLES[key]}" in beyond
+    assert beyond.count("Not produced in this run: not requested") == 2
+    assert "Not in this run: Fig. 16 was not made" in beyond
+    assert "amplitude map" in beyond
+
+
+def test_no_beyond_with_a_beyond_figure_is_refused(tmp_path):
+    result = run("reproduce", "--no-beyond", "--only", "9,cycles", "--out", tmp_path / "out")
+    assert result.returncode == 2 and len(result.stderr.splitlines()) == 1
+    assert "--no-beyond" in result.stderr and "cycles" in result.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def _branch(V0, max_psi, stable, label, hopf, criticality):
+    import numpy as np
+    import xarray as xr
+
+    n = len(V0)
+    return xr.Dataset(
+        {"max_psi": ("point", np.asarray(max_psi, float)), "stable": ("point", np.asarray(stable)),
+         "label": ("point", np.asarray(label)), "frequency": ("point", np.full(n, 5.0)),
+         "damper_torque": ("point", np.zeros(n)), "max_F_t": ("point", np.linspace(100, 200, n))},
+        coords={"V0": ("point", np.asarray(V0, float), {"units": "in/s"})},
+        attrs={"parameter": "V0", "hopf_value": hopf, "hopf_omega": 80.0, "hopf_l1": 1e-4,
+               "criticality": criticality, "stop_reason": "max amplitude"})
+
+
+def test_cycles_caption_from_a_made_up_subcritical_branch(tmp_path):
+    """A subcritical Hopf point at 2345 in/s whose unstable cycles turn at a
+    fold at 2470 in/s and come back stable: bistable exactly between the two
+    (the Hopf point and the fold), the largest stable cycle the last point."""
+    from wheelshimmy.figures_cycles import diagram_summary, write_summary
+
+    branch = _branch([2350, 2420, 2470, 2420, 2000, 1800], [0.1, 0.15, 0.24, 0.32, 0.6, 0.7],
+                     [False, False, False, True, True, True], ["", "", "fold", "", "", ""],
+                     2345.0, "subcritical")
+    summary = diagram_summary([branch], None, 3, 2e-4)
+    assert summary["bistable"] == [[2345.0, 2470.0]]
+    assert summary["folds"] == [{"value": 2470.0, "max_psi": 0.24}]
+    assert summary["max_psi_stable"] == {"max_psi": 0.7, "value": 1800.0, "frequency": 5.0}
+    summary.update({"T": 4.0, "C_D": 0.0})
+    path = write_summary(tmp_path / "cycles-V0-T4.json", summary)
+    text = " ".join(cycles_caption([path], mu=0.8))
+    assert "V0 = 2345 in/s (subcritical, l1 = +0.0001" in text
+    assert "Bistable for 2345 < V0 < 2470 in/s" in text
+    assert "max |psi| = 0.7 rad at V0 = 1800 in/s" in text
+    assert "3 stable cycles" in text and "within 0.0002 relative" in text and "PASS" in text
+
+
+def test_forced_caption_names_peaks_and_folds(tmp_path):
+    (tmp_path / "fig10_nonlinear.json").write_text(json.dumps(
+        {"T": 6.0, "linear_peak": {"response": 13.2, "V0": 1194.0},
+         "branches": [{"beta": 0.03, "peak": 6.6, "peak_V0": 1037.0, "folds": [1064.9, 1029.2],
+                       "points": 120, "seconds": 30.0, "stop_reason": "range"}]}))
+    text = " ".join(forced_caption([tmp_path / "fig10_nonlinear.json"]))
+    assert "peaks at |psi_ss|/beta = 13.2 near V0 = 1194 in/s" in text
+    assert "(50% of the linear peak)" in text and "folds at V0 = 1029.2, 1064.9 in/s" in text
+
+
+def test_rolling_change_is_read_from_fig16s_csvs(tmp_path):
+    """E_max(rolling) - E_max(calibrated F_x) at the trails both curves have
+    (the rolling curve is on every other trail, as in Fig. 16)."""
+    from wheelshimmy.figures import save_csv
+
+    full = save_csv(tmp_path / "fig16_full_model.csv", "full", {
+        "T_in": [0.0, 1.0, 2.0, 3.0], "V0_in_per_s": [1, 2, 3, 4],
+        "E_max_full_per_s": [0.5, 0.1, -0.2, -0.4], "F_x_lb": [-1, -2, -3, -4],
+        "liouville_error": [0, 0, 0, 0]})
+    rolling = save_csv(tmp_path / "fig16_rolling_wheel.csv", "rolling", {
+        "T_in": [0.0, 1.0, 3.0], "V0_in_per_s": [1, 2, 4],
+        "E_max_rolling_per_s": [0.2, -0.1, -0.45], "F_x_mean_lb": [0, 0, 0],
+        "period_s": [1, 1, 1], "liouville_error": [0, 0, 0]})
+    change = rolling_change([full, rolling])
+    assert change["delta"] == pytest.approx([-0.3, -0.2, -0.05])
+    assert change["mean"] == pytest.approx(-0.55 / 3) and change["T_largest"] == 0.0
+    assert list(change["sign_changes"]) == [1.0]
+    sentence = rolling_sentence([full, rolling])
+    assert "from -0.300 to -0.050 1/s" in sentence and "at T = 1 in" in sentence
+    assert rolling_sentence([full]) is None

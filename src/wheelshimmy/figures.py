@@ -1,11 +1,16 @@
-"""Registry of the paper's figures.
+"""Registry of the figures.
 
 `FIGURES` maps a figure's key (the paper's figure number as a string, e.g.
-``"9"``) to a function ``(params, out_dir) -> list of written paths``.
-Modules that draw figures register them with `figure`; the command line
-(``wheelshimmy reproduce``, ``wheelshimmy figures --only 9,10``) runs them.
-Every PNG and CSV a registered figure writes names the parameter set it was
-made from (`Parameters.header`).
+``"9"``, or a name such as ``"acceleration"``) to a function ``(params,
+out_dir) -> list of written paths``.  Modules that draw figures register
+them with `figure`; the command line (``wheelshimmy reproduce``,
+``wheelshimmy figures --only 9,10``) runs them.  Figures that go beyond the
+paper (the model variants of issues 12-13: limit cycles, the nonlinear
+forced response) are registered with ``beyond=True``: they are in
+`FIGURES` like the others and their keys, in registration order, in
+`BEYOND_THE_PAPER`; the report shows them in its own section, after the
+paper's parts.  Every PNG and CSV a registered figure writes names the
+parameter set it was made from (`Parameters.header`).
 """
 from __future__ import annotations
 
@@ -24,13 +29,17 @@ FigureFunction = Callable[[Parameters, Path], list[Path]]
 
 FIGURES: dict[str, FigureFunction] = {}
 
+BEYOND_THE_PAPER: list[str] = []
+"""Keys of the registered figures that go beyond the paper (``beyond=True``)."""
+
 _PARAMETER_SET = contextvars.ContextVar("parameter_set", default="")
 """`Parameters.header` of the figure being made ('' outside one)."""
 
 
-def figure(key: str) -> Callable[[FigureFunction], FigureFunction]:
+def figure(key: str, *, beyond: bool = False) -> Callable[[FigureFunction], FigureFunction]:
     """Decorator: register ``function`` as the maker of figure ``key``; its
-    PNGs and CSVs are stamped with the parameter set's name and tire."""
+    PNGs and CSVs are stamped with the parameter set's name and tire.
+    ``beyond``: the figure goes beyond the paper (`BEYOND_THE_PAPER`)."""
     def register(function: FigureFunction) -> FigureFunction:
         if key in FIGURES:
             raise ValueError(f"figure {key!r} is registered twice")
@@ -44,6 +53,8 @@ def figure(key: str) -> Callable[[FigureFunction], FigureFunction]:
                 _PARAMETER_SET.reset(token)
 
         FIGURES[key] = labelled
+        if beyond:
+            BEYOND_THE_PAPER.append(key)
         return labelled
     return register
 

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .figures import save_csv, save_png
+from .figures import figure, save_csv, save_png, write_atomically
 
 MARKERS = {"fold": ("^", "fold of cycles"), "period-doubling": ("s", "period doubling"),
            "torus": ("D", "torus")}
@@ -135,6 +135,12 @@ def bifurcation_diagram(branches, path, equilibrium=None, simulated=(), title=No
 
 REFERENCE_TRAIL = 4.0
 """Trail (in) of `reference_diagram`: the reference gear's T = 4 in line of Fig. 9."""
+DAMPERS = (10.0, 30.0)
+"""Steering dampers C_D (in lb s) of the report's damper note (`damper_hopf_points`):
+the values of `hopf`'s docstring, where the bistable range narrows (10) and
+the high-speed Hopf point turns supercritical (30)."""
+DAMPED_DIAGRAM = 10.0
+"""C_D (in lb s) of the report's second, damped diagram (`cycles_figure`)."""
 
 
 def reference_diagram(params, out_dir, model: str = "friction", T: float = REFERENCE_TRAIL,
@@ -147,8 +153,9 @@ def reference_diagram(params, out_dir, model: str = "friction", T: float = REFER
     stable cycles per branch checked by long simulations of the free
     8-state model (`hopf.simulate_cycles`; each must agree within 0.5 % in
     amplitude and period, else ValueError).  Writes
-    ``cycles-V0-T<T>.png``, its CSV and the branches as NetCDF
-    (``...-branch<k>.nc``); returns the paths."""
+    ``cycles-V0-T<T>.png`` (``cycles-V0-T<T>-CD<C_D>.png`` with a steering
+    damper), its CSV, the branches as NetCDF (``...-branch<k>.nc``) and the
+    numbers of `diagram_summary` as JSON (``....json``); returns the paths."""
     from pathlib import Path
 
     from . import hopf, models
@@ -159,8 +166,8 @@ def reference_diagram(params, out_dir, model: str = "friction", T: float = REFER
     base = params.replace(T=T)
     grid = np.linspace(V0_range[0], V0_range[1], 60)
     points = hopf.hopf_points(base, "V0", grid, variant)
-    branches, simulated, paths = [], [], []
-    stem = f"cycles-V0-T{T:g}"
+    branches, simulated, errors, paths = [], [], [], []
+    stem = f"cycles-V0-T{T:g}" + (f"-CD{params.C_D:g}" if params.C_D else "")
     for k, point in enumerate(points):
         flow = point.system.flow(rtol=1e-10)
         scale = point.system.scale[0]
@@ -179,6 +186,7 @@ def reference_diagram(params, out_dir, model: str = "friction", T: float = REFER
                 raise ValueError(f"reference_diagram: a stable cycle disagrees with its long "
                                  f"simulation by {worst:.2g} (> 0.5 %)")
             simulated.extend(rows[:, :2].tolist())
+            errors.append(worst)
         path = out_dir / f"{stem}-branch{k + 1}.nc"
         data.to_netcdf(path)
         paths.append(path)
@@ -190,7 +198,97 @@ def reference_diagram(params, out_dir, model: str = "friction", T: float = REFER
                               simulated=simulated,
                               title=f"Shimmy cycles, {model} tire, T = {T:g} in "
                                     f"(bistable: {_ranges_text(branches, equilibrium)})")
-    return [png, png.with_suffix(".csv"), *paths]
+    summary = diagram_summary(branches, equilibrium, len(simulated),
+                              max(errors) if errors else None)
+    summary.update({"model": model, "T": T, "C_D": params.C_D, "V0_range": list(V0_range),
+                    "max_psi_limit": max_psi})
+    json_path = write_summary(out_dir / f"{stem}.json", summary)
+    return [png, png.with_suffix(".csv"), *paths, json_path]
+
+
+def diagram_summary(branches, equilibrium=None, simulations: int = 0,
+                    simulation_error: float | None = None) -> dict:
+    """The numbers a reader of a bifurcation diagram wants, from its branch
+    datasets (`hopf.branch_dataset`) and steady rolling's ``equilibrium``
+    scan (as in `bistable_ranges`): ``hopf`` (per branch: value, omega
+    rad/s, l1, criticality), ``folds`` (parameter, max abs(psi) rad),
+    ``bistable`` (`bistable_ranges`), ``max_psi_stable`` (the largest stable
+    cycle: max abs(psi) rad, the parameter, frequency Hz; None without a
+    stable cycle), ``max_damper_torque`` (in lb) and ``max_F_t`` (lb) over
+    every cycle, ``stop_reasons``, and the long-simulation check
+    (``simulations`` cycles simulated, worst relative difference in
+    amplitude or period)."""
+    name = branches[0].attrs["parameter"]
+    hopfs, folds, best = [], [], None
+    for data in branches:
+        hopfs.append({"value": float(data.attrs["hopf_value"]),
+                      "omega": float(data.attrs["hopf_omega"]), "l1": float(data.attrs["hopf_l1"]),
+                      "criticality": str(data.attrs["criticality"])})
+        p = data[name].values
+        for i in np.flatnonzero(data.label.values == "fold"):
+            folds.append({"value": float(p[i]), "max_psi": float(data.max_psi.values[i])})
+        stable = np.flatnonzero(data.stable.values)
+        if len(stable):
+            i = stable[np.argmax(data.max_psi.values[stable])]
+            if best is None or data.max_psi.values[i] > best["max_psi"]:
+                best = {"max_psi": float(data.max_psi.values[i]), "value": float(p[i]),
+                        "frequency": float(data.frequency.values[i])}
+    return {"parameter": name, "units": str(branches[0][name].attrs.get("units", "")),
+            "hopf": hopfs, "folds": sorted(folds, key=lambda f: f["value"]),
+            "bistable": [list(r) for r in bistable_ranges(branches, equilibrium)],
+            "max_psi_stable": best,
+            "max_damper_torque": max(float(d.damper_torque.values.max()) for d in branches),
+            "max_F_t": max(float(d.max_F_t.values.max()) for d in branches),
+            "stop_reasons": [str(d.attrs["stop_reason"]) for d in branches],
+            "simulations": int(simulations),
+            "simulation_worst_relative_error": simulation_error}
+
+
+def damper_hopf_points(params, dampers=DAMPERS, model: str = "friction",
+                       T: float = REFERENCE_TRAIL, V0_range=(50.0, 3000.0)) -> list[dict]:
+    """The Hopf points in V0 of the gear ``params`` at trail ``T`` with each
+    steering damper C_D of ``dampers`` (in lb s; `hopf.hopf_points`, no cycle
+    continuation): per damper ``{"C_D", "hopf": [{"value", "omega", "l1",
+    "criticality"}]}``.  A subcritical point (l1 > 0) opens a bistable range
+    on its stable side; where every point is supercritical no bistable range
+    starts at a Hopf point."""
+    from . import hopf, models
+
+    variant = models.get(model)
+    grid = np.linspace(V0_range[0], V0_range[1], 60)
+    rows = []
+    for C_D in dampers:
+        points = hopf.hopf_points(params.replace(T=T, C_D=C_D), "V0", grid, variant)
+        rows.append({"C_D": float(C_D), "hopf": [
+            {"value": float(h.value), "omega": float(h.omega), "l1": float(h.l1),
+             "criticality": "supercritical" if h.supercritical else "subcritical"}
+            for h in points]})
+    return rows
+
+
+def write_summary(path: Path, summary: dict) -> Path:
+    """``summary`` as JSON at ``path`` (atomically)."""
+    import json
+
+    text = json.dumps(summary, indent=2) + "\n"
+    return write_atomically(Path(path), lambda tmp: tmp.write_text(text, encoding="utf-8"))
+
+
+@figure("cycles", beyond=True)
+def cycles_figure(params, out_dir: Path) -> list[Path]:
+    """Limit cycles of the friction-limited variant at T = 4 in: max abs(psi)
+    of the shimmy cycles against V0 (`reference_diagram`: stable solid,
+    unstable dashed, Hopf points circles, folds triangles, long simulations
+    of the free 8-state model crosses, bistable ranges shaded), the same
+    with the steering damper C_D = `DAMPED_DIAGRAM`, and the Hopf points
+    with the dampers of `DAMPERS` (`damper_hopf_points`, written as
+    ``cycles-dampers.json``)."""
+    paths = reference_diagram(params, out_dir)
+    if params.C_D != DAMPED_DIAGRAM:
+        paths += reference_diagram(params.replace(C_D=DAMPED_DIAGRAM), out_dir)
+    dampers = damper_hopf_points(params)
+    return [*paths, write_summary(Path(out_dir) / "cycles-dampers.json",
+                                  {"model": "friction", "T": REFERENCE_TRAIL, "dampers": dampers})]
 
 
 def _ranges_text(branches, equilibrium) -> str:

@@ -14,20 +14,25 @@ is swept.  Stable responses are drawn solid, unstable dashed, folds marked.
 `amplitude_map_figure` draws the amplitude map of `shimmy_map` (a sweep
 Dataset of the quantity ``amplitude``) with the linear boundary of Fig. 9.
 
-Neither is registered with ``figures.figure`` (the three branches take
-about 3 minutes, a 9 x 12 map about 4, on the shared 2-core machine): call
-them directly, or ``python -m wheelshimmy.figures_forced_nonlinear OUT_DIR``
-for the nonlinear Fig. 10.
+The report's figure ``10-nonlinear`` (registered with ``beyond=True``,
+`fig10_nonlinear_figure`) draws the two finite wobbles ``REPORT_BETAS``
+only, against the linear curve (the small-wobble branch is that curve to
+~1e-4 and costs as much as the others, about 30 s a branch on an idle
+2-core machine).  All three: call `nonlinear_fig10` directly, or ``python
+-m wheelshimmy.figures_forced_nonlinear OUT_DIR``.  The amplitude map is not
+registered (a 9 x 12 map took 97 s on the loaded machine): call
+`amplitude_map_figure` on a sweep.
 """
 from __future__ import annotations
 
+import json
 import sys
 from pathlib import Path
 
 import numpy as np
 
 from . import forced, forced_cycles
-from .figures import save_csv, write_atomically
+from .figures import figure, save_csv, write_atomically
 from .params import Parameters
 
 MODEL = "friction"
@@ -37,13 +42,16 @@ TRAIL = 6.0
 BETAS = (forced.DEFAULT_BETA, 1e-2, 3e-2)
 """Wobbles (rad): the project's Fig. 10 value (linear regime) and two
 finite ones (0.57 and 1.7 degrees) where the peak saturates and folds."""
+REPORT_BETAS = BETAS[1:]
+"""Wobbles (rad) of the report's figure: the two finite ones."""
 
 
 def nonlinear_fig10(params: Parameters, out_dir: Path, *, trail: float = TRAIL,
                     betas=BETAS, V0_range=forced.V0_RANGE, model: str = MODEL) -> list[Path]:
-    """Write ``fig10_nonlinear.png`` and ``fig10_nonlinear.csv`` (every
-    branch point: beta, V0, |psi_1|/beta, stability, fold) and return
-    their paths; the folds are listed in the CSV header."""
+    """Write ``fig10_nonlinear.png``, ``fig10_nonlinear.csv`` (every
+    branch point: beta, V0, |psi_1|/beta, stability, fold; the folds are
+    listed in its header) and ``fig10_nonlinear.json`` (`forced_summary`)
+    and return their paths."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -94,7 +102,42 @@ def nonlinear_fig10(params: Parameters, out_dir: Path, *, trail: float = TRAIL,
                           for br in branches))
     csv = save_csv(out_dir / "fig10_nonlinear.csv", header,
                    ["beta_rad", "V0_in_per_s", "response", "stable", "fold"], rows)
-    return [png, csv]
+    summary = forced_summary(branches, speeds, linear)
+    summary.update({"model": model, "T": trail, "V0_range": [float(v) for v in V0_range]})
+    text = json.dumps(summary, indent=2) + "\n"
+    js = write_atomically(out_dir / "fig10_nonlinear.json",
+                          lambda tmp: tmp.write_text(text, encoding="utf-8"))
+    return [png, csv, js]
+
+
+def forced_summary(branches, speeds, linear) -> dict:
+    """The numbers of a nonlinear Fig. 10: the linear curve's peak
+    (``linear_peak``: |Y_psi| and V0 in/s, on the grid ``speeds``) and per
+    branch (`forced_cycles.forced_branch`) its wobble beta (rad), the peak
+    |psi_1|/beta over its stable responses and its V0, the folds (V0 in/s),
+    the number of points, seconds and why it ended."""
+    i = int(np.nanargmax(linear))
+    rows = []
+    for br in branches:
+        stable = np.flatnonzero(br.stable)
+        j = stable[np.argmax(br.response[stable])] if len(stable) else None
+        rows.append({"beta": float(br.params.beta),
+                     "peak": None if j is None else float(br.response[j]),
+                     "peak_V0": None if j is None else float(br.V0[j]),
+                     "folds": [float(v) for v in br.folds], "points": int(len(br.V0)),
+                     "seconds": float(br.seconds), "stop_reason": str(br.stop_reason)})
+    return {"linear_peak": {"response": float(linear[i]), "V0": float(speeds[i])},
+            "branches": rows}
+
+
+@figure("10-nonlinear", beyond=True)
+def fig10_nonlinear_figure(params: Parameters, out_dir: Path) -> list[Path]:
+    """The nonlinear Fig. 10: |psi_1|/beta of the out-of-true wheel's steady
+    shimmy with the friction-limited tire at T = 6 in, continued in V0 for
+    the wobbles `REPORT_BETAS` (`forced_cycles.forced_branch`; stable solid,
+    unstable dashed, folds circled), against the linear curve of Fig. 10
+    (`forced.wobble_response`)."""
+    return nonlinear_fig10(params, out_dir, betas=REPORT_BETAS)
 
 
 def _plot_branch(ax, br, colour, label):

@@ -36,8 +36,11 @@ from pathlib import Path
 
 from . import claims as claims_module
 from .cli import UsageError, command, output_dir
-from .figures import FIGURES, write_atomically
+from . import figures_cycles, figures_forced_nonlinear  # noqa: F401  register the beyond figures
+from . import report_beyond
+from .figures import BEYOND_THE_PAPER, FIGURES, write_atomically
 from .params import ParameterError, Parameters, general_words
+from .report_beyond import BEYOND_TITLES
 
 PAPER_TITLE = ("The Wheel Shimmy Problem: Its Relationship to Wheel and Road Irregularities")
 REPO_ROOT = Path(__file__).resolve().parents[2]
@@ -129,7 +132,9 @@ def figure_heading(key: str, params: Parameters | None = None) -> str:
     for the paper's figures, the title alone for ours; in the words for
     ``params`` (`in_words_for`)."""
     caption = CAPTIONS.get(key)
-    if not key.isdigit():
+    if key in BEYOND_TITLES:
+        heading = BEYOND_TITLES[key]
+    elif not key.isdigit():
         heading = caption.title if caption else f"Figure {key}"
     else:
         heading = f"Fig. {key}. {caption.title}" if caption else f"Fig. {key}"
@@ -450,7 +455,9 @@ def build_report(params: Parameters, params_source: str, out_dir: Path, figure_r
     errata = load_errata() if errata is None else errata
     doc = Document()
     runs = {run.key: run for run in figure_runs}
-    keys = sorted(set(CAPTIONS) | set(runs), key=_figure_sort_key)
+    keys = sorted(set(CAPTIONS) | set(runs) - set(BEYOND_THE_PAPER), key=_figure_sort_key)
+    beyond_skipped = tuple(k for k in skipped if k in BEYOND_THE_PAPER)
+    skipped = tuple(k for k in skipped if k not in BEYOND_THE_PAPER)
     passed = sum(c.status == "PASS" for c in results)
     failed = sum(c.status == "FAIL" for c in results)
     errors = sum(c.status == "ERROR" for c in results)
@@ -484,6 +491,11 @@ def build_report(params: Parameters, params_source: str, out_dir: Path, figure_r
                       + ("" if params.is_paper else " of the paper's gear")
                       + ", explained in the table)" if deviations else "")
                    + (f", {errors} could not be evaluated" if errors else "") + ".")
+    beyond_made = [k for k in BEYOND_THE_PAPER if k in runs and runs[k].error is None]
+    summary.append(f"Beyond the paper: {len(beyond_made)} figures made"
+                   + (f" ({', '.join(beyond_made)})" if beyond_made else "")
+                   + (f"; not requested: {', '.join(beyond_skipped)}" if beyond_skipped else "")
+                   + ".")
     if seconds_total is not None:
         summary.append(f"Wall time: {seconds_total:.1f} s.")
     doc.items(summary)
@@ -497,24 +509,7 @@ def build_report(params: Parameters, params_source: str, out_dir: Path, figure_r
         doc.heading(3, figure_heading(key, params), f"fig{key}")
         if caption:
             doc.text(f"The paper: {in_words_for(params, caption.paper)}")
-        run = runs.get(key)
-        if run is None:
-            doc.text("Not produced in this run: " + ("not requested (`--only`)." if key in skipped
-                                                     else "no module registers this figure yet."))
-        elif run.error:
-            doc.text(f"This figure failed: {run.error}")
-        else:
-            function = FIGURES.get(key)
-            if function is not None and inspect.getdoc(function):
-                what = " ".join(inspect.getdoc(function).split("\n\n")[0].split())
-                doc.text(f"Here: {in_words_for(params, what)}")
-            for path in run.paths:
-                if path.suffix == ".png":
-                    doc.image(path, _relative(path, out_dir), figure_heading(key, params))
-            data = [p for p in run.paths if p.suffix != ".png"]
-            if data:
-                doc.text("Data: " + ", ".join(f"[{p.name}]({_relative(p, out_dir)})" for p in data)
-                         + f". Made in {run.seconds:.1f} s.")
+        _figure_body(doc, key, runs.get(key), params, out_dir, skipped)
         for c in by_figure.get(key, []):
             doc.text(f"Claim `{c.id}`: {c.status} (measured {_measured(c)}; criterion "
                      f"{c.criterion or '-'}). {in_words_for(params, c.spec.text)}")
@@ -553,6 +548,8 @@ def build_report(params: Parameters, params_source: str, out_dir: Path, figure_r
     doc.heading(2, "Our choices (values the paper does not print)", "choices")
     doc.items(our_choices(params))
 
+    _beyond_section(doc, params, out_dir, runs, beyond_skipped)
+
     doc.heading(2, "Parameters", "parameters")
     doc.text(f"Also written as [parameters.toml](parameters.toml). Derived: d = {params.d:.6g} in, "
              f"R_e = {params.R_e:.6g} in, h = {params.h:.6g} in, eta0 = {params.eta0:.6g} in.")
@@ -564,6 +561,72 @@ def build_report(params: Parameters, params_source: str, out_dir: Path, figure_r
     rows.append(["claims", f"{sum(c.seconds for c in results):.1f}", f"{len(results)} claims"])
     doc.table(["step", "seconds", ""], rows)
     return doc
+
+
+def _figure_body(doc: Document, key: str, run: FigureRun | None, params: Parameters,
+                 out_dir: Path, skipped: tuple, caption: list[str] = ()) -> None:
+    """A figure of the report: what the figure function draws (the first
+    paragraph of its docstring), the ``caption`` sentences, its PNGs and
+    the links to its data; or why it is missing or failed."""
+    if run is None:
+        doc.text("Not produced in this run: " + ("not requested (`--only`)." if key in skipped
+                                                 else "no module registers this figure yet."))
+        return
+    if run.error:
+        doc.text(f"This figure failed: {run.error}")
+        return
+    function = FIGURES.get(key)
+    if function is not None and inspect.getdoc(function):
+        what = " ".join(inspect.getdoc(function).split("\n\n")[0].split())
+        doc.text(f"Here: {in_words_for(params, what)}")
+    if caption:
+        doc.text(" ".join(caption))
+    for path in run.paths:
+        if path.suffix == ".png":
+            doc.image(path, _relative(path, out_dir), figure_heading(key, params))
+    data = [p for p in run.paths if p.suffix != ".png"]
+    if data:
+        doc.text("Data: " + ", ".join(f"[{p.name}]({_relative(p, out_dir)})" for p in data)
+                 + f". Made in {run.seconds:.1f} s.")
+
+
+def _beyond_caption(key: str, run: FigureRun, params: Parameters) -> list[str]:
+    """The computed caption of a beyond-the-paper figure (`report_beyond`)."""
+    if key == "cycles":
+        return report_beyond.cycles_caption(run.paths, params.mu)
+    if key == "10-nonlinear":
+        return report_beyond.forced_caption(run.paths)
+    return []
+
+
+def _beyond_section(doc: Document, params: Parameters, out_dir: Path, runs: dict,
+                    skipped: tuple) -> None:
+    """The report's "Beyond the paper" section: the figures of
+    `figures.BEYOND_THE_PAPER` with their computed captions, and the
+    change Fig. 16's rolling-wheel curve makes (when Fig. 16 was made)."""
+    doc.heading(2, "Beyond the paper", "beyond")
+    doc.text(in_words_for(params, report_beyond.INTRO))
+    for key in BEYOND_THE_PAPER:
+        doc.heading(3, figure_heading(key, params), f"beyond-{key}")
+        run = runs.get(key)
+        caption = _beyond_caption(key, run, params) if run and not run.error else []
+        if key in skipped and run is None:
+            doc.text("Not produced in this run: not requested (`--only` or `--no-beyond`).")
+            continue
+        _figure_body(doc, key, run, params, out_dir, skipped, caption)
+    fig16 = runs.get("16")
+    sentence = (report_beyond.rolling_sentence(fig16.paths)
+                if fig16 is not None and not fig16.error else None)
+    doc.heading(3, "Fig. 16 with a rolling wheel", "beyond-fig16-rolling")
+    doc.text(in_words_for(params, sentence) if sentence else
+             "Not in this run: Fig. 16 was not made (its rolling-wheel curve is one of its data "
+             "files, `fig16_rolling_wheel.csv`).")
+    doc.heading(3, "Not in this report: the amplitude map over (V0, T)", "beyond-map")
+    doc.text("The stable shimmy amplitude over the (V0, T) plane (the sweep quantity "
+             "`amplitude`, `wheelshimmy.shimmy_map`; drawn by "
+             "`figures_forced_nonlinear.amplitude_map_figure`) simulates every grid point to "
+             "steady state twice, which even on a coarse grid costs more than this whole "
+             "section; run it with `wheelshimmy sweep` (resumable).")
 
 
 def _relative(path: Path, base: Path) -> str:
@@ -617,9 +680,11 @@ def check_out_dir(out_dir: Path) -> Path:
 
 
 def reproduce(params: Parameters, out_dir: Path, *, only=None, params_source: str = "the paper's "
-              "reference case (`Parameters.paper()`)", progress: bool = True) -> tuple[list, list, list]:
-    """Make the figures (all registered, or the keys in ``only``), evaluate
-    every claim, write the report into ``out_dir``.
+              "reference case (`Parameters.paper()`)", progress: bool = True,
+              beyond: bool = True) -> tuple[list, list, list]:
+    """Make the figures (all registered, or the keys in ``only``; without
+    ``beyond`` none of `figures.BEYOND_THE_PAPER`), evaluate every claim,
+    write the report into ``out_dir``.
 
     Returns ``(figure_runs, claims, report_paths)``.  A figure that raises
     is recorded as failed (its message in the report) and the run goes on.
@@ -633,6 +698,11 @@ def reproduce(params: Parameters, out_dir: Path, *, only=None, params_source: st
     unknown = [key for key in keys if key not in FIGURES]
     if unknown:
         raise UsageError(f"--only: unknown figure {unknown[0]!r} (known: {', '.join(available)})")
+    if not beyond:
+        named = [key for key in keys if key in BEYOND_THE_PAPER and only is not None]
+        if named:
+            raise UsageError(f"--no-beyond: --only names the beyond-the-paper figure {named[0]!r}")
+        keys = [key for key in keys if key not in BEYOND_THE_PAPER]
     registry = claims_module.load_claim_modules()
     out_dir.mkdir(exist_ok=True)
     started = time.perf_counter()
@@ -684,6 +754,9 @@ def _arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--only", metavar="9,10,...", type=_figure_keys,
                         help="make only these figures (default: all); the claims and the report "
                              "are always made")
+    parser.add_argument("--no-beyond", action="store_true",
+                        help="skip the figures beyond the paper (" + ", ".join(BEYOND_THE_PAPER)
+                             + "): the paper's figures, claims and report only")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
@@ -694,7 +767,8 @@ def _reproduce(args: argparse.Namespace, params: Parameters) -> int:
     check_out_dir(args.out)
     try:
         figure_runs, results, paths = reproduce(params, args.out, only=args.only,
-                                                params_source=source, progress=not args.no_progress)
+                                                params_source=source, progress=not args.no_progress,
+                                                beyond=not args.no_beyond)
     except KeyboardInterrupt:
         print("wheelshimmy: interrupted; every file already written is complete (atomic writes), "
               "the report was not written", file=sys.stderr)
