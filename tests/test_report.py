@@ -36,7 +36,7 @@ def run(*args, cwd=None, env=None):
 @pytest.fixture(scope="module")
 def reproduced(tmp_path_factory):
     out = tmp_path_factory.mktemp("reproduce") / "figures"
-    result = run("reproduce", "--only", "9", "--out", out, "--no-progress",
+    result = run("reproduce", "--only", "9,cycles", "--out", out, "--no-progress",
                  "--params", ROOT / "parameters" / "paper.toml")
     assert result.returncode == 0, result.stderr
     return out, result
@@ -45,8 +45,11 @@ def reproduced(tmp_path_factory):
 def test_reproduce_writes_figures_report_and_nothing_else(reproduced):
     out, result = reproduced
     names = sorted(p.name for p in out.iterdir())
-    assert names == ["claims.json", "fig09_stability_diagram.csv", "fig09_stability_diagram.png",
-                     "parameters.toml", "report.html", "report.md"]
+    cycles = [f"cycles-V0-T4{suffix}"
+              for suffix in ("-branch1.nc", "-branch2.nc", ".csv", ".json", ".png")]
+    assert names == sorted(["claims.json", "cycles-dampers.json", *cycles,
+                            "fig09_stability_diagram.csv", "fig09_stability_diagram.png",
+                            "parameters.toml", "report.html", "report.md"])
     assert (out / "fig09_stability_diagram.png").read_bytes()[:8] == PNG
     assert re.search(r"Fig\.  9: +\d+\.\d s", result.stdout)          # per-figure timing
     assert "claims:" in result.stdout
@@ -211,19 +214,49 @@ def test_failed_figure_is_reported(tmp_path):
 # -- beyond the paper: the section and its captions from the run's files -------
 
 def test_beyond_the_paper_is_registered_and_reported(reproduced):
-    """The beyond figures are registered figures; the paper-only run
-    (``--only 9``) lists them as not requested, outside the paper's part."""
+    """The beyond figures are registered figures, reported after the paper's
+    parts; the run (``--only 9,cycles``) lists the one not requested."""
     out, _ = reproduced
-    assert BEYOND_THE_PAPER == ["cycles", "10-nonlinear"]
+    assert BEYOND_THE_PAPER == ["cycles", "cycles-damped", "10-nonlinear"]
     assert all(key in FIGURES and key not in CAPTIONS for key in BEYOND_THE_PAPER)
     markdown = (out / "report.md").read_text()
     paper, beyond = markdown.split("## Beyond the paper", 1)
-    assert "Beyond the paper: 0 figures made; not requested: cycles, 10-nonlinear." in paper
+    assert ("Beyond the paper: 1 figure made (cycles); not requested: cycles-damped, "
+            "10-nonlinear.") in paper
     for key in BEYOND_THE_PAPER:
         assert BEYOND_TITLES[key] not in paper and f"### {BEYOND_TITLES[key]}" in beyond
     assert beyond.count("Not produced in this run: not requested") == 2
     assert "Not in this run: Fig. 16 was not made" in beyond
     assert "amplitude map" in beyond
+    assert "![" + BEYOND_TITLES["cycles"] + "](cycles-V0-T4.png)" in beyond
+
+
+def test_beyond_bistable_range_is_where_rolling_is_stable(reproduced):
+    """The friction-limited reference gear at T = 4 in: the caption's
+    bistable range (from the run's branch data) runs from the subcritical
+    Hopf point to a fold of cycles, and the paper's linear theory ([B],
+    Eq. 24, an independent route) finds straight rolling stable inside it
+    and unstable just below it; with a damper the subcritical point moves
+    below it (`cycles-dampers.json`)."""
+    from wheelshimmy.linear import shimmy_mode
+
+    out, _ = reproduced
+    summary = json.loads((out / "cycles-V0-T4.json").read_text())
+    dampers = json.loads((out / "cycles-dampers.json").read_text())["dampers"]
+    (a, b), = summary["bistable"]
+    sub = [h["value"] for h in summary["hopf"] if h["criticality"] == "subcritical"]
+    assert sub == [pytest.approx(a, rel=1e-12)]
+    assert any(f["value"] == pytest.approx(b, rel=1e-12) for f in summary["folds"])
+    assert shimmy_mode(PAPER, 0.5 * (a + b), 4.0).E_r < 0 < shimmy_mode(PAPER, 0.98 * a, 4.0).E_r
+    assert summary["simulation_worst_relative_error"] <= 5e-3
+    for row in dampers:          # the damper lowers the high-speed Hopf point, as [B] does
+        high = max(h["value"] for h in row["hopf"])
+        assert high < a
+        damped = PAPER.replace(C_D=row["C_D"])
+        assert shimmy_mode(damped, 0.999 * high, 4.0).E_r > 0 > shimmy_mode(damped, 1.001 * high, 4.0).E_r
+    markdown = (out / "report.md").read_text()
+    assert f"Bistable for {a:.6g} < V0 < {b:.6g} in/s" in markdown
+    assert f"max |psi| = {summary['max_psi_stable']['max_psi']:.3g} rad" in markdown
 
 
 def test_no_beyond_with_a_beyond_figure_is_refused(tmp_path):

@@ -9,9 +9,17 @@ on it, folds of cycles triangles, period doublings and tori squares;
 long-simulation points (the amplitude the free 8-state model settles on,
 `hopf.long_simulation`) are crosses.  The bistable ranges are where a
 stable cycle coexists with stable rolling: they are shaded.
+
+The report's figures ``cycles`` and ``cycles-damped`` (registered with
+``beyond=True``, `cycles_figure`, `damped_cycles_figure`) are
+`reference_diagram` of the reference gear at T = 4 in, without a steering
+damper (with the Hopf points for the dampers `DAMPERS`) and with the damper
+`DAMPED_DIAGRAM`; each diagram's numbers (`diagram_summary`) are
+written as JSON beside it, and the report's caption is made from them.
 """
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -41,7 +49,9 @@ def bistable_ranges(branches, equilibrium=None) -> list[tuple[float, float]]:
     it, from the Hopf point's criticality (rolling is stable on the side of
     a subcritical point where its cycles lie).  Each interval runs over the
     stable cycles (a fold ends one) where rolling is stable, and stops at
-    the Hopf point exactly where that lies inside the run."""
+    the Hopf point exactly where that lies inside the run; overlapping
+    intervals (two branches through the same cycles, e.g. one joining two
+    Hopf points continued from each end) are merged."""
     ranges = []
     for data in branches:
         name = data.attrs["parameter"]
@@ -66,7 +76,13 @@ def bistable_ranges(branches, equilibrium=None) -> list[tuple[float, float]]:
                 else:
                     b = h
             ranges.append((float(min(a, b)), float(max(a, b))))
-    return ranges
+    merged: list[tuple[float, float]] = []
+    for a, b in sorted(ranges):
+        if merged and a <= merged[-1][1]:
+            merged[-1] = (merged[-1][0], max(merged[-1][1], b))
+        else:
+            merged.append((a, b))
+    return merged
 
 
 def bifurcation_diagram(branches, path, equilibrium=None, simulated=(), title=None) -> Path:
@@ -226,7 +242,10 @@ def diagram_summary(branches, equilibrium=None, simulations: int = 0,
                       "criticality": str(data.attrs["criticality"])})
         p = data[name].values
         for i in np.flatnonzero(data.label.values == "fold"):
-            folds.append({"value": float(p[i]), "max_psi": float(data.max_psi.values[i])})
+            if not any(math.isclose(f["value"], p[i], rel_tol=1e-6) and
+                       math.isclose(f["max_psi"], data.max_psi.values[i], rel_tol=1e-4)
+                       for f in folds):               # the same fold reached from two ends
+                folds.append({"value": float(p[i]), "max_psi": float(data.max_psi.values[i])})
         stable = np.flatnonzero(data.stable.values)
         if len(stable):
             i = stable[np.argmax(data.max_psi.values[stable])]
@@ -279,16 +298,19 @@ def cycles_figure(params, out_dir: Path) -> list[Path]:
     """Limit cycles of the friction-limited variant at T = 4 in: max abs(psi)
     of the shimmy cycles against V0 (`reference_diagram`: stable solid,
     unstable dashed, Hopf points circles, folds triangles, long simulations
-    of the free 8-state model crosses, bistable ranges shaded), the same
-    with the steering damper C_D = `DAMPED_DIAGRAM`, and the Hopf points
-    with the dampers of `DAMPERS` (`damper_hopf_points`, written as
-    ``cycles-dampers.json``)."""
+    of the free 8-state model crosses, bistable ranges shaded), and the
+    Hopf points with the steering dampers of `DAMPERS` (`damper_hopf_points`)."""
     paths = reference_diagram(params, out_dir)
-    if params.C_D != DAMPED_DIAGRAM:
-        paths += reference_diagram(params.replace(C_D=DAMPED_DIAGRAM), out_dir)
     dampers = damper_hopf_points(params)
     return [*paths, write_summary(Path(out_dir) / "cycles-dampers.json",
                                   {"model": "friction", "T": REFERENCE_TRAIL, "dampers": dampers})]
+
+
+@figure("cycles-damped", beyond=True)
+def damped_cycles_figure(params, out_dir: Path) -> list[Path]:
+    """The same diagram with a steering damper (`DAMPED_DIAGRAM`):
+    `reference_diagram` of the gear with C_D = 10 in lb s at T = 4 in."""
+    return reference_diagram(params.replace(C_D=DAMPED_DIAGRAM), out_dir)
 
 
 def _ranges_text(branches, equilibrium) -> str:

@@ -134,7 +134,7 @@ def forced_summary(branches, speeds, linear) -> dict:
 def fig10_nonlinear_figure(params: Parameters, out_dir: Path) -> list[Path]:
     """The nonlinear Fig. 10: |psi_1|/beta of the out-of-true wheel's steady
     shimmy with the friction-limited tire at T = 6 in, continued in V0 for
-    the wobbles `REPORT_BETAS` (`forced_cycles.forced_branch`; stable solid,
+    two finite wobbles (`REPORT_BETAS`; `forced_cycles.forced_branch`; stable solid,
     unstable dashed, folds circled), against the linear curve of Fig. 10
     (`forced.wobble_response`)."""
     return nonlinear_fig10(params, out_dir, betas=REPORT_BETAS)

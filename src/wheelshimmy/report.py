@@ -492,7 +492,8 @@ def build_report(params: Parameters, params_source: str, out_dir: Path, figure_r
                       + ", explained in the table)" if deviations else "")
                    + (f", {errors} could not be evaluated" if errors else "") + ".")
     beyond_made = [k for k in BEYOND_THE_PAPER if k in runs and runs[k].error is None]
-    summary.append(f"Beyond the paper: {len(beyond_made)} figures made"
+    summary.append(f"Beyond the paper: {len(beyond_made)} figure{'' if len(beyond_made) == 1 else 's'}"
+                   " made"
                    + (f" ({', '.join(beyond_made)})" if beyond_made else "")
                    + (f"; not requested: {', '.join(beyond_skipped)}" if beyond_skipped else "")
                    + ".")
@@ -592,7 +593,7 @@ def _figure_body(doc: Document, key: str, run: FigureRun | None, params: Paramet
 
 def _beyond_caption(key: str, run: FigureRun, params: Parameters) -> list[str]:
     """The computed caption of a beyond-the-paper figure (`report_beyond`)."""
-    if key == "cycles":
+    if key in ("cycles", "cycles-damped"):
         return report_beyond.cycles_caption(run.paths, params.mu)
     if key == "10-nonlinear":
         return report_beyond.forced_caption(run.paths)
@@ -693,7 +694,8 @@ def reproduce(params: Parameters, out_dir: Path, *, only=None, params_source: st
     from tqdm import tqdm
 
     out_dir = check_out_dir(out_dir)
-    available = sorted(FIGURES, key=_figure_sort_key)
+    available = sorted((k for k in FIGURES if k not in BEYOND_THE_PAPER), key=_figure_sort_key)
+    available += [k for k in BEYOND_THE_PAPER if k in FIGURES]      # after the paper's
     keys = available if only is None else list(only)
     unknown = [key for key in keys if key not in FIGURES]
     if unknown:
