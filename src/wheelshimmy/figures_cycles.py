@@ -309,7 +309,7 @@ def cycles_figure(params, out_dir: Path) -> list[Path]:
 @figure("cycles-damped", beyond=True)
 def damped_cycles_figure(params, out_dir: Path) -> list[Path]:
     """The same diagram with a steering damper (`DAMPED_DIAGRAM`):
-    `reference_diagram` of the gear with C_D = 10 in lb s at T = 4 in."""
+    `reference_diagram` of the gear with that damper at T = 4 in."""
     return reference_diagram(params.replace(C_D=DAMPED_DIAGRAM), out_dir)
 
 

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 BEYOND_TITLES: dict[str, str] = {
-    "cycles": "Limit cycles of the reference gear with the friction-limited tire (T = 4 in)",
+    "cycles": "Limit cycles with the friction-limited tire (T = 4 in)",
     "cycles-damped": "The same with a steering damper",
     "10-nonlinear": "Fig. 10, nonlinear: the out-of-true wheel with the friction-limited tire",
 }
