@@ -49,7 +49,7 @@ the speed window:
   shooting with the compiled flow, rtol 1e-10), folds of cycles located,
   the cycles at the window's ends located too, stopped when V0 leaves the
   window, when max |psi| exceeds ``max_psi`` (rad, default
-  `continue_cli.MAX_PSI`), when the load cycle leaves the validity domain
+  `hopf.MAX_PSI`), when the load cycle leaves the validity domain
   (`validity.check_load_cycle`) or after ``MAX_BRANCH_POINTS`` points;
 * the bistable speed intervals: where stable rolling (E_max < 0 of the full
   model's Jacobian) coexists with a stable cycle
@@ -427,14 +427,13 @@ def cycle_check(params: Parameters, speeds: np.ndarray, T: float, *, model=None,
     ``params.model``) at trail T (in) over the speed grid ``speeds`` (in/s):
     Hopf points, branches of cycles, bistable intervals, the largest stable
     amplitude and damper torque (module docstring; ``max_psi`` in rad,
-    default `continue_cli.MAX_PSI`).  The perfect wheel on a flat road at
+    default `hopf.MAX_PSI`).  The perfect wheel on a flat road at
     constant speed: the fields of `hopf.AUTONOMY` are set to 0.  ``progress``:
     None or a callable given one line (str) when the continuation starts."""
     from . import hopf, validity
-    from .continue_cli import MAX_PSI, _eigen_scan
     from .figures_cycles import bistable_ranges
 
-    limit = MAX_PSI if max_psi is None else float(max_psi)
+    limit = hopf.MAX_PSI if max_psi is None else float(max_psi)
     if not (math.isfinite(limit) and limit > 0):
         raise ValueError(f"max_psi = {limit!r} rad is out of range: must be a finite number > 0")
     base = params.replace(T=T, **{name: 0.0 for name in hopf.AUTONOMY})
@@ -496,7 +495,7 @@ def cycle_check(params: Parameters, speeds: np.ndarray, T: float, *, model=None,
                          f"in/s): nothing there bounds a disturbance beyond them")
     bistable: list = []
     if datasets:
-        equilibrium = _eigen_scan(base, "V0", speeds, model)
+        equilibrium = hopf.rolling_stability(base, "V0", speeds, model)
         bistable = _merged(bistable_ranges([d for _, d in datasets], equilibrium))
     stable = [(point, data, i) for point, data in datasets           # a fold ends the stable cycles
               for i in np.flatnonzero(data.stable.values | (data.label.values == "fold"))]

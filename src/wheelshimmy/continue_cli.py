@@ -45,7 +45,7 @@ import sys
 
 import numpy as np
 
-from . import validity
+from . import hopf, validity
 from .cli import ANALYSIS, UsageError, command, output_file, print_json
 from .numerics.arclength import ContinuationError
 from .numerics.equilibria import NoConvergence
@@ -53,8 +53,6 @@ from .params import FIELD_INFO, Parameters, ParameterError
 from .simulate_cli import EXIT_FAILED, EXIT_LEFT_DOMAIN
 
 WHAT = ("equilibrium", "hopf-curve", "cycles")
-MAX_PSI = 0.8
-"""Default largest steer amplitude (rad) of a cycle branch."""
 
 
 def _range(text: str, option: str, points: bool = True):
@@ -100,8 +98,8 @@ def _arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--distance", type=float, default=0.01, metavar="REL",
                         help="cycles: the first cycle's relative distance from the Hopf value "
                              "(normal form, default 0.01; smaller where l1 is near 0)")
-    parser.add_argument("--max-psi", type=float, default=MAX_PSI, metavar="RAD",
-                        help=f"cycles: stop at this steer amplitude (rad, default {MAX_PSI})")
+    parser.add_argument("--max-psi", type=float, default=hopf.MAX_PSI, metavar="RAD",
+                        help=f"cycles: stop at this steer amplitude (rad, default {hopf.MAX_PSI})")
     parser.add_argument("--max-points", type=int, default=200, metavar="N",
                         help="cycles: at most N branch points (default 200)")
     parser.add_argument("--at", default=None, metavar="V1,V2,...",
@@ -195,7 +193,7 @@ def _continue(args: argparse.Namespace, params: Parameters) -> int:
                                 "criticality": "supercritical" if h.supercritical else "subcritical"}
                                for h in points]
             if args.what == "equilibrium":
-                data = _hopf_table(points).merge(_eigen_scan(params, args.param, grid, model))
+                data = _hopf_table(points).merge(hopf.rolling_stability(params, args.param, grid, model))
             else:
                 if len(points) < args.hopf:
                     raise UsageError(f"--hopf {args.hopf}: {len(points)} Hopf point(s) of "
@@ -212,7 +210,7 @@ def _continue(args: argparse.Namespace, params: Parameters) -> int:
                 data = hopf.branch_dataset(point, branch, flow)
                 data = _with_simulations(point, data, args.simulate)
                 summary.update(_cycle_summary(data))
-                equilibrium = _eigen_scan(params, args.param, grid, model)
+                equilibrium = hopf.rolling_stability(params, args.param, grid, model)
     except ParameterError as err:
         raise UsageError(str(err)) from None
     except validity.LoadRangeError as err:
@@ -249,25 +247,6 @@ def _failed(message: str, status: int) -> int:
     """One line on stderr, nothing written, the exit status."""
     print(f"wheelshimmy: error: {' '.join(message.split())}", file=sys.stderr)
     return status
-
-
-def _eigen_scan(params, name, grid, model):
-    """E_max (1/s), the largest real part of the eigenvalues of the rolling
-    system's Jacobian at steady rolling, over the grid."""
-    import xarray as xr
-
-    from . import hopf
-
-    rs = hopf.RollingSystem(params, (name,), model)
-    from .numerics import equilibria
-
-    x = rs.rolling_guess()
-    E = []
-    for v in grid:
-        s = np.array([v / rs.scale[0]])
-        x = equilibria.equilibrium(rs.system, x, s)
-        E.append(np.linalg.eigvals(rs.system.jac(x, s)).real.max())
-    return xr.Dataset({"E_max": (name, np.array(E), {"units": "1/s"})}, coords={name: grid})
 
 
 def _with_simulations(point, data, count):

@@ -175,7 +175,6 @@ def reference_diagram(params, out_dir, model: str = "friction", T: float = REFER
     from pathlib import Path
 
     from . import hopf, models
-    from .continue_cli import _eigen_scan
 
     out_dir = Path(out_dir)
     variant = models.get(model)
@@ -209,7 +208,7 @@ def reference_diagram(params, out_dir, model: str = "friction", T: float = REFER
         branches.append(data)
     if not branches:
         raise ValueError(f"reference_diagram: no Hopf point of V0 in {V0_range} at T = {T:g} in")
-    equilibrium = _eigen_scan(base, "V0", np.linspace(V0_range[0], V0_range[1], 600), variant)
+    equilibrium = hopf.rolling_stability(base, "V0", np.linspace(V0_range[0], V0_range[1], 600), variant)
     png = bifurcation_diagram(branches, out_dir / f"{stem}.png", equilibrium=equilibrium,
                               simulated=simulated,
                               title=f"Shimmy cycles, {model} tire, T = {T:g} in "

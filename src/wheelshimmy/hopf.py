@@ -134,6 +134,9 @@ from .params import FIELD_INFO, Parameters
 
 CYCLIC = "theta"
 """The wheel angle, cyclic for the perfect wheel on a flat road: dropped."""
+MAX_PSI = 0.8
+"""Default largest steer amplitude (rad) at which a cycle branch stops
+(`continue cycles`, `check --cycles`)."""
 SPIN = "theta_dot"
 """The spin rate, held at -V0/R_e (Eq. 23) as a parameter."""
 AUTONOMY = ("beta", "e1", "e2", "e3", "delta_p", "a", "F_x")
@@ -443,6 +446,23 @@ def stability_boundary(params: Parameters, V0_range=(50.0, 3000.0), T_range=(0.0
         attrs={"model": rs.model_name, "spin": "theta' = -V0/R_e held (Eq. 23)",
                "stop_reasons": "; ".join(c.stop_reason for c in pieces),
                "bautin_V0_T": str(bautin)})
+
+
+def rolling_stability(params: Parameters, name: str, grid, model=None):
+    """E_max (1/s), the largest real part of the eigenvalues of the rolling
+    system's Jacobian at steady rolling (`RollingSystem`, Newton from point
+    to point), over the values ``grid`` of the field ``name``: an
+    ``xarray.Dataset`` with the variable ``E_max`` on the dimension ``name``."""
+    import xarray as xr
+
+    rs = RollingSystem(params, (name,), model)
+    x = rs.rolling_guess()
+    E = []
+    for v in grid:
+        s = np.array([v / rs.scale[0]])
+        x = equilibria.equilibrium(rs.system, x, s)
+        E.append(np.linalg.eigvals(rs.system.jac(x, s)).real.max())
+    return xr.Dataset({"E_max": (name, np.array(E), {"units": "1/s"})}, coords={name: grid})
 
 
 def cycle_branch(point: ShimmyHopf, distance: float = 0.01, max_points: int = 10,
