@@ -1402,12 +1402,16 @@ Y_DIMENSIONS = (dim.IN, dim.RAD, dim.RAD, dim.RAD / dim.S)
 def _beyond(option, quantity, lhs, rhs, lhs_dim=None):
     """``lhs = rhs``, its dimension from ``lhs`` (or ``lhs_dim`` for a name
     that has none) and whether every term of ``rhs`` has it (Max(a, 0) has
-    the dimension of a)."""
+    the dimension of a, Max(a, b) that of a and b, which must agree)."""
     d_lhs, p_lhs = (lhs_dim, []) if lhs_dim is not None else dim.dimension(plain(lhs))
-    checked = rhs.replace(lambda e: isinstance(e, sp.Max) and len(e.args) == 2 and 0 in e.args,
+    maxima = [e for e in sp.preorder_traversal(rhs) if isinstance(e, sp.Max)]
+    same_args = all(len({str(dim.dimension(plain(a_))[0]) for a_ in m_.args if a_ != 0}) == 1
+                    for m_ in maxima)
+    checked = rhs.replace(lambda e: isinstance(e, sp.Max),
                           lambda e: [a_ for a_ in e.args if a_ != 0][0])
     d_rhs, p_rhs = (d_lhs, []) if checked == 0 else dim.dimension(plain(checked))
-    ok = d_lhs is not None and d_rhs is not None and d_lhs.same(d_rhs) and not (p_lhs or p_rhs)
+    ok = (d_lhs is not None and d_rhs is not None and d_lhs.same(d_rhs) and not (p_lhs or p_rhs)
+          and same_args)
     text = f"{show(lhs)} = {show(rhs)}"
     return Beyond(option, quantity, text, str(d_lhs) if d_lhs is not None else "?", ok)
 
@@ -1429,29 +1433,84 @@ def beyond_the_paper(D):
                                 sp.Symbol(f"B{i + 1}{j + 1}_K_psi"),
                                 sp.cancel(extra * red.I_psi) / I_psi,
                                 Y_DIMENSIONS[i] / dim.S / Y_DIMENSIONS[j]))
-    tire = TIRE_SYMBOLS
-    eq_sym = dataclasses.replace(model.equations(), gamma=paper.gamma, delta=paper.delta)
+    rows += _beyond_unilateral()
+    rows += _beyond_friction()
+    rows += _beyond_rolling(red_paper, I_psi)
+    return rows
+
+
+def _beyond_unilateral():
+    """contact = unilateral: the normal load, the light-load law below N_min
+    (``model.light_load_tire_loads`` with the linear tire, its branch
+    0 < N < N_min, in the tire symbols of Eqs. 7-11 standing for Eq. 22 at
+    N_min and the no-slip rate Delta'_0 of Eq. 18 as ``Delta_dot_0``) and the
+    airborne law; checked here: at N = N_min the light branch is the paper's
+    law at N_min, and as N -> 0 it tends to the airborne law."""
+    from .symbols import N_min
+    option = "contact = unilateral"
+    Delta_0 = sp.Symbol("Delta_dot_0")
+    eq_sym = dataclasses.replace(model.equations(), Delta_dot=Delta_0, gamma=paper.gamma,
+                                 delta=paper.delta)
     original = model.tire_constants
-    model.tire_constants = lambda load, speed: dict(tire)
+    model.tire_constants = lambda load, speed: dict(TIRE_SYMBOLS)
     try:
+        loads, Delta_dot, psi_t_dot, load_c, fade = model.light_load_tire_loads(
+            eq_sym, model.linear_tire_law)
+        heavy, heavy_Delta_dot, heavy_psi_t_dot = model.linear_tire_law(eq_sym, N_min)
         Delta_air, psi_t_air = model.airborne_tire_rates(eq_sym)
     finally:
         model.tire_constants = original
-    option = "contact = unilateral"
-    rows.append(_beyond(option, "normal load (Eq. 4 with contact loss)", N,
-                        K_T * sp.Max(paper.delta, 0)))
-    rows.append(_beyond(option, "airborne (delta <= 0): cornering force", F_t, sp.S.Zero))
-    rows.append(_beyond(option, "airborne: aligning torque", M_t, sp.S.Zero))
-    rows.append(_beyond(option, "airborne: patch deflection rate (Eq. 11 with F_t = 0, "
-                        "Eq. 22 at N0)", sp.Symbol("Delta_dot"), Delta_air))
-    rows.append(_beyond(option, "airborne: slip-angle rate (Eq. 7 with F_t = 0, Eq. 22 at N0)",
-                        sp.Symbol("psi_t_dot"), psi_t_air))
-    rows.append(_beyond(option, "event: lift-off (downward) and touchdown (upward) zero",
-                        sp.Symbol("event"), paper.delta, dim.IN))
+    in_N = {K_T: N / paper.delta}
+
+    def light(expr):        # the branch N < N_min of a Piecewise in N >= N_min
+        assert isinstance(expr, sp.Piecewise) and expr.args[1][1] == sp.true
+        return sp.simplify(expr.args[1][0].subs(in_N))
+
+    s_ = light(fade)
+    F_light, M_light, Delta_light, psi_t_light = (light(e) for e in (
+        loads[F_t], loads[M_t], Delta_dot, psi_t_dot))
+    v_s = (1 - s_) * (paper.K1 * paper.Delta + paper.C_L * Delta_0) / paper.C_L
+    assert sp.simplify(Delta_0 - Delta_light - v_s) == 0
+    K1, C_L, C, C1, C2 = paper.K1, paper.C_L, paper.C, paper.C1, paper.C2
+    assert sp.simplify(s_ - N / N_min) == 0 and light(load_c) == N_min
+    assert sp.simplify(F_light - s_ * (K1 * paper.Delta + C_L * Delta_0)) == 0
+    assert sp.simplify(Delta_light - (F_light - K1 * paper.Delta) / C_L) == 0
+    assert sp.simplify(psi_t_light - (C * F_light - paper.psi_t + C2 * paper.gamma) / C1) == 0
+    at_threshold = {N: N_min}
+    assert all(sp.simplify(a_.subs(at_threshold) - b_) == 0 for a_, b_ in (
+        (F_light, heavy[F_t]), (M_light, heavy[M_t]), (Delta_light, heavy_Delta_dot),
+        (psi_t_light, heavy_psi_t_dot)))
+    lift_off = {N: 0}
+    assert F_light.subs(lift_off) == 0 and M_light.subs(lift_off) == 0
+    assert sp.simplify(Delta_light.subs(lift_off) - Delta_air) == 0
+    assert sp.simplify(psi_t_light.subs(lift_off) - psi_t_air) == 0
+    below = "light load 0 < N < N_min, Eq. 22 at N_min"
+    rows = [
+        _beyond(option, "normal load (Eq. 4 with contact loss)", N, K_T * sp.Max(paper.delta, 0)),
+        _beyond(option, "load at which Eq. 22 is taken in contact (the paper's at N >= N_min)",
+                sp.Symbol("N_c"), sp.Max(N, N_min)),
+        _beyond(option, "fade of the transmitted loads (1 at N >= N_min)", sp.Symbol("s"),
+                s_, dim.ONE),
+        _beyond(option, f"{below}: cornering force (s times Eq. 11 with the no-slip "
+                "Delta'_0 of Eq. 18)", F_t, F_light),
+        _beyond(option, f"{below}: aligning torque (s times Eq. 8)", M_t, M_light),
+        _beyond(option, f"{below}: sliding velocity of the patch, relaxing Eq. 10",
+                sp.Symbol("v_s"), v_s, dim.IN / dim.S),
+        _beyond(option, f"{below}: patch deflection rate (Eq. 11 carries the faded F_t)",
+                sp.Symbol("Delta_dot"), (F_t - K1 * paper.Delta) / C_L),
+        _beyond(option, f"{below}: slip-angle rate (Eq. 7 with the faded F_t)",
+                sp.Symbol("psi_t_dot"), (C * F_t - paper.psi_t + C2 * paper.gamma) / C1),
+        _beyond(option, "airborne (delta <= 0): cornering force", F_t, sp.S.Zero),
+        _beyond(option, "airborne: aligning torque", M_t, sp.S.Zero),
+        _beyond(option, "airborne: patch deflection rate (Eq. 11 with F_t = 0, Eq. 22 at "
+                "N_min; the light-load rate at N -> 0)", sp.Symbol("Delta_dot"), Delta_air),
+        _beyond(option, "airborne: slip-angle rate (Eq. 7 with F_t = 0, Eq. 22 at N_min; the "
+                "light-load rate at N -> 0)", sp.Symbol("psi_t_dot"), psi_t_air),
+        _beyond(option, "event: lift-off (downward) and touchdown (upward) zero",
+                sp.Symbol("event"), paper.delta, dim.IN),
+    ]
     spec = variants.ModelSpec(contact="unilateral")
     assert set(model.full_model(spec).events) == {"delta"}
-    rows += _beyond_friction()
-    rows += _beyond_rolling(red_paper, I_psi)
     return rows
 
 

@@ -61,7 +61,7 @@ INERTIA = LB * S**2 * IN       # lb s^2 in
 
 _LENGTH = "L1 L2 L_f e d R0 R_e e1 e2 e3 delta_p lam T h r p eta Delta delta B1 B2 A1 A2 A3"
 _ANGLE = "psi theta beta nu gamma tau psi_t"
-_FORCE = "N N0 F_t F_x F_Z N_ref N1_amp N2_amp N3_amp"
+_FORCE = "N N0 N_min N_c F_t F_x F_Z N_ref N1_amp N2_amp N3_amp"
 
 SYMBOL_DIMENSIONS = {
     **{n: IN for n in _LENGTH.split()},

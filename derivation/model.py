@@ -41,7 +41,7 @@ from .symbols import (C1f, C1fv, C1v, C1vv, C2f, C2v, CLf, CLv, C_D, C_f, C_s,
                       C_v, Delta, F_t, F_x, I_XXf, I_XXw, I_XYf, I_YYf, I_YYw,
                       I_ZZf, I_ZZw, K1f, K1v, K_psi, K_T, K_s, L1, L2, M_b, M_t, N, N0,
                       N_ref, R0, R_e, V0, a, beta, C_kappa, d, delta_p, e, e1, e2, e3,
-                      eta, f_r, g, h, mu,
+                      eta, f_r, g, h, mu, N_min,
                       lam, m_f, m_w, mu1f, mu1v, nu, psi, psi_t, q, t, theta,
                       u, u_eta, u_psi, u_theta)
 
@@ -301,19 +301,26 @@ LATERAL = (psi, u_psi, beta, Delta, psi_t, F_t, M_t)
 motion).  The psi equation is odd in them, the eta and theta equations even."""
 
 
-def tire_loads(eq: Equations):
+def tire_loads(eq: Equations, load=None):
     """The tire laws: N = K_T delta (Eq. 4), F_t = K1 Delta + C_L Delta'
     (Eq. 11), M_t = mu1 psi_t (Eq. 8), and psi_t' from equating Eqs. 7 and 11
-    (the exact form of Eq. 20), with the constants of Eq. 22 at the actual
-    load and speed."""
-    load = K_T * eq.delta
+    (the exact form of Eq. 20), with the constants of Eq. 22 at the load
+    ``load`` (default the actual load K_T delta) and the actual speed."""
+    load = K_T * eq.delta if load is None else load
     tc = tire_constants(load, eq.speed)
     F_tire = tc["K1"] * Delta + tc["C_L"] * eq.Delta_dot
     psi_t_dot = (tc["C"] * F_tire - psi_t + tc["C2"] * eq.gamma) / tc["C1"]
     return {N: load, F_t: F_tire, M_t: tc["mu1"] * psi_t}, psi_t_dot
 
 
-def friction_limited_tire_loads(eq: Equations):
+def linear_tire_law(eq: Equations, load):
+    """lateral_force = linear: ``tire_loads`` at the load ``load`` with the
+    no-slip patch of Eq. 10 (Delta' of Eq. 18), as (loads, Delta', psi_t')."""
+    loads, psi_t_dot = tire_loads(eq, load)
+    return loads, eq.Delta_dot, psi_t_dot
+
+
+def friction_limited_tire_loads(eq: Equations, load=None):
     """lateral_force = friction: the paper's tire whose patch slides when the
     cornering force reaches the friction limit mu N.
 
@@ -343,8 +350,9 @@ def friction_limited_tire_loads(eq: Equations):
     For |F_t| <= 1e-3 mu N (and |M_t| <= 1e-3 M_max) every law is the
     paper's to 3.4e-7 relative (tanh r = r (1 - r^2/3 + ...)); all are C^inf
     while N > 0 and C_L > 0 (the sliding rate is set by the carcass damper).
-    Returns (loads, Delta', psi_t')."""
-    load = K_T * eq.delta
+    The load N (of the friction limit and Eq. 22) is ``load``, default the
+    actual K_T delta.  Returns (loads, Delta', psi_t')."""
+    load = K_T * eq.delta if load is None else load
     tc = tire_constants(load, eq.speed)
     limit = mu * load
     F_lin = tc["K1"] * Delta + tc["C_L"] * eq.Delta_dot
@@ -354,6 +362,59 @@ def friction_limited_tire_loads(eq: Equations):
     M_max = limit * tc["mu1"] * tc["C"]
     return ({N: load, F_t: F_tire, M_t: M_max * sp.tanh(tc["mu1"] * psi_t / M_max)},
             Delta_dot, psi_t_dot)
+
+
+def light_load_tire_loads(eq: Equations, law):
+    """contact = unilateral, in contact (delta > 0): the tire law ``law``
+    (``linear_tire_law`` or ``friction_limited_tire_loads``: (eq, load) ->
+    (loads, Delta', psi_t')) with a light-load range below the load N_min.
+
+    Eq. 22 is a linear fit over the loads of Table 2; extrapolated to small
+    loads its constants change sign (for the paper's tire mu1 = 0 at
+    2366 lb, C1 = 0 at 2187 lb at 2000 in/s), so the paper's law cannot be
+    followed down to lift-off.  Below N_min the tire is the tire at N_min
+    whose transmitted loads fade out in proportion to the load:
+
+    * N >= N_min: the law at the actual load N = K_T delta (the paper's);
+    * 0 < N < N_min, with the fade s = N / N_min and Eq. 22 at N_c = N_min:
+      F_t = s F_c and M_t = s M_c, (F_c, M_c) the loads of the tire at N_min
+      (for the linear law F_c = K1 Delta + C_L Delta'_0 with the no-slip
+      Delta'_0 of Eq. 18, M_c = mu1 psi_t); the patch slides so that the
+      carcass (Eq. 11) carries the force it transmits,
+      K1 Delta + C_L Delta' = F_t, i.e. Delta' = Delta'_0 - (1 - s) F_c / C_L
+      (the sliding patch of ``friction_limited_tire_loads``); and the slip
+      angle lags the transmitted force, Eq. 7: C1 psi_t' = C F_t - psi_t + C2 gamma.
+
+    The cornering stiffness of the faded tire, s K1 ..., is proportional to
+    the load at small loads, as in the Magic Formula's
+    K_y = p_Ky1 F_z0 sin(p_Ky4 arctan(F_z / (p_Ky2 F_z0))) (Pacejka, Tire and
+    Vehicle Dynamics, 3rd ed., 2012, Ch. 4), which vanishes linearly with F_z.
+    Both branches agree at N = N_min (s = 1), so the right-hand side is
+    continuous (C^0, a kink at N_min, where the step control of the
+    integrator handles it); as N -> 0 the loads go to 0 and the rates to
+    the airborne law (``airborne_tire_rates``, Eq. 22 at N_min), so it is
+    continuous across lift-off and touchdown too.  N_min > 0; a tiny N_min
+    keeps the law of ``law`` down to lift-off (for a tire whose constants
+    stay > 0 at small loads).
+    Returns (loads, Delta', psi_t', N_c, s) with N_c = max(N, N_min) the load
+    at which Eq. 22 is taken and s = N / max(N, N_min), each a Piecewise
+    in N >= N_min."""
+    load = K_T * eq.delta
+    loads, Delta_dot, psi_t_dot = law(eq, load)
+    tire, _, _ = law(eq, N_min)
+    tc = tire_constants(N_min, eq.speed)
+    fade = load / N_min
+    F_light = fade * tire[F_t]
+    light = {F_t: F_light, M_t: fade * tire[M_t]}
+    Delta_light = (F_light - tc["K1"] * Delta) / tc["C_L"]
+    psi_t_light = (tc["C"] * F_light - psi_t + tc["C2"] * eq.gamma) / tc["C1"]
+
+    def pick(heavy, light_):
+        return sp.Piecewise((heavy, load >= N_min), (light_, True))
+
+    return ({N: load, **{k: pick(loads[k], v) for k, v in light.items()}},
+            pick(Delta_dot, Delta_light), pick(psi_t_dot, psi_t_light),
+            pick(load, N_min), pick(sp.S.One, fade))
 
 
 def airborne_tire_rates(eq: Equations):
@@ -366,11 +427,13 @@ def airborne_tire_rates(eq: Equations):
       exact form is Eq. 20) with F_t = 0: C1 psi_t' = C2 gamma - psi_t, so it
       relaxes to the camber part C2 gamma.
 
-    The constants of Eq. 22 are taken at the mean load N0 (and the actual
-    speed): at N = 0 they lie far outside the load range of Table 2 (there
-    C1 < 0 above about 100 in/s), which would make the relaxation unstable.
-    Returns (Delta', psi_t')."""
-    tc = tire_constants(N0, eq.speed)
+    The constants of Eq. 22 are taken at the load N_min (and the actual
+    speed): those of the light-load tire (``light_load_tire_loads``), whose
+    rates tend to these as N -> 0, so the right-hand side is continuous at
+    lift-off and touchdown.  At N = 0 they would lie far outside the load
+    range of Table 2 (there C1 < 0 above about 100 in/s), which would make
+    the relaxation unstable.  Returns (Delta', psi_t')."""
+    tc = tire_constants(N_min, eq.speed)
     return -tc["K1"] / tc["C_L"] * Delta, (tc["C2"] * eq.gamma - psi_t) / tc["C1"]
 
 
@@ -396,10 +459,15 @@ def full_model(spec: variants.ModelSpec = variants.PAPER) -> FullModel:
     """Eq. 21 of the variant ``spec``.
 
     contact = unilateral: the phase is set by the sign of the tire deflection
-    delta at the state: in contact (delta > 0) the paper's laws, airborne
+    delta at the state: in contact (delta > 0) the laws of
+    ``light_load_tire_loads`` (the paper's at and above N_min), airborne
     N = F_t = M_t = 0 and ``airborne_tire_rates``.  So N = K_T max(delta, 0),
     and the event ``delta`` is zero at lift-off and touchdown; the right-hand
-    side is smooth on each side of it.
+    side is continuous across it and smooth on each side but for the kink at
+    N = N_min.  The output N_c is the load at which Eq. 22 is taken
+    (max(N, N_min) in contact, N_min airborne).  The longitudinal force F_x
+    at the contact point (prescribed, or the slip force of spin = rolling)
+    fades with the cornering force below N_min and vanishes airborne.
 
     spin = rolling: F_x = -C_kappa kappa (``longitudinal_slip``) instead of
     the prescribed F_x, with the loads of ``rolling_loads``; outputs add F_x
@@ -408,23 +476,26 @@ def full_model(spec: variants.ModelSpec = variants.PAPER) -> FullModel:
     lateral_force = friction: ``friction_limited_tire_loads``.
     """
     eq = equations(spec)
-    if spec.lateral_force == "friction":
-        loads, Delta_dot, psi_t_dot = friction_limited_tire_loads(eq)
-    else:
-        loads, psi_t_dot = tire_loads(eq)
-        Delta_dot = eq.Delta_dot
+    law = friction_limited_tire_loads if spec.lateral_force == "friction" else linear_tire_law
     events = {}
     extra_outputs = {}
-    if spec.spin == "rolling":
-        kappa = longitudinal_slip(geometry())
-        loads[F_x] = -C_kappa * kappa
-        extra_outputs = {"F_x": loads[F_x], "kappa": kappa}
     if spec.contact == "unilateral":
+        loads, Delta_dot, psi_t_dot, load_c, fade = light_load_tire_loads(eq, law)
+    else:
+        loads, Delta_dot, psi_t_dot = law(eq, K_T * eq.delta)
+    if spec.spin == "rolling":
+        loads[F_x] = -C_kappa * longitudinal_slip(geometry())
+    if spec.contact == "unilateral":
+        loads[F_x] = fade * loads.get(F_x, F_x)
         Delta_air, psi_t_air = airborne_tire_rates(eq)
         loads = {k: _in_contact(v, 0, eq.delta) for k, v in loads.items()}
         Delta_dot = _in_contact(Delta_dot, Delta_air, eq.delta)
         psi_t_dot = _in_contact(psi_t_dot, psi_t_air, eq.delta)
         events["delta"] = eq.delta
+    if spec.spin == "rolling":
+        extra_outputs = {"F_x": loads[F_x], "kappa": longitudinal_slip(geometry())}
+    if spec.contact == "unilateral":
+        extra_outputs["N_c"] = _in_contact(load_c, N_min, eq.delta)
     explicit = sp.Matrix([Delta_dot, psi_t_dot] + list(u))
     outputs = {"N": loads[N], "F_t": loads[F_t], "M_t": loads[M_t],
                "gamma": eq.gamma, "delta": eq.delta, "road": eq.road, **extra_outputs}

@@ -113,8 +113,10 @@ def full_model_source(spec, inputs_hash):
         "Auxiliary quantities OUTPUT_NAMES at (t, x): normal load N (lb, Eq. 4), "
         "cornering force F_t (lb, Eq. 11), aligning torque M_t (in lb, Eq. 8), "
         "camber gamma (rad, Eq. 9), tire deflection delta (in, Eq. 5), road height p (in, Eq. 1)"
-        + ("; longitudinal force F_x = -C_kappa kappa (lb) and slip ratio kappa (1, > 0 braking)."
-           if spec.spin == "rolling" else ".")))
+        + ("; longitudinal force F_x = -C_kappa kappa (lb) and slip ratio kappa (1, > 0 braking)"
+           if spec.spin == "rolling" else "")
+        + ("; N_c (lb), the load at which Eq. 22 is taken: max(N, N_min) in contact, N_min "
+           "airborne." if spec.contact == "unilateral" else ".")))
     if events:
         functions.append(codegen.render_function(
             "event", args, sp.Matrix(events),

@@ -38,6 +38,9 @@ f_r = sp.Symbol("f_r", nonnegative=True)
 M_b = sp.Symbol("M_b", real=True)
 # Friction-limited tire (lateral_force = friction): friction coefficient
 mu = sp.Symbol("mu", positive=True)
+# Unilateral contact (contact = unilateral): the load below which the tire
+# is the tire at N_min with its transmitted forces faded out (lb)
+N_min = sp.Symbol("N_min", positive=True)
 # Tire (Eqs. 4 and 22, Table 2)
 K_T, C_f, K1f, N_ref = _positive("K_T C_f K1f N_ref")
 (C_v, C1f, C1v, C1fv, C1vv, C2f, C2v, mu1f, mu1v, K1v, CLf, CLv) = _real(
@@ -74,6 +77,6 @@ ALL_PARAMS = [
     K_s, C_s, C_D, nu,
     K_T, C_f, C_v, C1f, C1v, C1fv, C1vv, C2f, C2v, mu1f, mu1v, K1f, K1v, CLf, CLv, N_ref,
     V0, N0, T, beta, e1, e2, e3, delta_p, lam, a, F_x, g,
-    K_psi, C_kappa, f_r, M_b, mu,
+    K_psi, C_kappa, f_r, M_b, mu, N_min,
     d, h, R_e,
 ]

@@ -5,9 +5,14 @@ A variant is the paper's model with options on the derivation (design.md,
 default is the paper's:
 
 * ``contact``: ``paper`` — N = K_T delta (Eq. 4), negative when the tire
-  would leave the ground; ``unilateral`` — N = K_T max(delta, 0): while the
-  tire is airborne (delta <= 0) the road loads N, F_t, M_t vanish and the
-  tire states follow the airborne law of ``model.airborne_tire_rates``.
+  would leave the ground; ``unilateral`` — N = K_T max(delta, 0): at and
+  above the load N_min the paper's tire; below it the tire at N_min (Eq. 22
+  at N_min, where the paper's constants are still > 0) whose road loads
+  fade out as N / N_min, its patch sliding so that Eq. 11 carries the
+  faded force (``model.light_load_tire_loads``); while the tire is airborne
+  (delta <= 0) the road loads N, F_t, M_t, F_x vanish and the tire states
+  follow the airborne law of ``model.airborne_tire_rates`` (the limit
+  N -> 0 of the light-load law).
 * ``lateral_force``: ``linear`` — the paper's tire laws (Eqs. 7, 8, 11);
   ``friction`` — friction-limited: |F_t| < mu N and |M_t| < mu N mu1 C at
   every instant, the patch sliding instead of deflecting further
@@ -35,7 +40,8 @@ OPTIONS = {
 
 DESCRIPTIONS = {
     ("contact", "paper"): "N = K_T delta (Eq. 4), may go negative",
-    ("contact", "unilateral"): "N = K_T max(delta, 0); airborne: N = F_t = M_t = 0, "
+    ("contact", "unilateral"): "N = K_T max(delta, 0); below N_min the tire at N_min, "
+                               "F_t and M_t faded by N/N_min; airborne: N = F_t = M_t = 0, "
                                "tire states relax (event: delta = 0)",
     ("lateral_force", "linear"): "the paper's linear tire laws (Eqs. 7, 8, 11)",
     ("lateral_force", "friction"): "friction-limited: |F_t| < mu N, |M_t| < mu N mu1 C, "

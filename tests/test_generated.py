@@ -30,7 +30,7 @@ LATERAL = [STATE[n] for n in ("Delta", "psi_t", "psi", "psi_dot")]
 MIRROR = np.array([-1.0 if i in LATERAL else 1.0 for i in range(8)])
 """z -> -z: Delta, psi_t, psi, psi' change sign (and the wobble beta)."""
 OUTPUT_PARITY = {"N": 1, "F_t": -1, "M_t": -1, "gamma": -1, "delta": 1, "road": 1,
-                 "F_x": 1, "kappa": 1}
+                 "F_x": 1, "kappa": 1, "N_c": 1}
 """Under the mirror z -> -z: even (1) or odd (-1)."""
 
 

@@ -331,7 +331,7 @@ def test_toml_missing_key(tmp_path, name):
 def test_toml_without_the_fields_beyond_the_paper_is_the_papers_model(tmp_path):
     """A file written for the paper's model (before K_psi and the variants'
     laws existed) reads with their defaults: K_psi = 0, the paper's model."""
-    beyond = ("K_psi", "C_kappa", "f_r", "M_b", "mu")
+    beyond = ("K_psi", "C_kappa", "f_r", "M_b", "mu", "N_min")
     lines = [line for line in _paper_lines() if not line.startswith(tuple(f"{n} " for n in beyond))]
     params = Parameters.from_toml(_write(tmp_path, lines))
     assert params == Parameters.paper() and params.K_psi == 0.0
@@ -430,6 +430,7 @@ def test_model_parameters_are_those_the_variants_read():
     (['name = "rolling"', "M_b = 200.0", 'C_kappa = "100 kN"'],
      ("rolling", {"M_b": 200.0, "C_kappa": 100e3 / 4.4482216152605})),
     (['contact = "unilateral"', 'name = "unilateral"', 'spin = "free"'], ("unilateral", {})),
+    (['contact = "unilateral"', 'N_min = "12 kN"'], ("unilateral", {"N_min": 12e3 / 4.4482216152605})),
     (['contact = "paper"'], ("paper", {})),
     ([], ("paper", {})),
 ])
@@ -472,7 +473,7 @@ def test_a_variant_parameter_is_given_once(tmp_path):
 @pytest.mark.parametrize("units", ["paper", "SI"])
 def test_model_table_round_trips(tmp_path, name, units):
     params = Parameters.paper().replace(model=name, mu=0.6, C_kappa=3e4, f_r=0.015, M_b=-50.0,
-                                        K_psi=1e3, name="gear")
+                                        N_min=2700.0, K_psi=1e3, name="gear")
     path = tmp_path / "p.toml"
     params.to_toml(path, units=units, tire_table=True)
     back = Parameters.from_toml(path)
@@ -480,7 +481,7 @@ def test_model_table_round_trips(tmp_path, name, units):
     if units == "paper":
         assert back == params
     else:
-        for field in ("mu", "C_kappa", "f_r", "M_b", "K_psi"):
+        for field in ("mu", "C_kappa", "f_r", "M_b", "N_min", "K_psi"):
             assert getattr(back, field) == pytest.approx(getattr(params, field), rel=1e-14)
     text = path.read_text()
     assert ("\n[model]\n" in text) == (name != PAPER_MODEL)

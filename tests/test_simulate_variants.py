@@ -13,16 +13,16 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from wheelshimmy import Parameters, models
-from wheelshimmy.validity import Mu1SignChange
 from wheelshimmy.simulate import (EVENT_RTOL, EVENT_XTOL, SUCCESS, simulate, simulate_batch,
                                   steady_rolling)
 
 PAPER = Parameters.paper()
 ROAD = dict(delta_p=5.0, lam=200.0, V0=2000.0)           # the issue's road case
-LOAD_FREE_TIRE = dict(C_v=0.0, C1v=0.0, C1vv=0.0, mu1v=0.0, K1v=0.0, CLv=0.0)
+LOAD_FREE_TIRE = dict(C_v=0.0, C1v=0.0, C1vv=0.0, mu1v=0.0, K1v=0.0, CLv=0.0, N_min=1e-6)
 """Tire constants independent of the load, so that none changes sign at small
-loads (with the paper's Eq. 22 C1 vanishes at N = 2187 lb at 2000 in/s:
-see test_with_the_papers_tire_the_unloading_stops_at_C1_in_contact)."""
+loads (with the paper's Eq. 22 C1 vanishes at N = 2187 lb at 2000 in/s), and
+N_min = 1e-6 lb: the paper's law down to lift-off (N falls from N_min to 0 in
+about 1e-11 s, far inside the event tolerance)."""
 UNILATERAL = models.get("unilateral")
 FRICTION = models.get("friction")
 
@@ -126,21 +126,76 @@ def test_unilateral_batch_finds_the_phases_of_single_runs(road_runs):
     assert np.array_equal(batch.x, uni.x) and batch.phases == uni.phases
 
 
-def test_with_the_papers_tire_the_unloading_stops_at_C1_in_contact():
-    # Eq. 22 at 2000 in/s: mu1 = 0 at N = 2366 lb (recorded, the run goes on),
-    # C1 = 0 at N = 2187 lb (terminal: the rhs divides by C1) -- before lift-off
-    params = PAPER.replace(**ROAD)
-    with pytest.warns(Mu1SignChange, match="unilateral: mu1"):
-        result = simulate(params, 0.2, model=UNILATERAL)
-    assert result.left_domain and result.domain_exit.quantity == "C1"
-    V = params.V0
-    N_zero = PAPER.N_ref - (PAPER.C1f + PAPER.C1fv * V) / (PAPER.C1v + PAPER.C1vv * V)
-    assert result.domain_exit.N == pytest.approx(N_zero, abs=1e-6)
-    assert [e.kind for e in result.events] == ["mu1 sign change", "domain exit"]
-    sign_change = result.events[0]
-    assert normal_load(UNILATERAL, params, sign_change.t, sign_change.x) == pytest.approx(
-        PAPER.N_ref - PAPER.mu1f / PAPER.mu1v, abs=1e-6)
-    assert "mu1" in result.message and result.phases == ()
+@pytest.fixture(scope="module")
+def papers_tire_runs():
+    """The issue's road case on the paper's tire (N_min = 2800 lb): the
+    unilateral run, and the paper model's, which stops at mu1 = 0 in contact."""
+    params = PAPER.replace(**ROAD, model="unilateral")
+    t_eval = np.linspace(0.0, PAPERS_TIRE_T_END, 241)
+    return (params, simulate(params, PAPERS_TIRE_T_END, t_eval=t_eval, model=UNILATERAL),
+            simulate(params, PAPERS_TIRE_T_END, t_eval=t_eval))
+
+
+PAPERS_TIRE_T_END = 0.2
+"""s: two flights (measured: 0.0236-0.0567 s and 0.1208-0.1581 s); |psi| stays
+below 0.3 rad (the shimmy grows, about threefold per road period lam/V0 =
+0.1 s, and passes max_psi = 0.5 rad at 0.35 s)."""
+
+
+def test_with_the_papers_tire_it_follows_the_paper_model_until_N_min(papers_tire_runs):
+    params, uni, paper = papers_tire_runs
+    # the paper model leaves its domain at mu1 = 0 (N = 2366 lb; C1 = 0 would
+    # follow at 2187 lb at 2000 in/s)
+    assert paper.left_domain and paper.domain_exit.quantity == "mu1"
+    assert paper.domain_exit.N == pytest.approx(PAPER.N_ref - PAPER.mu1f / PAPER.mu1v, abs=1e-6)
+    # the first instant the paper model's N(t) falls to N_min: SciPy's Radau
+    # (rtol 1e-11) on the paper's kernels, an event on N - N_min
+    fun, jac = scipy_kernels(models.get("paper"), params)
+
+    def light(t, x):
+        return normal_load(models.get("paper"), params, t, x) - params.N_min
+    light.terminal, light.direction = True, -1
+    sol = solve_ivp(fun, (0.0, paper.domain_exit.t), steady_rolling(params, 0.01), method="Radau",
+                    jac=jac, rtol=1e-11, atol=1e-13, events=light)
+    t_light = sol.t_events[0][0]
+    assert t_light < uni.events[0].t
+    n = int((uni.t <= t_light).sum())
+    assert n > 20 and np.array_equal(uni.t[:n], paper.t[:n])
+    scale = np.abs(paper.x[:n]).max()
+    assert np.abs(uni.x[:n] - paper.x[:n]).max() <= 1e-9 * scale
+    # and they part after it, before the paper's run stops: the light-load
+    # law is not the paper's
+    m = int(np.isin(paper.t, uni.t).sum())
+    assert m > n
+    assert np.abs(uni.x[n:m] - paper.x[n:m]).max() > 1e-8 * scale          # measured 1e-6
+
+
+def test_with_the_papers_tire_it_flies_and_lands_with_N_never_negative(papers_tire_runs):
+    params, uni, _ = papers_tire_runs
+    assert uni.status == SUCCESS and uni.success, uni.message
+    assert uni.domain_exit is None and uni.t[-1] == PAPERS_TIRE_T_END
+    assert np.abs(uni.state("psi")).max() < 0.5
+    kinds = [e.kind for e in uni.events]
+    assert kinds == ["lift-off", "touchdown"] * (len(kinds) // 2) + ["lift-off"] * (len(kinds) % 2)
+    assert len(uni.phases) >= 2 and "flight phase" in uni.message
+    times = [e.t for e in uni.events]
+    for k, (start, end) in enumerate(uni.phases):
+        assert start == times[2 * k] and end > start
+    out = uni.all_outputs()
+    names = UNILATERAL.full_model.OUTPUT_NAMES
+    N, F_t, M_t, N_c = (out[:, names.index(n)] for n in ("N", "F_t", "M_t", "N_c"))
+    assert np.all(N >= 0.0)
+    assert all(normal_load(UNILATERAL, params, e.t, e.x) >= 0.0 for e in uni.events)
+    flying = np.zeros(uni.t.size, dtype=bool)
+    for start, end in uni.phases:
+        flying |= (uni.t > start) & (uni.t < end)
+    assert flying.sum() > 20
+    assert np.all(N[flying] == 0) and np.all(F_t[flying] == 0) and np.all(M_t[flying] == 0)
+    # in contact Eq. 22 is taken at max(N, N_min), where every constant is > 0
+    assert np.all(N_c == np.maximum(N, params.N_min))
+    assert ((N > 0) & (N < params.N_min)).sum() > 5                  # the light-load range
+    tc = params.tire_constants(N_c, params.V0)
+    assert all(np.all(getattr(tc, name) > 0) for name in ("C", "C1", "K1", "C_L", "mu1"))
 
 
 # -- lateral_force = friction --------------------------------------------------------------

@@ -11,6 +11,7 @@ random valid parameters with the derandomized "ci" profile (conftest.py).
 import math
 import subprocess
 import sys
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -124,6 +125,42 @@ def test_reference_case_and_paper_as_printed_are_inside_the_domain():
         validity.check_operating_point(params)
         assert all(v > 0 for v in eq22(params, params.N0, params.V0).values())
     assert Parameters.paper_as_printed().tire_constants().mu1 == 8.9
+
+
+def test_default_N_min_keeps_every_constant_at_half_its_N_ref_value():
+    """The default light-load threshold of the unilateral contact (2800 lb):
+    with Table 2 retyped, every constant of Eq. 22 at N_min is > 0 and at
+    least half its value at N_ref for every speed up to 3000 in/s (and
+    beyond: C1's load terms keep their sign for any V > 0); mu1 sets it,
+    mu1 = mu1f / 2 at 3100 - mu1f / (2 mu1v) = 2733 lb."""
+    t = SimpleNamespace(**TABLE_2)
+    N_min = Parameters().N_min
+    assert 3100 - t.mu1f / (2 * t.mu1v) < N_min < PAPER.N0
+    for V in np.linspace(0.0, 3000.0, 31):
+        at_min, at_ref = eq22(t, N_min, V), eq22(t, 3100.0, V)
+        for name, value in at_min.items():
+            if name == "C1" and V == 0.0:
+                assert value > 0 == at_ref[name]           # C1 = C1v (N - 3100) at rest
+            elif name != "C2":
+                assert value >= 0.5 * at_ref[name], (name, V)
+
+
+@pytest.mark.parametrize("N_min, match", [
+    (2300.0, r"^N_min = 2300 lb is out of range: the tire constant mu1 \(Eq. 22\) is -?[0-9.e+-]+ "
+             r"in lb/rad at N_min, V0 = 1000 in/s and must be > 0 .*Eq. 22 keeps mu1 > 0 for "
+             r"N_min > 2366"),
+    (3200.0, r"^N_min = 3200 lb is out of range: must be <= N0 = 3100 lb"),
+])
+def test_unilateral_refuses_an_N_min_outside_the_tire_law(N_min, match):
+    """One line naming N_min and the constant; the paper's model does not
+    read N_min and accepts it."""
+    PAPER.replace(N_min=N_min)
+    with pytest.raises(ParameterError, match=match) as caught:
+        PAPER.replace(model="unilateral", N_min=N_min)
+    assert "\n" not in str(caught.value)
+    if N_min < PAPER.N0:
+        assert caught.value.quantity == "mu1"
+    assert PAPER.replace(model="unilateral", N_min=2400.0).N_min == 2400.0
 
 
 @pytest.mark.parametrize("changes, name", [

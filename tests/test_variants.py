@@ -10,11 +10,15 @@ and the unilateral contact.
   matrix; the full model linearised about steady rolling with K_psi > 0 has
   the eigenvalues of [B]; a fork held at a steer angle psi feels
   -K_psi psi more steering torque.
-* Unilateral contact: in contact (delta > 0) its kernels are the paper's;
+* Unilateral contact: in contact at and above N_min its kernels are the
+  paper's; at light load (0 < N < N_min) they are the paper's kernels
+  with the tire of Eq. 22 at N_min, its stiffnesses scaled by s = N / N_min
+  (a parameter vector built per state: an independent route), but for the
+  patch rate, which is checked against Eq. 11 carrying the faded force;
   airborne, N = F_t = M_t = 0, the fork and wheel move as the paper's model
-  with the road loads switched off (K_T = K1 = C_L = mu1 = 0 in its
-  parameter vector, an independent route through the other kernels), and the
-  tire states follow the documented relaxation law with Eq. 22 at N0.
+  with the road loads switched off (K_T = K1 = C_L = mu1 = F_x = 0 in its
+  parameter vector), and the tire states follow the documented relaxation
+  law with Eq. 22 at N_min, the limit N -> 0 of the light-load law.
 """
 import subprocess
 import sys
@@ -235,29 +239,100 @@ def _outputs(module, t, x, p):
 
 
 def test_unilateral_in_contact_is_the_paper_model():
+    """At and above N_min (default 2800 lb) the paper's kernels; N_c = N."""
     uni, pap = UNILATERAL.full_model, PAPER.full_model
-    assert uni.PARAM_NAMES[:len(pap.PARAM_NAMES)] == pap.PARAM_NAMES or \
-        set(pap.PARAM_NAMES) <= set(uni.PARAM_NAMES)
+    assert set(pap.PARAM_NAMES) | {"N_min"} == set(uni.PARAM_NAMES)
+    n_pap = len(pap.OUTPUT_NAMES)
+    assert uni.OUTPUT_NAMES == (*pap.OUTPUT_NAMES, "N_c")
     checked = 0
     for t, x, params in _states((-1.0, 1.0), 300):
         pu, pp = params.vector(uni.PARAM_NAMES), params.vector(pap.PARAM_NAMES)
         delta = _call(uni.event, t, x, pu, 1)[0]
         assert delta == pytest.approx(_outputs(pap, t, x, pp)["delta"], rel=1e-13)
-        if delta <= 0:
+        if params.K_T * delta < params.N_min:
             continue
         checked += 1
         for name, shape in (("rhs", 8), ("jacobian", (8, 8)), ("forcing", 8),
-                            ("mass_matrix", (8, 8)), ("outputs", 6)):
+                            ("mass_matrix", (8, 8)), ("outputs", n_pap)):
             ours, theirs = _call(getattr(uni, name), t, x, pu, shape), \
                 _call(getattr(pap, name), t, x, pp, shape)
+            if name == "outputs":
+                ours = _call(uni.outputs, t, x, pu, n_pap + 1)
+                assert ours[-1] == ours[0]                           # N_c = N
+                ours = ours[:n_pap]
             np.testing.assert_allclose(ours, theirs, rtol=1e-13,
                                        atol=1e-13 * np.abs(theirs).max(), err_msg=name)
-    assert checked > 250
+    assert checked > 150
+
+
+def _light_load_paper_vector(params, pap, N, V):
+    """The paper model's parameter vector whose tire, at any load, is the
+    light-load tire: Eq. 22 at N_min, K1, C_L, mu1 scaled by s = N / N_min
+    (so F_t = s F_c, M_t = s mu1 psi_t); C, C1, C2 those at N_min (so psi_t'
+    is Eq. 7 with the faded force); F_x scaled by s."""
+    tc = params.tire_constants(params.N_min, V)
+    s = N / params.N_min
+    light = params.replace(
+        C_f=tc.C, C_v=0.0, C1f=tc.C1, C1v=0.0, C1fv=0.0, C1vv=0.0, C2f=tc.C2, C2v=0.0,
+        mu1f=s * tc.mu1, mu1v=0.0, K1f=s * tc.K1, K1v=0.0, CLf=s * tc.C_L, CLv=0.0,
+        F_x=s * params.F_x)
+    return light.vector(pap.PARAM_NAMES)
+
+
+def test_unilateral_light_load_is_the_tire_at_N_min_faded():
+    """0 < N < N_min: the paper's kernels with the light-load tire (an
+    independent route: the paper's generated code, a parameter vector per
+    state) give the mechanics (rows 2..7), psi_t' and the loads; the patch
+    rate is Eq. 11 carrying the faded force, K1 Delta + C_L Delta' = F_t."""
+    uni, pap = UNILATERAL.full_model, PAPER.full_model
+    checked = 0
+    for t, x, params in _states((0.5, 2.2), 200):
+        pu = params.vector(uni.PARAM_NAMES)
+        out = _outputs(uni, t, x, pu)
+        if not 0.0 < out["N"] < params.N_min:
+            continue
+        checked += 1
+        V = params.V0 + params.a * t
+        assert out["N_c"] == params.N_min
+        pp = _light_load_paper_vector(params, pap, out["N"], V)
+        rhs, theirs = _call(uni.rhs, t, x, pu, 8), _call(pap.rhs, t, x, pp, 8)
+        np.testing.assert_allclose(rhs[1:], theirs[1:], rtol=1e-11,
+                                   atol=1e-12 * np.abs(theirs[1:]).max())
+        loads = _outputs(pap, t, x, pp)
+        for name in ("N", "F_t", "M_t"):
+            assert out[name] == pytest.approx(loads[name], rel=1e-11, abs=1e-9)
+        tc = params.tire_constants(params.N_min, V)
+        assert tc.K1 * x[0] + tc.C_L * rhs[0] == pytest.approx(out["F_t"], rel=1e-9, abs=1e-9)
+    assert checked > 50
+
+
+def test_unilateral_law_is_continuous_at_N_min_and_at_lift_off():
+    """rhs and the loads on either side of N = N_min and of delta = 0 (the
+    suspension moved by 1e-9 in around the state where they are reached)."""
+    uni = UNILATERAL.full_model
+    eta = STATE["eta"]
+    for t, x, params in _states((0.0, 0.0), 20):
+        p = params.vector(uni.PARAM_NAMES)
+        for load in (params.N_min, 0.0):
+            def gap(z):
+                y = x.copy()
+                y[eta] = z
+                return _outputs(uni, t, y, p)["delta"] * params.K_T - load
+            z = optimize.brentq(gap, params.eta0 - 2.0, params.eta0 + 6.0, xtol=1e-13)
+            sides = []
+            for dz in (-1e-9, 1e-9):
+                y = x.copy()
+                y[eta] = z + dz
+                out = _outputs(uni, t, y, p)
+                sides.append(np.r_[_call(uni.rhs, t, y, p, 8), out["F_t"], out["M_t"]])
+            scale = np.abs(sides[0]).max()
+            assert np.abs(sides[0] - sides[1]).max() <= 1e-6 * scale
 
 
 def test_unilateral_airborne_has_no_road_loads():
     uni, pap = UNILATERAL.full_model, PAPER.full_model
-    off = [pap.PARAM_NAMES.index(n) for n in ("K_T", "K1f", "K1v", "CLf", "CLv", "mu1f", "mu1v")]
+    off = [pap.PARAM_NAMES.index(n) for n in ("K_T", "K1f", "K1v", "CLf", "CLv", "mu1f", "mu1v",
+                                              "F_x")]
     for t, x, params in _states((3.5, 6.0), 200):
         pu = params.vector(uni.PARAM_NAMES)
         out = _outputs(uni, t, x, pu)
@@ -270,8 +345,9 @@ def test_unilateral_airborne_has_no_road_loads():
         theirs = _call(pap.rhs, t, x, pp, 8)
         np.testing.assert_allclose(rhs[2:], theirs[2:], rtol=1e-11,
                                    atol=1e-12 * np.abs(theirs[2:]).max())
-        # airborne tire law: Eq. 11 and Eq. 7 with F_t = 0, Eq. 22 at N0
-        tc = params.tire_constants(params.N0, params.V0 + params.a * t)
+        # airborne tire law: Eq. 11 and Eq. 7 with F_t = 0, Eq. 22 at N_min
+        assert out["N_c"] == params.N_min
+        tc = params.tire_constants(params.N_min, params.V0 + params.a * t)
         assert rhs[0] == pytest.approx(-tc.K1 / tc.C_L * x[0], rel=1e-12)
         assert rhs[1] == pytest.approx((tc.C2 * out["gamma"] - x[1]) / tc.C1, rel=1e-12)
 
@@ -289,8 +365,9 @@ def test_unilateral_jacobian_matches_central_differences(lift):
     uni = UNILATERAL.full_model
     for t, x, params in _states(lift, 30):
         p = params.vector(uni.PARAM_NAMES)
-        if abs(_call(uni.event, t, x, p, 1)[0]) < 1e-3:
-            continue                                   # too close to the switch
+        delta = _call(uni.event, t, x, p, 1)[0]
+        if abs(delta) < 1e-3 or abs(params.K_T * delta - params.N_min) < 1.0:
+            continue                                   # too close to a switch
         J = _call(uni.jacobian, t, x, p, (8, 8))
         fd = _central_differences(uni, t, x, p)
         scale = np.abs(J).max(axis=1, keepdims=True)
@@ -511,15 +588,16 @@ def test_friction_jacobian_matches_central_differences(scale):
         assert np.all(np.abs(J - fd) <= 1e-6 * scale_ + 1e-9)
 
 
-def test_unilateral_lift_off_where_the_paper_load_crosses_zero():
-    """Large road waves (delta_p = 5 in, lam = 200 in, V0 = 2000 in/s),
-    integrated with SciPy's Radau (an integrator independent of ours) and
-    the generated rhs, jacobian and event kernels: the unilateral model
-    follows the paper's to 1e-9 until the paper's N(t) first reaches zero,
-    lifts off at that instant (its event delta = 0), flies with N = F_t =
-    M_t = 0 and touches down again (upward zero of delta)."""
-    params = Parameters.paper().replace(delta_p=5.0, lam=200.0, V0=2000.0)
-    x0 = np.array([0, 0, 0, params.eta0, 0, 0, 0, -params.V0 / params.R_e])
+def test_unilateral_with_the_papers_tire_runs_through_lift_off_and_touchdown():
+    """Large road waves (delta_p = 5 in, lam = 200 in, V0 = 2000 in/s) on the
+    paper's tire, integrated with SciPy's Radau (an integrator independent of
+    ours) and the generated rhs, jacobian and event kernels: the unilateral
+    model follows the paper's to 1e-9 until the paper's N(t) first falls to
+    N_min (where the paper's run would go on to C1 = 0 at 2187 lb), lifts off
+    later (its event delta = 0), flies with N = F_t = M_t = 0 and touches
+    down again (upward zero of delta)."""
+    params = Parameters.paper().replace(delta_p=5.0, lam=200.0, V0=2000.0, model="unilateral")
+    x0 = np.array([0, 0, 0.01, params.eta0, 0, 0, 0, -params.V0 / params.R_e])
 
     def kernels(fm):
         p = params.vector(fm.PARAM_NAMES)
@@ -534,7 +612,7 @@ def test_unilateral_lift_off_where_the_paper_load_crosses_zero():
     rhs, jac, outputs = kernels(PAPER.full_model)
     paper = integrate.solve_ivp(rhs, (0, 0.1), x0, method="Radau", jac=jac, rtol=1e-11,
                                 atol=1e-12, dense_output=True,
-                                events=event(lambda t, x: outputs(t, x)["N"], -1))
+                                events=event(lambda t, x: outputs(t, x)["N"] - params.N_min, -1))
     uni = UNILATERAL.full_model
     p = params.vector(uni.PARAM_NAMES)
     rhs, jac, outputs = kernels(uni)
@@ -542,10 +620,12 @@ def test_unilateral_lift_off_where_the_paper_load_crosses_zero():
     ground = integrate.solve_ivp(rhs, (0, 0.1), x0, method="Radau", jac=jac, rtol=1e-11,
                                  atol=1e-12, dense_output=True, events=event(delta, -1))
     assert paper.status == ground.status == 1                   # both stopped at their event
-    lift_off = ground.t_events[0][0]
-    assert lift_off == pytest.approx(paper.t_events[0][0], abs=1e-9)
-    ts = np.linspace(0, lift_off, 100)
+    light, lift_off = paper.t_events[0][0], ground.t_events[0][0]
+    assert light < lift_off
+    ts = np.linspace(0, light, 100)
     assert np.abs(ground.sol(ts) - paper.sol(ts)).max() <= 1e-9 * np.abs(paper.sol(ts)).max()
+    for t in np.linspace(light, lift_off, 20)[1:-1]:             # the light-load range
+        assert 0 < outputs(t, ground.sol(t))["N"] < params.N_min
     flight = integrate.solve_ivp(rhs, (lift_off, 0.1), ground.y[:, -1], method="Radau", jac=jac,
                                  rtol=1e-10, atol=1e-12, events=event(delta, 1),
                                  first_step=1e-6)

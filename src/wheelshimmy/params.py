@@ -113,6 +113,7 @@ MODEL_PARAMETERS: dict[str, tuple[str, str]] = {
     "C_kappa": ("spin", "rolling"),
     "f_r": ("spin", "rolling"),
     "M_b": ("spin", "rolling"),
+    "N_min": ("contact", "unilateral"),
 }
 """The parameters of the model options: field -> (option, value) of the law
 that reads it.  In a file they may sit in the ``[model]`` table (where
@@ -453,6 +454,19 @@ class Parameters:
         meaning="tire-road friction coefficient: |F_t| <= mu N (friction-limited tire variant only)",
         where="beyond the paper: the friction-limited variant (AUDIT.md, beyond the paper)",
         sign="> 0", typical="0.1 (ice) to 0.9 (dry concrete)")
+    N_min: float = _beyond(
+        2800.0, "lb", "contact = unilateral: our choice for the paper's tire, the lightest load "
+        "at which every constant of Eq. 22 keeps at least half its value at N_ref at every "
+        "speed (mu1 sets it: 2733 lb), rounded up; there C1 > 0 at every speed, mu1 is 0.59 "
+        "of mu1f (it vanishes at 2366 lb), 10 % below N0 = 3100 lb", POSITIVE, si="N",
+        meaning="light-load threshold of the unilateral contact: below it the tire is the "
+                "tire at N_min (Eq. 22 at N_min) whose cornering force and aligning torque "
+                "fade out as N / N_min (unilateral-contact variant only; a tiny N_min keeps "
+                "the paper's law down to lift-off for a tire whose constants stay > 0)",
+        where="beyond the paper: the unilateral-contact variant (AUDIT.md, beyond the paper)",
+        sign="> 0, at most N0; Eq. 22 must keep C, C1, K1, C_L, mu1 > 0 at N_min",
+        typical="above the load where a constant of Eq. 22 vanishes, below N0 (2800 lb, "
+                "12.5 kN, for the paper's tire)")
     name: str = field(default="", compare=False)
     """The name of the parameter set, for labels: a file's ``name`` key,
     else its stem; `PAPER_NAME` for `paper` ('' when built in Python)."""
@@ -635,7 +649,7 @@ class Parameters:
         its options ``contact``, ``lateral_force``, ``spin`` (the values of
         ``wheelshimmy.models``; an option left out is the paper's) or its
         ``name``, and the parameters of its laws (`MODEL_PARAMETERS`: mu,
-        C_kappa, f_r, M_b, which may instead sit at the top level, never
+        C_kappa, f_r, M_b, N_min, which may instead sit at the top level, never
         both); options that match no registered variant are refused.  Any
         value may be a quantity with units, a string such as ``"131 kN/m"``
         (converted with pint, see `wheelshimmy.units`);

@@ -80,24 +80,42 @@ as an event: a downward zero is a lift-off, an upward one a touchdown; the
 run stops the integrator there, restarts from the located state (the
 right-hand side changes law: airborne N = F_t = M_t = 0) and then watches
 delta in the other direction, so a run is a loop over its phases inside one
-compiled call.  The tire constants of Eq. 22 are checked only in contact
-(airborne the tire's relaxation uses them at N0, ``derivation.model``), N
-is never an exit, and a sign change of mu1 in contact is recorded, named
-in the message and warned about (``validity.Mu1SignChange``), not an exit: Eq. 24 stays regular there, the aligning
-torque only turns the wheel away from the slip for a while (as issue 11
-allows it inside a load cycle, ``validity.Mu1SignChange``).  C, C1, K1 and
-C_L stay terminal in contact: the right-hand side divides by C1 and C_L.
-With the paper's Eq. 22 this matters: at 2000 in/s C1 vanishes at
-N = 2180 lb and is negative at small loads (-5.3e-3 s/rad at N = 0), so a
-motion that unloads the tire that far stops at C1 before it lifts off, or
-at its first touchdown; a tire whose constants do not change sign at small
-loads flies and lands (see the tests).  The result's ``events`` and
-``phases`` list the located instants and the flight phases.  The step
-that contains a lift-off is integrated with the law switching at its trial
-stages beyond delta = 0 (the generated right-hand side picks its phase from
-the state), so the lift-off instant agrees with the paper model's N = 0 to
-about 1e-12 s (measured 8e-13 s on the issue's road case with a load-free
-tire), a few times the event tolerance.
+compiled call.  The tire constants of Eq. 22 are checked only in contact,
+at the load N_c = max(N, N_min) at which the variant takes them (its light-
+load law, ``derivation.model.light_load_tire_loads``: below N_min the tire
+at N_min with its loads faded out as N / N_min; airborne the tire's
+relaxation uses Eq. 22 at N_min), N is never an exit, and a sign change of
+mu1 in contact is recorded, named in the message and warned about
+(``validity.Mu1SignChange``), not an exit: Eq. 24 stays regular there, the
+aligning torque only turns the wheel away from the slip for a while (as
+issue 11 allows it inside a load cycle).  C, C1, K1 and C_L stay terminal
+in contact: the right-hand side divides by C1 and C_L.  `Parameters`
+refuses a unilateral set whose Eq. 22 has a constant <= 0 at N_min
+(``validity.check_light_load``), so with N_c >= N_min none of them
+changes sign on the way down to lift-off.
+
+Measured on the issue's road case (delta_p = 5 in, lam = 200 in, V0 =
+2000 in/s, the paper's tire, N_min = 2800 lb, psi(0) = 0.01 rad, this
+module's radau5 at rtol 1e-8; the machine shared): the paper model's N(t)
+first falls to N_min at t = 0.0167558 s (SciPy's Radau, rtol 1e-11, an
+event on N - N_min), and until then the unilateral run equals the paper
+model's to 8e-12 relative; the paper model then stops at mu1 = 0 (N =
+2366 lb, t = 0.01774 s) and would stop at C1 = 0 (2187 lb) next, while the
+unilateral one lifts off at 0.0236194 s, touches down at 0.0567396 s,
+lifts off at 0.120784 s and touches down at 0.158062 s (two flights in
+0.2 s, N >= 0 throughout).  The shimmy grows meanwhile (Eq. 24 has E_r =
++1.5 1/s at T = 4 in, and the load cycles drive it harder: about threefold
+per road period 0.1 s), |psi| = 0.093 rad at 0.2 s, and passes max_psi =
+0.5 rad at t = 0.349 s.  With load-independent tire constants and N_min =
+1e-6 lb the run is the paper model's down to N = 0.  The result's
+``events`` and ``phases`` list the located instants and the flight phases.
+The step that contains a lift-off is integrated with the law switching at
+its trial stages beyond delta = 0 (the generated right-hand side picks its
+phase from the state), so the lift-off instant agrees with the paper
+model's N = 0 to about 1e-12 s (measured 8e-13 s on the issue's road case
+with a load-free tire), a few times the event tolerance.  The right-hand
+side is continuous across delta = 0 and N = N_min (the light-load law
+tends to the airborne one as N -> 0); its Jacobian jumps there.
 
 What the friction-limited tire does (measured)
 ----------------------------------------------
@@ -749,14 +767,19 @@ def domain_exit(params: Parameters, t: float, x, quantity: str, *, model=None) -
     speed there and, for a tire constant, the load where it is zero."""
     model = _model(model)
     values = domain_values(params, t, x, model=model)
-    N = float(_outputs(model, params, [t], np.atleast_2d(x))[0, model.full_model.OUTPUT_NAMES.index("N")])
+    names = model.full_model.OUTPUT_NAMES
+    out = _outputs(model, params, [t], np.atleast_2d(x))[0]
+    N = float(out[names.index("N")])
     V = params.V0 + params.a * t
     if quantity == "N":
         return DomainExit("N", t, values["N"], N, V, 0.0, True)
-    # Eq. 22 is linear in N: the zero from the values at two loads
-    k0 = getattr(params.tire_constants(N, V), quantity)
-    k1 = getattr(params.tire_constants(N + 1.0, V), quantity)
-    slope = k1 - k0
+    # Eq. 22 is linear in N: the zero from the values at two loads, about the
+    # load at which the variant takes Eq. 22 (N_c = max(N, N_min) for contact =
+    # unilateral: below N_min the constants do not change with N)
+    load = float(out[names.index("N_c")]) if "N_c" in names else N
+    k0 = getattr(params.tire_constants(load, V), quantity)
+    k1 = getattr(params.tire_constants(load + 1.0, V), quantity)
+    slope = k1 - k0 if load == N else 0.0
     limit = None if slope == 0 else N - k0 / slope
     return DomainExit(quantity, t, values[quantity], N, V, limit, slope > 0)
 

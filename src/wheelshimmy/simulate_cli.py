@@ -37,7 +37,8 @@ EXIT_STATUS_HELP = (
 
 UNITS = {"t_s": "s", "Delta": "in", "psi_t": "rad", "psi": "rad", "eta": "in", "theta": "rad",
          "psi_dot": "rad/s", "eta_dot": "in/s", "theta_dot": "rad/s", "N": "lb", "F_t": "lb",
-         "M_t": "in lb", "gamma": "rad", "delta": "in", "road": "in", "F_x": "lb", "kappa": "1"}
+         "M_t": "in lb", "gamma": "rad", "delta": "in", "road": "in", "F_x": "lb", "kappa": "1",
+         "N_c": "lb"}
 """The units of the CSV's columns: the states and the generated outputs of every variant."""
 
 

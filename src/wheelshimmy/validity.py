@@ -32,7 +32,8 @@ What lives here:
 * `CHECKED_CONSTANTS`: the table above (name -> `TireConstantInfo`);
 * `load_interval`, `speed_interval`, `domain_loads`: where Eq. 22 keeps
   the constants (and N) positive;
-* `check_operating_point`: the check `Parameters` runs at (N0, V0);
+* `check_operating_point`: the check `Parameters` runs at (N0, V0), and
+  for contact = unilateral `check_light_load` (Eq. 22 at N_min);
 * `check_load_cycle`, `check_shimmy_cycle`: the check of a load cycle
   (Eqs. 24, 30, the rolling orbit, the steady loads of Eqs. 28-30), with
   `LoadRangeError`; mu1 crossing zero inside the cycle, which the Floquet
@@ -269,7 +270,8 @@ def check_operating_point(params, N: float | None = None, V: float | None = None
     """Raise `OutOfDomainError` (a ``ParameterError``) if a tire constant of
     `CHECKED_CONSTANTS` is <= 0 at load N (lb, default ``params.N0``) and
     speed V (in/s, default ``params.V0``); the message names the constant,
-    its value, and the load and speed range over which Eq. 22 keeps it > 0."""
+    its value, and the load and speed range over which Eq. 22 keeps it > 0.
+    For a model with contact = unilateral also `check_light_load` at V."""
     N = params.N0 if N is None else float(N)
     V = params.V0 if V is None else float(V)
     constants = params.tire_constants(N, V)
@@ -280,6 +282,42 @@ def check_operating_point(params, N: float | None = None, V: float | None = None
                 f"tire constant {name} = {value:.6g} {info.units} (Eq. 22) at N0 = {N:.6g} lb, "
                 f"V0 = {V:.6g} in/s is out of range: must be > 0; "
                 + valid_range(params, name, N, V, load="N0"), name)
+    if _unilateral(params):
+        check_light_load(params, V)
+
+
+def _unilateral(params) -> bool:
+    """True if the model variant of ``params`` has contact = unilateral."""
+    from .params import registered_variants
+
+    return registered_variants().get(params.model, {}).get("contact") == "unilateral"
+
+
+def check_light_load(params, V: float | None = None) -> None:
+    """contact = unilateral: raise a ``ParameterError`` naming ``N_min``
+    unless N_min <= N0, and `OutOfDomainError` unless every constant of `CHECKED_CONSTANTS` is > 0 at the load
+    N_min and speed V (in/s, default ``params.V0``).
+
+    Below N_min the variant's tire is the tire at N_min with its loads faded
+    out (``derivation.model.light_load_tire_loads``; airborne its states
+    relax with Eq. 22 at N_min), so Eq. 22 is used at N_min whenever N <
+    N_min.  The constants are linear in N, so > 0 at N_min and at N0 makes
+    them > 0 at every load between.  N_min <= N0 keeps steady rolling on the
+    paper's law, whose [B] (Eq. 24) the variant's linear analyses use."""
+    V = params.V0 if V is None else float(V)
+    if not params.N_min <= params.N0:
+        raise ParameterError(
+            f"N_min = {params.N_min:.6g} lb is out of range: must be <= N0 = {params.N0:.6g} lb "
+            f"(contact = unilateral: the paper's tire law holds at and above N_min)")
+    constants = params.tire_constants(params.N_min, V)
+    for name, info in CHECKED_CONSTANTS.items():
+        value = float(getattr(constants, name))
+        if not value > 0:
+            raise OutOfDomainError(
+                f"N_min = {params.N_min:.6g} lb is out of range: the tire constant {name} "
+                f"(Eq. 22) is {value:.6g} {info.units} at N_min, V0 = {V:.6g} in/s and must be "
+                f"> 0 (contact = unilateral takes Eq. 22 at N_min below it); "
+                + valid_range(params, name, params.N_min, V, load="N_min"), name)
 
 
 def check_speeds(params, low: float, high: float, option: str = "V0", N: float | None = None,
