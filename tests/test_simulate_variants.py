@@ -133,7 +133,7 @@ def papers_tire_runs():
     params = PAPER.replace(**ROAD, model="unilateral")
     t_eval = np.linspace(0.0, PAPERS_TIRE_T_END, 241)
     return (params, simulate(params, PAPERS_TIRE_T_END, t_eval=t_eval, model=UNILATERAL),
-            simulate(params, PAPERS_TIRE_T_END, t_eval=t_eval))
+            simulate(params, PAPERS_TIRE_T_END, t_eval=t_eval, model="paper"))
 
 
 PAPERS_TIRE_T_END = 0.2
