@@ -742,7 +742,7 @@ def _check(args: argparse.Namespace, params: Parameters) -> int:
         results = asdict(result)
         del results["model"]            # the document's own "model" names it, with its options
         reasons = ({"cycles": "not computed: give --cycles"} if result.cycles is None else
-                   {f"cycles.{key}": f"no stable cycle in the speed range: {result.cycles.note}"
+                   {f"cycles.{key}": result.cycles.note
                     for key in ("max_psi", "max_damper_torque")})
         print_json(args, params, results, units=JSON_UNITS, reasons=reasons)
     else:
