@@ -106,7 +106,8 @@ from scipy.integrate import solve_ivp
 from . import models, validity
 from .numerics import continuation, cycles, radau
 from .numerics.equilibria import NoConvergence
-from .params import FIELD_INFO, Parameters
+from .hopf import check_fields
+from .params import Parameters
 
 CYCLIC = "theta"
 """The wheel angle, imposed: ``theta = -omega_c t``."""
@@ -154,15 +155,8 @@ class ForcedSystem:
         self.model = models.resolve(model, params)
         self.kernels = self.model.full_model
         self.params, self.names = params, tuple(names)
-        for name in self.names:
-            if name not in FIELD_INFO:
-                raise ValueError(f"{name!r} is not a field of Parameters")
-            if name in STEADY:
-                raise ValueError(f"{name} cannot be free: the forced response needs {name} = 0")
-        for name in STEADY:
-            if getattr(params, name) != 0:
-                raise ValueError(f"{name} = {getattr(params, name)!r} is out of range: the "
-                                 f"response at the wheel's rotation rate needs {name} = 0")
+        check_fields(params, self.names, STEADY, free="the forced response",
+                     fixed="the response at the wheel's rotation rate")
         if forced and not any(getattr(params, name) != 0 for name in IRREGULARITIES):
             raise ValueError("beta = e1 = e2 = e3 = 0: a perfect wheel is not forced "
                              "(give a wobble beta or an imbalance)")

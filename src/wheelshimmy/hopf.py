@@ -146,6 +146,22 @@ or t; a constant acceleration makes the speed vary; a longitudinal force F_x
 spins the held wheel up or down."""
 
 
+def check_fields(params: Parameters, names, zero, *, free: str, fixed: str) -> None:
+    """ValueError unless every one of ``names`` is a field of Parameters and
+    none of ``zero``, and every field of ``zero`` is 0 in ``params``;
+    ``free`` and ``fixed`` say what needs it in the message ("{free} needs
+    NAME = 0", "{fixed} needs NAME = 0")."""
+    for name in names:
+        if name not in FIELD_INFO:
+            raise ValueError(f"{name!r} is not a field of Parameters")
+        if name in zero:
+            raise ValueError(f"{name} cannot be free: {free} needs {name} = 0")
+    for name in zero:
+        if getattr(params, name) != 0:
+            raise ValueError(f"{name} = {getattr(params, name)!r} is out of range: "
+                             f"{fixed} needs {name} = 0")
+
+
 def _kernels(model, params: Parameters) -> ModuleType:
     """The generated full-model module of ``model`` (a module, a registry
     ``Model`` or a variant's name; None: ``params.model``, the paper's by
@@ -190,15 +206,8 @@ class RollingSystem:
         self.kernels = _kernels(model, params)
         self.model_name = str(getattr(model, "name", None)
                               or getattr(self.kernels, "__name__", type(self.kernels).__name__))
-        for name in self.names:
-            if name not in FIELD_INFO:
-                raise ValueError(f"{name!r} is not a field of Parameters")
-            if name in AUTONOMY:
-                raise ValueError(f"{name} cannot be free: steady rolling needs {name} = 0")
-        for name in AUTONOMY:
-            if getattr(params, name) != 0:
-                raise ValueError(f"{name} = {getattr(params, name)!r} is out of range: steady "
-                                 f"rolling of the perfect wheel on a flat road needs {name} = 0")
+        check_fields(params, self.names, AUTONOMY, free="steady rolling",
+                     fixed="steady rolling of the perfect wheel on a flat road")
         full = self.kernels.STATE_NAMES
         self.states = tuple(s for s in full if s not in (CYCLIC, SPIN))
         self._keep = np.array([full.index(s) for s in self.states])
