@@ -23,9 +23,42 @@ baseline: at the branch's stable cycles (the unstable ones cannot be reached
           simulated steady amplitudes from the branch's, and the branch's
           worst trivial-multiplier error.
 Goal (issue 13): ours < 30 s, baseline / ours >= 10.
+Both records time each side once, after a warm-up that loads the compiled
+kernels (``cold``, ``warmup``: the branch is too long to run twice).
+
+strong baseline (issue 15, item 3; ``bench/cycles_shooting.py``): what a
+numerics-savvy SciPy user would write for the same branch -- single
+shooting with ``solve_ivp(DOP853, rtol = atol = 1e-10)`` on the generated
+compiled rhs and Jacobian extended by the variational equations in one numba
+kernel, the phase condition, Newton with the exact Jacobian, pseudo-arclength
+in V0 with ours' scaling, step and step rule; the same number of cycles
+(200), with multipliers and amplitudes, timed on the whole branch (no
+``scale``).  Its module docstring says why single shooting and not
+``solve_bvp``, and why not AUTO-07p.  Measured on single cycles of the branch
+(one period with the 48-state variational system, rtol 1e-10, loaded 2-core
+machine): DOP853 0.13-0.33 s, LSODA 0.06-0.20 s but with a 3-5x larger
+trivial-multiplier error (equal accuracy needs rtol 1e-11: 0.12-0.29 s),
+BDF 1.4-1.9 s and Radau 3.5-5.8 s (block-diagonal Jacobian given; their
+Python-level Newton on 48 states).  The note compares the two branches:
+the baseline's V0 and period against ours' interpolated at the baseline's
+amplitude (a cubic spline in the amplitude, which grows monotonically along
+the branch; the note gives the spline's own error, measured from every
+other point of ours' branch), the folds (ours located by Brent's method;
+the baseline's from the extremes of its own spline of V0 over the
+amplitude), and both sides' worst trivial-multiplier error and the
+baseline's worst shooting residual.  The baseline does not check the
+validity domain (ours cuts the branch where the load cycle leaves it).
+Measured (shared 2-core machine, load average 10-12): ours 85 s, the
+shooting baseline 136 s (1.6x; 600 integrations, 3 Newton iterations per
+point); at equal amplitude the branches agree to 1.6e-5 in/s in V0 and
+1.4e-8 in the period, the folds (2469.5882 and 1718.2919 in/s) to the
+printed digits; trivial-multiplier error ours <= 6.4e-8, baseline
+<= 1.0e-6 (at the lower fold; median 8e-10).
 """
 import numpy as np
+from scipy.interpolate import CubicSpline
 
+import cycles_shooting
 from wheelshimmy import Parameters, hopf, models
 
 MODEL = models.get("friction")
@@ -94,12 +127,13 @@ def _sample():
 
 def baseline():
     branch, pick = _sample()
-    return [_steady_amplitude(v) for v in branch.parameter[pick]]
+    _state["simulated"] = [_steady_amplitude(v) for v in branch.parameter[pick]]
+    return _state["simulated"]
 
 
 def note():
     branch, pick = _sample()
-    sim = np.array(baseline())
+    sim = np.array(_state.get("simulated") or baseline())
     err = np.abs(sim / branch.amplitude[pick] - 1).max()
     ordinary = branch.label == ""
     return (f"{len(branch.parameter)} points, V0 {branch.parameter.min():.1f}-"
@@ -112,10 +146,68 @@ def note():
             f"stop: {branch.stop_reason}")
 
 
+def shooting():
+    _state["shooting"] = cycles_shooting.branch(_hopf(), PARAMS, POINTS)
+    return _state["shooting"]
+
+
+def _ours_warmup():
+    h = _hopf()
+    hopf.cycle_branch(h, max_points=3, flow=h.system.flow(rtol=1e-10), rtol=1e-10, ds=0.03,
+                      ds_max=0.03, max_amplitude=0.9)
+
+
+def simulation_warmup():
+    """Load ours' kernels (3 points) and the simulation's (0.1 s)."""
+    _ours_warmup()
+    rs = _hopf().system
+    s = np.array([2000.0 / rs.scale[0]])
+    _piece(rs, s, rs.full_state(hopf.steady_rolling(rs.parameters(s), MODEL), s), 0.1)
+
+
+def shooting_warmup():
+    """Load ours' kernels and compile the baseline's (3 points each)."""
+    _ours_warmup()
+    cycles_shooting.branch(_hopf(), PARAMS, 3)
+
+
+def shooting_note():
+    ours_b = _state.get("branch") or ours()
+    base = _state.get("shooting") or shooting()
+    a_o, a_b = ours_b.amplitude, base.amplitude
+    V0_of, P_of = CubicSpline(a_o, ours_b.parameter), CubicSpline(a_o, ours_b.period)
+    inside = (a_b >= a_o[0]) & (a_b <= a_o[-1])
+    dV0 = np.abs(base.parameter[inside] - V0_of(a_b[inside])).max()
+    dP = np.abs(base.period[inside] / P_of(a_b[inside]) - 1).max()
+    half_V0, half_P = CubicSpline(a_o[::2], ours_b.parameter[::2]), CubicSpline(a_o[::2], ours_b.period[::2])
+    floor_V0 = np.abs(half_V0(a_o[1::2]) - ours_b.parameter[1::2]).max()
+    floor_P = np.abs(half_P(a_o[1::2]) / ours_b.period[1::2] - 1).max()
+    spline_b = CubicSpline(a_b, base.parameter)
+    folds_b = spline_b(spline_b.derivative().roots(extrapolate=False))
+    ordinary = ours_b.label == ""
+    return (f"ours {len(ours_b.parameter)} points (V0 {ours_b.parameter.min():.1f}-"
+            f"{ours_b.parameter.max():.1f} in/s, amplitude {a_o[0]:.4f}-{a_o[-1]:.4f} rad), folds "
+            f"{', '.join(f'{sp.parameter:.4f}' for sp in ours_b.special if sp.kind == 'fold')} in/s, "
+            f"trivial-multiplier error <= {ours_b.trivial_error[ordinary].max():.1e} (median "
+            f"{np.median(ours_b.trivial_error):.1e}); baseline single "
+            f"shooting solve_ivp DOP853 rtol 1e-10 + numba variational rhs, Newton, pseudo-arclength: "
+            f"{len(base.parameter)} points (V0 {base.parameter.min():.1f}-{base.parameter.max():.1f} "
+            f"in/s, amplitude {a_b[0]:.4f}-{a_b[-1]:.4f} rad), {base.iterations} Newton iterations, "
+            f"{base.integrations} integrations, folds {', '.join(f'{v:.4f}' for v in folds_b)} in/s, "
+            f"trivial-multiplier error <= {base.trivial_error.max():.1e} (median "
+            f"{np.median(base.trivial_error):.1e}), shooting residual <= "
+            f"{base.residual.max():.1e}; at equal amplitude ({inside.sum()} points) |V0 baseline - "
+            f"ours| <= {dV0:.1e} in/s, |period ratio - 1| <= {dP:.1e} (ours' spline error "
+            f"{floor_V0:.1e} in/s, {floor_P:.1e}); whole branch timed, not scaled")
+
+
 def benchmarks():
     return [dict(name="cycle branch (friction, 200 points) vs simulation to steady state",
                  ours=ours, baseline=baseline, repeat=1, scale=POINTS / SAMPLES, note=note,
-                 max_s=30.0, min_ratio=10.0)]
+                 cold=True, warmup=simulation_warmup, max_s=30.0, min_ratio=10.0),
+            dict(name="cycle branch (friction, 200 points) vs SciPy shooting continuation",
+                 ours=ours, baseline=shooting, repeat=1, cold=True, warmup=shooting_warmup,
+                 note=shooting_note, min_ratio=1.0)]
 
 
 if __name__ == "__main__":

@@ -116,11 +116,12 @@ def _cases(problem, size):
                                       TT[:, ::max(1, size // 20)],
                                       delta_N[:, ::max(1, size // 20)],
                                       omega[:, ::max(1, size // 20)])
-        magnus_share = float(np.mean(switched["method"] == "magnus"))
+        shares = ", ".join(f"{name} {100 * float(np.mean(switched['method'] == name)):.0f} %"
+                           for name in ("rk4", "exprk", "magnus"))
         return (f"{problem} {size}x{size}: ours (switched) |E - E_ref| <= {error(e):.1e} 1/s "
                 f"(a-posteriori estimate <= {float(switched['estimate'].max()):.1e} on every "
-                f"{max(1, size // 20)}th column; Magnus at {100 * magnus_share:.0f} % of "
-                f"them), {int(steps.sum())} fine steps; reference Magnus x8 steps (RK4 at those "
+                f"{max(1, size // 20)}th column; methods there {shares}), "
+                f"{int(steps.sum())} fine steps; reference Magnus x8 steps (RK4 at those "
                 f"counts within {state['reference_check']:.1e})")
 
     def note_rule():

@@ -13,7 +13,11 @@ outputs every millisecond.
   the same output times, (a) at the same rtol/atol, (b) at equal accuracy:
   the loosest rtol in 1e-8 ... 1e-12 (atol = rtol / 100) whose error is
   not above ours.
-* accuracy, both sides: max over the samples of |psi - psi_ref| / max|psi_ref|
+* naive baseline: ``scipy.integrate.solve_ivp(method="LSODA")`` on the
+  right-hand side a newcomer would write with ``sympy.lambdify``
+  (``bench/lambdified.py``, also bench_simulation_sweep.py's), at the same
+  rtol/atol and output times.
+* accuracy, every side: max over the samples of |psi - psi_ref| / max|psi_ref|
   against `simulate` at rtol 1e-12, atol 1e-14 (itself checked against CVODE
   at rtol 1e-12: the note gives their difference).
 
@@ -65,18 +69,36 @@ def _setup():
             raise RuntimeError(f"CVODE failed at rtol {rtol:g}: {sol.message}")
         return sol
 
-    return ours, cvode, error, reference
+    def naive():
+        from scipy.integrate import solve_ivp
+
+        from lambdified import lambdified_rhs
+
+        fun = lambdified_rhs()(params)
+        return lambda: solve_ivp(fun, (0.0, T_END), x0, method="LSODA", t_eval=t_eval,
+                                 rtol=RTOL, atol=ATOL)
+
+    return ours, cvode, error, reference, naive
 
 
 def benchmarks():
-    ours, cvode, error, reference = _setup()
+    ours, cvode, error, reference, naive = _setup()
     ours_error = error(ours().x)
+    lsoda = naive()
+    naive_error = error(lsoda().y.T)
+    naive_case = dict(name="simulate vs lambdify + solve_ivp (naive)", ours=ours, baseline=lsoda,
+                      repeat=3,
+                      note=(f"V0 = {V0:g} in/s, T = {T:g} in, t_end = {T_END:g} s; ours compiled "
+                            f"Radau IIA rtol {RTOL:g} atol {ATOL:g}, psi error {ours_error:.1e}; "
+                            f"baseline solve_ivp LSODA + sympy.lambdify rhs (numpy.linalg.solve of "
+                            f"the mass matrix per call) at the same tolerances, psi error "
+                            f"{naive_error:.1e} (error as in the CVODE records)"))
     try:
         import sksundae  # noqa: F401
     except ImportError:
         missing = "scikit-sundae is not installed (pip install -e '.[bench]'): no CVODE baseline"
-        return [dict(name="simulate vs CVODE (equal tolerance)", ours=ours, baseline=None,
-                     repeat=5, note=missing)]
+        return [naive_case, dict(name="simulate vs CVODE (equal tolerance)", ours=ours,
+                                 baseline=None, repeat=5, note=missing)]
     reference_check = error(cvode(1e-12, 1e-14).y)
     same_tol_error = error(cvode(RTOL, ATOL).y)
     matched = next((r for r in RTOL_SCAN if error(cvode(r, r / 100).y) <= ours_error), None)
@@ -90,6 +112,7 @@ def benchmarks():
     tail = (f"; error = max|psi - psi_ref| / max|psi_ref|, reference simulate rtol 1e-12 "
             f"(CVODE rtol 1e-12 differs from it by {reference_check:.1e})")
     return [
+        naive_case,
         dict(name="simulate vs CVODE (equal tolerance)", ours=ours,
              baseline=lambda: cvode(RTOL, ATOL), repeat=5,
              note=common + f" at rtol {RTOL:g} atol {ATOL:g}, psi error {same_tol_error:.1e}" + tail),

@@ -23,37 +23,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from lambdified import lambdified_rhs
+
 SUBSAMPLE = 5
 """The baseline runs every SUBSAMPLE-th point of the sweep."""
-
-
-def _lambdified_rhs():
-    """x' = f(t, x, p) from the SymPy model: lambdified explicit part, mass
-    matrix and forcing, the mass matrix solved with numpy at each call."""
-    import sympy as sp
-
-    from derivation import symbols
-    from derivation.model import full_model
-
-    model = full_model()
-    states = sp.symbols(f"x0:{len(symbols.x)}")
-    plain = dict(zip(symbols.x, states))
-    exprs = [e.xreplace(plain) for e in (model.explicit, model.mass_matrix, model.forcing)]
-    free = set().union(*(e.free_symbols for e in exprs)) - set(states) - {symbols.t}
-    params = sorted(free, key=str)
-    explicit, mass, forcing = (sp.lambdify((symbols.t, states, params), e, modules="numpy", cse=True)
-                               for e in exprs)
-
-    def make(parameters):
-        p = [getattr(parameters, str(s)) for s in params]
-
-        def rhs(t, x):
-            head = np.asarray(explicit(t, x, p), dtype=float).ravel()
-            M = np.asarray(mass(t, x, p), dtype=float)
-            f = np.asarray(forcing(t, x, p), dtype=float).ravel()
-            return np.concatenate([head, np.linalg.solve(M, f)])
-        return rhs
-    return make
 
 
 def benchmarks():
@@ -68,15 +41,35 @@ def benchmarks():
     runs = [forced._plan(params, V0, T, forced.DEFAULT_BETA) for T in forced.TRAILS for V0 in speeds]
     subsample = runs[SUBSAMPLE // 2::SUBSAMPLE]
     scale = sum(run.t_end for run in runs) / sum(run.t_end for run in subsample)
-    make_rhs = _lambdified_rhs()
+    make_rhs = lambdified_rhs()
     rhs = [make_rhs(run.params) for run in subsample]
 
     def warmup():
         """Compile or load the numba kernels (a two-speed sweep)."""
         forced.wobble_sweep(params, speeds=speeds[:2], progress=False)
 
+    state = {}
+    picked = np.arange(len(runs))[SUBSAMPLE // 2::SUBSAMPLE]
+
     def ours():
-        return forced.wobble_sweep(params, progress=False).simulated
+        state["ours"] = forced.wobble_sweep(params, progress=False).simulated.ravel()
+        return state["ours"]
+
+    def reference():
+        """|psi_ss| / beta of the subsample by the compiled integrator at rtol 1e-12."""
+        results = sim.simulate_batch([run.params for run in subsample],
+                                     [run.t_end for run in subsample],
+                                     np.array([sim.steady_rolling(run.params) for run in subsample]),
+                                     t_eval=np.array([run.t_eval for run in subsample]),
+                                     rtol=1e-12, atol=1e-14)
+        return np.array([forced._steady_amplitude(r) / r.params.beta for r in results])
+
+    def accuracy():
+        ref = reference()
+        ours_err = np.abs(state["ours"][picked] / ref - 1).max()
+        base_err = np.abs(state["baseline"] / ref - 1).max()
+        return (f"; |psi_ss| relative error on the {len(subsample)} runs against the compiled "
+                f"integrator at rtol 1e-12: ours {ours_err:.1e}, baseline {base_err:.1e}")
 
     def baseline():
         amplitudes = []
@@ -86,12 +79,13 @@ def benchmarks():
             result = sim.SimulationResult(t=sol.t, x=sol.y.T, params=run.params, status=sol.status,
                                           message=sol.message, t_end=run.t_end, stats={})
             amplitudes.append(forced._steady_amplitude(result) / run.params.beta)
-        return np.array(amplitudes)
+        state["baseline"] = np.array(amplitudes)
+        return state["baseline"]
 
     simulated = sum(run.t_end for run in runs)
     return [dict(name="simulation_sweep", ours=ours, baseline=baseline, repeat=1, scale=scale,
                  warmup=warmup, min_ratio=20.0,
-                 note=(f"Fig. 10 sweep: {len(runs)} full-model runs, {simulated:.0f} s simulated, "
+                 note=lambda: (f"Fig. 10 sweep: {len(runs)} full-model runs, {simulated:.0f} s simulated, "
                        f"rtol {sim.DEFAULT_RTOL:g}, atol {sim.DEFAULT_ATOL:g}; ours compiled "
                        f"Radau IIA (prange); baseline solve_ivp(LSODA) + sympy.lambdify rhs, timed "
-                       f"on {len(subsample)} of the runs, scaled by simulated time x{scale:.3f}"))]
+                       f"on {len(subsample)} of the runs, scaled by simulated time x{scale:.3f}" + accuracy()))]

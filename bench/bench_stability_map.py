@@ -11,6 +11,11 @@ strong baseline: what a numba user would write -- one compiled loop fills
           Python per point), the pair of largest imaginary part picked with
           array operations.  Both baselines are checked against ours
           (max |difference| of E_r and omega_s, in the note).
+Measured against the stacked eigvals (best of 5-7, shared 2-core machine):
+18x with ours on 2 threads (issue 15, a quieter machine); 10.1x at load
+average 8.8 (ours' two threads compete with the load) and 10.2x with one
+thread on each side (NUMBA_NUM_THREADS=1) at load 9.8: the goal (10x) holds
+with no margin under that load.
 """
 import numba
 import numpy as np

@@ -3,8 +3,9 @@
 * ``variants: unilateral road run vs paper``: the issue's road case
   (delta_p = 5 in, lam = 200 in, V0 = 2000 in/s; a load-independent tire, so
   that the motion stays in the domain: see `wheelshimmy.simulate`), 0.2 s,
-  with contact = unilateral: its lift-off and touchdown events and the
-  restarts at each.  Baseline: the paper's model on the same run, its
+  with contact = unilateral: its phase events (N = N_min, lift-off,
+  touchdown, N = N_min) and the restarts at each, in each phase on that
+  phase's own kernels.  Baseline: the paper's model on the same run, its
   validity domain unchecked (it flies on with N < 0), through its own
   compiled integrator.  Goal: at most 2x the paper's time (min_ratio 0.5).
 * ``variants: friction shimmy vs paper``: V0 = 1000 in/s, T = 4 in (unstable),
@@ -51,7 +52,7 @@ def _paper_unchecked(params, t_end, t_eval):
             p, q, x0, 0.0, t_end, t_eval, rtol, atol, 0.5, np.inf, 0.0, 10_000_000, x_out,
             x_stop, ev_t, ev_x, ev_which, counts)
         assert status == sim.SUCCESS, status
-        return int(counts[sim.STEPS])
+        return int(counts[sim.STEPS]), int(counts[sim.REJECTED])
     return run
 
 
@@ -67,7 +68,7 @@ def _road():
         result = simulate(params, 0.2, t_eval=t_eval, model="unilateral")
         assert result.success, result.message
         facts.update(phases=len(result.phases), events=len(result.events),
-                     steps=result.stats["steps"])
+                     steps=result.stats["steps"], rejected=result.stats["rejected"])
 
     paper = _paper_unchecked(params, 0.2, t_eval)
 
@@ -77,8 +78,10 @@ def _road():
     return {"name": "variants: unilateral road run vs paper", "ours": ours,
             "baseline": baseline, "repeat": 5, "min_ratio": 0.5,
             "note": lambda: (f"{facts['phases']} flight phases, {facts['events']} located "
-                             f"events, {facts['steps']} steps (paper unchecked: "
-                             f"{facts['paper_steps']} steps)")}
+                             f"events (each a restart), {facts['steps']} steps, "
+                             f"{facts['rejected']} rejected (paper unchecked: "
+                             f"{facts['paper_steps'][0]} steps, {facts['paper_steps'][1]} "
+                             "rejected)")}
 
 
 def _friction():
