@@ -12,7 +12,11 @@ $(STAMP): pyproject.toml
 
 # Two pytest workers (pytest-xdist; the CI machine has 2 cores), each test
 # file on one worker (--dist loadfile: a file's module fixtures run once).
+# tests/warm_numba.py first compiles each variant's kernels once, a variant
+# per process, so that the two workers load them from numba's disk cache
+# instead of each compiling the same kernels on a fresh clone.
 test: $(STAMP)
+	$(PY) tests/warm_numba.py
 	$(PY) -m pytest -q -n 2 --dist loadfile
 	$(MAKE) docs
 

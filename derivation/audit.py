@@ -1455,16 +1455,16 @@ def _beyond_unilateral():
     model.tire_constants = lambda load, speed: dict(TIRE_SYMBOLS)
     try:
         loads, Delta_dot, psi_t_dot, load_c, fade = model.light_load_tire_loads(
-            eq_sym, model.linear_tire_law)
+            eq_sym, model.linear_tire_law, "light")
         heavy, heavy_Delta_dot, heavy_psi_t_dot = model.linear_tire_law(eq_sym, N_min)
         Delta_air, psi_t_air = model.airborne_tire_rates(eq_sym)
     finally:
         model.tire_constants = original
     in_N = {K_T: N / paper.delta}
 
-    def light(expr):        # the branch N < N_min of a Piecewise in N >= N_min
-        assert isinstance(expr, sp.Piecewise) and expr.args[1][1] == sp.true
-        return sp.simplify(expr.args[1][0].subs(in_N))
+    def light(expr):        # the phase light's law, in N
+        assert not expr.has(sp.Piecewise)
+        return sp.simplify(sp.sympify(expr).subs(in_N))
 
     s_ = light(fade)
     F_light, M_light, Delta_light, psi_t_light = (light(e) for e in (
@@ -1484,11 +1484,11 @@ def _beyond_unilateral():
     assert F_light.subs(lift_off) == 0 and M_light.subs(lift_off) == 0
     assert sp.simplify(Delta_light.subs(lift_off) - Delta_air) == 0
     assert sp.simplify(psi_t_light.subs(lift_off) - psi_t_air) == 0
-    below = "light load 0 < N < N_min, Eq. 22 at N_min"
+    below = "phase light (0 < N <= N_min), Eq. 22 at N_min"
     rows = [
         _beyond(option, "normal load (Eq. 4 with contact loss)", N, K_T * sp.Max(paper.delta, 0)),
-        _beyond(option, "load at which Eq. 22 is taken in contact (the paper's at N >= N_min)",
-                sp.Symbol("N_c"), sp.Max(N, N_min)),
+        _beyond(option, "load at which Eq. 22 is taken in contact (the paper's in the phase "
+                "contact, N > N_min)", sp.Symbol("N_c"), sp.Max(N, N_min)),
         _beyond(option, "fade of the transmitted loads (1 at N >= N_min)", sp.Symbol("s"),
                 s_, dim.ONE),
         _beyond(option, f"{below}: cornering force (s times Eq. 11 with the no-slip "
@@ -1500,17 +1500,20 @@ def _beyond_unilateral():
                 sp.Symbol("Delta_dot"), (F_t - K1 * paper.Delta) / C_L),
         _beyond(option, f"{below}: slip-angle rate (Eq. 7 with the faded F_t)",
                 sp.Symbol("psi_t_dot"), (C * F_t - paper.psi_t + C2 * paper.gamma) / C1),
-        _beyond(option, "airborne (delta <= 0): cornering force", F_t, sp.S.Zero),
+        _beyond(option, "phase airborne (delta <= 0): cornering force", F_t, sp.S.Zero),
         _beyond(option, "airborne: aligning torque", M_t, sp.S.Zero),
         _beyond(option, "airborne: patch deflection rate (Eq. 11 with F_t = 0, Eq. 22 at "
                 "N_min; the light-load rate at N -> 0)", sp.Symbol("Delta_dot"), Delta_air),
         _beyond(option, "airborne: slip-angle rate (Eq. 7 with F_t = 0, Eq. 22 at N_min; the "
                 "light-load rate at N -> 0)", sp.Symbol("psi_t_dot"), psi_t_air),
-        _beyond(option, "event: lift-off (downward) and touchdown (upward) zero",
-                sp.Symbol("event"), paper.delta, dim.IN),
+        _beyond(option, "phase event delta: lift-off (downward) and touchdown (upward) zero",
+                sp.Symbol("event_delta"), paper.delta, dim.IN),
+        _beyond(option, "phase event load: the phase light begins (downward zero) and ends "
+                "(upward)", sp.Symbol("event_load"), K_T * paper.delta - N_min, dim.LB),
     ]
     spec = variants.ModelSpec(contact="unilateral")
-    assert set(model.full_model(spec).events) == {"delta"}
+    assert list(model.full_model(spec).events) == ["delta", "load"]
+    assert model.phases(spec) == {"contact": (1, 1), "light": (1, -1), "airborne": (-1, 0)}
     return rows
 
 

@@ -385,7 +385,12 @@ def _ldl_solve(m, rhs, result):
     return lines
 
 
-def render_linear_solve_functions(*, t, x, p, explicit, mass_matrix, forcing, docs=None) -> list[str]:
+LINEAR_SOLVE_KERNELS = ("mass_matrix", "forcing", "rhs", "jacobian")
+"""The kernels of `render_linear_solve_functions`, in order."""
+
+
+def render_linear_solve_functions(*, t, x, p, explicit, mass_matrix, forcing, docs=None,
+                                  suffix="", kernels=LINEAR_SOLVE_KERNELS) -> list[str]:
     """Kernels for x' = [g(x, t); M(x, t)^-1 f(x, t)] without a symbolic inverse.
 
     ``x`` are the n state symbols; the first k = n - m of them have the
@@ -394,7 +399,8 @@ def render_linear_solve_functions(*, t, x, p, explicit, mass_matrix, forcing, do
     positive definite; its lower triangle is used) and ``forcing`` (f).
     ``t`` is the time symbol, ``p`` the parameter symbols.
 
-    Returns the sources of, in order:
+    Returns the sources of, in order (those named in ``kernels``, each
+    function's name followed by ``suffix``):
 
     - ``mass_matrix(t, x, p, out)``: U = blockdiag(I_k, M), (n, n);
     - ``forcing(t, x, p, out)``: [g; f], (n,);
@@ -405,6 +411,9 @@ def render_linear_solve_functions(*, t, x, p, explicit, mass_matrix, forcing, do
 
     ``docs`` may override the docstring of any of these by name.
     """
+    unknown = [name for name in kernels if name not in LINEAR_SOLVE_KERNELS]
+    if unknown:
+        raise ValueError(f"unknown kernels {unknown}: choose from {LINEAR_SOLVE_KERNELS}")
     x = list(x)
     M = sp.Matrix(mass_matrix)
     f = list(forcing)
@@ -431,8 +440,14 @@ def render_linear_solve_functions(*, t, x, p, explicit, mass_matrix, forcing, do
     docs = {**defaults, **(docs or {})}
 
     U = sp.diag(sp.eye(k), sym) if k else sym
-    sources = [render_function("mass_matrix", ns.args, U, docs["mass_matrix"]),
-               render_function("forcing", ns.args, sp.Matrix(gl + fl), docs["forcing"])]
+    sources = []
+    if "mass_matrix" in kernels:
+        sources.append(render_function("mass_matrix" + suffix, ns.args, U, docs["mass_matrix"]))
+    if "forcing" in kernels:
+        sources.append(render_function("forcing" + suffix, ns.args, sp.Matrix(gl + fl),
+                                       docs["forcing"]))
+    if "rhs" not in kernels and "jacobian" not in kernels:
+        return sources
 
     def load_block(reduced_M, reduced_f):
         body = [(f"_M{i}_{j}", e) for (i, j), e in zip(lower, reduced_M)]
@@ -445,7 +460,10 @@ def render_linear_solve_functions(*, t, x, p, explicit, mass_matrix, forcing, do
     body = _assignments(replacements) + load_block(reduced[:nl], reduced[nl:nl + m])
     body += [((f"{OUT}[{i}]"), e) for i, e in enumerate(reduced[nl + m:])]
     body += _ldl_factor(m) + _ldl_solve(m, [f"_B{i}" for i in range(m)], [f"{OUT}[{k + i}]" for i in range(m)])
-    sources.append(_function("rhs", ns, docs["rhs"], body))
+    if "rhs" in kernels:
+        sources.append(_function("rhs" + suffix, ns, docs["rhs"], body))
+    if "jacobian" not in kernels:
+        return sources
 
     # jacobian: forward-mode differentiation through the rhs' CSE DAG (each
     # temporary is differentiated once, by the chain rule, instead of
@@ -478,7 +496,68 @@ def render_linear_solve_functions(*, t, x, p, explicit, mass_matrix, forcing, do
                 body.append((f"_G{i}_{j}", entry))
                 names.append(f"_G{i}_{j}")
         body += _ldl_solve(m, names, targets)
-    sources.append(_function("jacobian", ns, docs["jacobian"], body))
+    sources.append(_function("jacobian" + suffix, ns, docs["jacobian"], body))
+    return sources
+
+
+# --- phases: one set of smooth kernels per phase, and dispatchers ----------------
+
+def check_phase_patterns(patterns: dict, n_events: int):
+    """Check that the sign patterns ``patterns`` (phase name -> one entry
+    per event function: +1 value > 0, -1 value <= 0, 0 either) cover every
+    combination of the ``n_events`` event signs exactly once."""
+    if not patterns:
+        raise ValueError("no phases")
+    for name, signs in patterns.items():
+        if not name.isidentifier() or len(signs) != n_events or any(s not in (-1, 0, 1) for s in signs):
+            raise ValueError(f"phase {name!r}: its pattern {signs!r} must be {n_events} entries "
+                             "of +1, -1 or 0, and its name an identifier")
+    for k in range(2 ** n_events):
+        signs = [1 if (k >> j) & 1 else -1 for j in range(n_events)]
+        matching = [name for name, pattern in patterns.items()
+                    if all(s == 0 or s == v for s, v in zip(pattern, signs))]
+        if len(matching) != 1:
+            raise ValueError(f"event signs {signs} match {len(matching)} phases "
+                             f"({', '.join(matching) or 'none'}): the patterns must cover "
+                             "each combination once")
+
+
+def render_phase_dispatch(patterns: dict, n_events: int, kernels=("forcing", "rhs", "jacobian"),
+                          event="event", doc_kernel=None) -> list[str]:
+    """Sources of ``phase(t, x, p)`` and of a dispatcher ``<kernel>(t, x, p,
+    out)`` for each of ``kernels``, for a model with phases.
+
+    ``patterns`` (phase name -> sign pattern, see `check_phase_patterns`)
+    in the order of the phase indices; ``event(t, x, p, out)`` writes the
+    ``n_events`` event values.  ``phase`` returns the index of the phase
+    whose pattern the event values at (t, x) match; each dispatcher calls
+    ``<kernel>_<phase name>`` of that phase (the phase kernels, rendered
+    with ``suffix="_<name>"``).  ``doc_kernel`` may give a dispatcher's
+    docstring by kernel name."""
+    check_phase_patterns(patterns, n_events)
+    names = list(patterns)
+    if len(names) < 2:
+        raise ValueError("a model with phases has at least two")
+    lines = [DECORATOR, "def phase(t, x, p):"]
+    lines += ["    " + line for line in _docstring(
+        "Index into PHASE_NAMES of the phase at (t, x): the one whose PHASE_SIGNS the "
+        "event values match (+1: > 0, -1: <= 0, 0: either).")]
+    lines += [f"    _g = np.empty({n_events})", f"    {event}(t, x, p, _g)"]
+    for index, name in enumerate(names[:-1]):
+        tests = [f"_g[{j}] {'>' if s > 0 else '<='} 0.0" for j, s in enumerate(patterns[name]) if s]
+        lines += [f"    if {' and '.join(tests) or 'True'}:", f"        return {index}"]
+    lines.append(f"    return {len(names) - 1}")
+    sources = ["\n".join(lines) + "\n"]
+    for kernel in kernels:
+        doc = (doc_kernel or {}).get(kernel, f"``{kernel}`` of the phase at (t, x) (``phase``).")
+        body = [DECORATOR, f"def {kernel}(t, x, p, {OUT}):"]
+        body += ["    " + line for line in _docstring(doc)]
+        body.append("    _k = phase(t, x, p)")
+        for index, name in enumerate(names):
+            test = ("if _k == 0:" if index == 0 else
+                    f"elif _k == {index}:" if index < len(names) - 1 else "else:")
+            body += [f"    {test}", f"        {kernel}_{name}(t, x, p, {OUT})"]
+        sources.append("\n".join(body) + "\n")
     return sources
 
 

@@ -364,7 +364,7 @@ def friction_limited_tire_loads(eq: Equations, load=None):
             Delta_dot, psi_t_dot)
 
 
-def light_load_tire_loads(eq: Equations, law):
+def light_load_tire_loads(eq: Equations, law, phase=None):
     """contact = unilateral, in contact (delta > 0): the tire law ``law``
     (``linear_tire_law`` or ``friction_limited_tire_loads``: (eq, load) ->
     (loads, Delta', psi_t')) with a light-load range below the load N_min.
@@ -375,8 +375,10 @@ def light_load_tire_loads(eq: Equations, law):
     followed down to lift-off.  Below N_min the tire is the tire at N_min
     whose transmitted loads fade out in proportion to the load:
 
-    * N >= N_min: the law at the actual load N = K_T delta (the paper's);
-    * 0 < N < N_min, with the fade s = N / N_min and Eq. 22 at N_c = N_min:
+    * N > N_min (phase ``contact``): the law at the actual load N = K_T delta
+      (the paper's);
+    * 0 < N <= N_min (phase ``light``), with the fade s = N / N_min and
+      Eq. 22 at N_c = N_min:
       F_t = s F_c and M_t = s M_c, (F_c, M_c) the loads of the tire at N_min
       (for the linear law F_c = K1 Delta + C_L Delta'_0 with the no-slip
       Delta'_0 of Eq. 18, M_c = mu1 psi_t); the patch slides so that the
@@ -390,15 +392,17 @@ def light_load_tire_loads(eq: Equations, law):
     K_y = p_Ky1 F_z0 sin(p_Ky4 arctan(F_z / (p_Ky2 F_z0))) (Pacejka, Tire and
     Vehicle Dynamics, 3rd ed., 2012, Ch. 4), which vanishes linearly with F_z.
     Both branches agree at N = N_min (s = 1), so the right-hand side is
-    continuous (C^0, a kink at N_min, where the step control of the
-    integrator handles it); as N -> 0 the loads go to 0 and the rates to
-    the airborne law (``airborne_tire_rates``, Eq. 22 at N_min), so it is
-    continuous across lift-off and touchdown too.  N_min > 0; a tiny N_min
-    keeps the law of ``law`` down to lift-off (for a tire whose constants
-    stay > 0 at small loads).
+    continuous (C^0: a kink at N_min, the phase event ``load`` of
+    ``full_model``, where the integrator restarts); as N -> 0 the loads go
+    to 0 and the rates to the airborne law (``airborne_tire_rates``, Eq. 22
+    at N_min), so it is continuous across lift-off and touchdown too.
+    N_min > 0; a tiny N_min keeps the law of ``law`` down to lift-off (for a
+    tire whose constants stay > 0 at small loads).
+
+    ``phase`` ``"contact"`` or ``"light"`` returns that branch alone (smooth
+    in the state: the kernels of one phase); None a Piecewise in N > N_min.
     Returns (loads, Delta', psi_t', N_c, s) with N_c = max(N, N_min) the load
-    at which Eq. 22 is taken and s = N / max(N, N_min), each a Piecewise
-    in N >= N_min."""
+    at which Eq. 22 is taken and s = N / max(N, N_min)."""
     load = K_T * eq.delta
     loads, Delta_dot, psi_t_dot = law(eq, load)
     tire, _, _ = law(eq, N_min)
@@ -410,7 +414,9 @@ def light_load_tire_loads(eq: Equations, law):
     psi_t_light = (tc["C"] * F_light - psi_t + tc["C2"] * eq.gamma) / tc["C1"]
 
     def pick(heavy, light_):
-        return sp.Piecewise((heavy, load >= N_min), (light_, True))
+        if phase is None:
+            return sp.Piecewise((heavy, load > N_min), (light_, True))
+        return {"contact": heavy, "light": light_}[phase]
 
     return ({N: load, **{k: pick(loads[k], v) for k, v in light.items()}},
             pick(Delta_dot, Delta_light), pick(psi_t_dot, psi_t_light),
@@ -449,25 +455,56 @@ class FullModel:
     events: dict             # named event functions (zero at a phase change); may be empty
 
 
-def _in_contact(contact, airborne, delta):
-    """``contact`` where the tire is compressed (delta > 0), else ``airborne``."""
-    return sp.Piecewise((contact, delta > 0), (airborne, True))
+PHASES = {"contact": (1, 1), "light": (1, -1), "airborne": (-1, 0)}
+"""The phases of contact = unilateral, each as the signs of the phase events
+(delta, load) of ``full_model`` in it (+1: the event value > 0, -1: <= 0,
+0: either): in contact N = K_T delta > N_min (the paper's law), light load
+0 < N <= N_min (``light_load_tire_loads``), airborne delta <= 0
+(``airborne_tire_rates``).  The patterns cover every sign combination
+once."""
+
+
+EVENT_KINDS = {"delta": ("lift-off", "touchdown"), "load": ("light load", "full load")}
+"""What a downward and an upward zero of each phase event means: the tire
+leaves the ground / lands; N falls below N_min (the light-load law begins) /
+rises above it (the paper's law resumes)."""
+
+
+def phases(spec: variants.ModelSpec) -> dict:
+    """The phases of the variant ``spec`` (name -> sign pattern over its
+    events, `PHASES`), in the order of ``full_model(spec).events``' phases;
+    empty for a variant without phases.  Needs no derivation."""
+    return dict(PHASES) if spec.contact == "unilateral" else {}
+
+
+def _in_contact(contact, airborne, delta, phase=None):
+    """``contact`` where the tire is compressed (delta > 0), else ``airborne``;
+    in a given ``phase`` its branch alone."""
+    if phase is None:
+        return sp.Piecewise((contact, delta > 0), (airborne, True))
+    return airborne if phase == "airborne" else contact
 
 
 @lru_cache(maxsize=None)
-def full_model(spec: variants.ModelSpec = variants.PAPER) -> FullModel:
+def full_model(spec: variants.ModelSpec = variants.PAPER, phase: str | None = None) -> FullModel:
     """Eq. 21 of the variant ``spec``.
 
-    contact = unilateral: the phase is set by the sign of the tire deflection
-    delta at the state: in contact (delta > 0) the laws of
-    ``light_load_tire_loads`` (the paper's at and above N_min), airborne
-    N = F_t = M_t = 0 and ``airborne_tire_rates``.  So N = K_T max(delta, 0),
-    and the event ``delta`` is zero at lift-off and touchdown; the right-hand
-    side is continuous across it and smooth on each side but for the kink at
-    N = N_min.  The output N_c is the load at which Eq. 22 is taken
-    (max(N, N_min) in contact, N_min airborne).  The longitudinal force F_x
-    at the contact point (prescribed, or the slip force of spin = rolling)
-    fades with the cornering force below N_min and vanishes airborne.
+    contact = unilateral: three phases (`PHASES`), told apart by the signs
+    of the event functions ``delta`` (in, the tire deflection: zero at
+    lift-off and touchdown) and ``load`` = K_T delta - N_min (lb: zero where
+    the light-load range begins): in contact (N > N_min) the paper's law,
+    light load (0 < N <= N_min) the law of ``light_load_tire_loads``,
+    airborne (delta <= 0) N = F_t = M_t = 0 and ``airborne_tire_rates``.  So
+    N = K_T max(delta, 0).  ``phase`` (a name of `PHASES`) gives the
+    equations of that phase alone, smooth in the state and derived by the
+    same Kane's method (the kernels an integrator that owns the phase
+    calls); None picks the phase from the state, by a Piecewise in delta and
+    N.  The right-hand side is continuous across the phase boundaries and
+    smooth inside each phase.  The output N_c is the load at which Eq. 22 is
+    taken (max(N, N_min) in contact, N_min airborne).  The longitudinal
+    force F_x at the contact point (prescribed, or the slip force of spin =
+    rolling) fades with the cornering force below N_min and vanishes
+    airborne.
 
     spin = rolling: F_x = -C_kappa kappa (``longitudinal_slip``) instead of
     the prescribed F_x, with the loads of ``rolling_loads``; outputs add F_x
@@ -475,12 +512,16 @@ def full_model(spec: variants.ModelSpec = variants.PAPER) -> FullModel:
 
     lateral_force = friction: ``friction_limited_tire_loads``.
     """
+    if phase is not None and phase not in phases(spec):
+        raise ValueError(f"model {spec.name} has no phase {phase!r}"
+                         + (f": one of {', '.join(phases(spec))}" if phases(spec) else ""))
     eq = equations(spec)
     law = friction_limited_tire_loads if spec.lateral_force == "friction" else linear_tire_law
     events = {}
     extra_outputs = {}
     if spec.contact == "unilateral":
-        loads, Delta_dot, psi_t_dot, load_c, fade = light_load_tire_loads(eq, law)
+        branch = phase if phase in ("contact", "light") else None
+        loads, Delta_dot, psi_t_dot, load_c, fade = light_load_tire_loads(eq, law, branch)
     else:
         loads, Delta_dot, psi_t_dot = law(eq, K_T * eq.delta)
     if spec.spin == "rolling":
@@ -488,14 +529,15 @@ def full_model(spec: variants.ModelSpec = variants.PAPER) -> FullModel:
     if spec.contact == "unilateral":
         loads[F_x] = fade * loads.get(F_x, F_x)
         Delta_air, psi_t_air = airborne_tire_rates(eq)
-        loads = {k: _in_contact(v, 0, eq.delta) for k, v in loads.items()}
-        Delta_dot = _in_contact(Delta_dot, Delta_air, eq.delta)
-        psi_t_dot = _in_contact(psi_t_dot, psi_t_air, eq.delta)
+        loads = {k: _in_contact(v, 0, eq.delta, phase) for k, v in loads.items()}
+        Delta_dot = _in_contact(Delta_dot, Delta_air, eq.delta, phase)
+        psi_t_dot = _in_contact(psi_t_dot, psi_t_air, eq.delta, phase)
         events["delta"] = eq.delta
+        events["load"] = K_T * eq.delta - N_min
     if spec.spin == "rolling":
         extra_outputs = {"F_x": loads[F_x], "kappa": longitudinal_slip(geometry())}
     if spec.contact == "unilateral":
-        extra_outputs["N_c"] = _in_contact(load_c, N_min, eq.delta)
+        extra_outputs["N_c"] = _in_contact(load_c, N_min, eq.delta, phase)
     explicit = sp.Matrix([Delta_dot, psi_t_dot] + list(u))
     outputs = {"N": loads[N], "F_t": loads[F_t], "M_t": loads[M_t],
                "gamma": eq.gamma, "delta": eq.delta, "road": eq.road, **extra_outputs}

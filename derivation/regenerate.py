@@ -2,8 +2,9 @@
 
 For each variant of ``variants.REGISTERED`` writes the package
 ``generated/<name>/``: ``full_model.py`` (Eq. 21: ``mass_matrix``,
-``forcing``, ``rhs``, ``jacobian``, ``outputs``, and ``event`` where the
-variant has phases), ``reduced_model.py`` (Eq. 24: ``matrix``,
+``forcing``, ``rhs``, ``jacobian``, ``outputs``, and where the variant has
+phases ``event``, ``phase`` and the kernels of each phase, see
+`full_model_source`), ``reduced_model.py`` (Eq. 24: ``matrix``,
 ``matrix_undropped``, ``wobble_forcing``, ``tire_constants``) and
 ``loads.py`` (Eqs. 28-30: ``harmonics``, ``frequencies``); every module
 carries ``VARIANT`` and ``OPTIONS`` and a banner line naming them.
@@ -79,8 +80,56 @@ def template_sources(spec, inputs_hash):
                  f"sha256 {digest}\n")
         module = path.name[:-len(".py.in")]
         sources[f"{spec.name}/{module}.py"] = head + string.Template(body).substitute(
-            variant=spec.name)
+            variant=spec.name, integrate_phase=_integrate_phase(spec),
+            phase_kernels=_phase_kernels(spec))
     return sources
+
+
+_INTEGRATE_ARGS = ("q, x0, t0, t_end, t_out, rtol, atol, _PSI, max_psi, h_max, h_first,",
+                   "max_steps, direction, TERMINAL, x_out, x_stop, ev_t, ev_x, ev_which, counts)")
+
+
+def _integrate_phase(spec):
+    """The body of the integrators template's ``_integrate``: the one call of
+    ``integrate`` on ``rhs`` and ``jacobian`` for a variant without phases;
+    with phases, the call on ``_phase_rhs`` and ``_phase_jacobian``
+    (`_phase_kernels`) with the phase's index appended to the parameter
+    vector, so that one compiled copy of `integrate` serves every phase."""
+    def call(rhs, jacobian, p):
+        return "\n".join([f"    return integrate({rhs}, {jacobian}, events, {p},"]
+                         + [f"                     {line}" for line in _INTEGRATE_ARGS])
+
+    if not model.phases(spec):
+        return call("full_model.rhs", "full_model.jacobian", "p")
+    return "\n".join(["    pp = np.empty(p.size + 1)", "    pp[:p.size] = p",
+                      "    pp[p.size] = phase",
+                      call("_phase_rhs", "_phase_jacobian", "pp")])
+
+
+def _phase_kernels(spec):
+    """The integrators template's ``_phase_rhs`` and ``_phase_jacobian`` of a
+    variant with phases: the kernels of the phase whose index (into
+    PHASE_NAMES) is the last entry of the extended parameter vector ``pp``
+    (the generated kernels read only its leading PARAM_NAMES entries).  The
+    phase's kernels are compile-time globals (numba caches a function only
+    if the compiled functions it calls are).  Empty without phases."""
+    names = list(model.phases(spec))
+    if not names:
+        return ""
+    lines = []
+    for kernel, what in (("rhs", "x'"), ("jacobian", "d x' / d x")):
+        lines += ["", "", "@numba.njit(cache=True)", f"def _phase_{kernel}(t, x, pp, out):",
+                  f'    """{what} by ``full_model.{kernel}_<phase>`` of the phase '
+                  f'PHASE_NAMES[pp[-1]]."""',
+                  "    phase = pp[pp.size - 1]"]
+        for index, name in enumerate(names):
+            test = "if" if index == 0 else "elif"
+            if index < len(names) - 1:
+                lines += [f"    {test} phase == {float(index)!r}:"]
+            else:
+                lines += ["    else:"]
+            lines += [f"        full_model.{kernel}_{name}(t, x, pp, out)"]
+    return "\n".join(lines)
 
 
 def _used(exprs, exclude=()):
@@ -98,15 +147,50 @@ def _variant_constants(spec):
     return {"VARIANT": spec.name, "OPTIONS": spec.options()}
 
 
+EVENT_DOCS = {
+    "delta": "delta (in): the tire deflection (Eq. 5); the tire is in contact where delta > 0, "
+             "so a downward zero is a lift-off and an upward one a touchdown",
+    "load": "load (lb) = K_T delta - N_min: the light-load range (0 < N <= N_min) begins at "
+            "a downward zero and ends at an upward one",
+}
+"""The docstring of each phase event function."""
+
+
 def full_model_source(spec, inputs_hash):
+    """``full_model.py`` of ``spec``.  For a variant with phases
+    (``model.phases``) each phase gets its own smooth kernels
+    ``forcing_<phase>``, ``rhs_<phase>``, ``jacobian_<phase>``, derived from
+    ``model.full_model(spec, phase)``; ``forcing``, ``rhs`` and ``jacobian``
+    are dispatchers that evaluate the event functions and call the kernels
+    of the phase at the state (``phase``), so they keep the meaning of the
+    Piecewise model ``model.full_model(spec)``, whose outputs and events
+    are generated as they are."""
     fm = model.full_model(spec)
+    phases = model.phases(spec)
+    by_phase = {name: model.full_model(spec, name) for name in phases}
     outputs = list(fm.outputs.values())
     events = list(fm.events.values())
-    exprs = list(fm.explicit) + list(fm.mass_matrix) + list(fm.forcing) + outputs + events
+    laws = list(by_phase.values()) or [fm]
+    exprs = [e for law in laws for e in list(law.explicit) + list(law.forcing)]
+    exprs += list(fm.mass_matrix) + outputs + events
     params = _used(exprs)
-    functions = codegen.render_linear_solve_functions(
-        t=t, x=x, p=params, explicit=fm.explicit, mass_matrix=fm.mass_matrix,
-        forcing=fm.forcing)
+    kane = dict(t=t, x=x, p=params, mass_matrix=fm.mass_matrix)
+    if phases:
+        functions = codegen.render_linear_solve_functions(
+            **kane, explicit=laws[0].explicit, forcing=laws[0].forcing, kernels=("mass_matrix",))
+        for name, law in by_phase.items():
+            functions += codegen.render_linear_solve_functions(
+                **kane, explicit=law.explicit, forcing=law.forcing, suffix=f"_{name}",
+                kernels=("forcing", "rhs", "jacobian"),
+                docs={"forcing": f"``forcing`` in the phase {name} (smooth in x; valid where "
+                                 f"the events have the signs PHASE_SIGNS[{list(phases).index(name)}]).",
+                      "rhs": f"``rhs`` in the phase {name}: x' = U^-1 forcing, shape (8,), "
+                             "by LDL^T; smooth in x, also beyond the phase's boundaries.",
+                      "jacobian": f"Analytic Jacobian of ``rhs_{name}``, shape (8, 8), "
+                                  "out[i, j] = d x'_i / d x_j."})
+    else:
+        functions = codegen.render_linear_solve_functions(
+            **kane, explicit=fm.explicit, forcing=fm.forcing)
     args = [codegen.Arg("t", scalar=t), codegen.Arg("x", tuple(x)), codegen.Arg("p", tuple(params))]
     functions.append(codegen.render_function(
         "outputs", args, sp.Matrix(outputs),
@@ -121,16 +205,29 @@ def full_model_source(spec, inputs_hash):
         functions.append(codegen.render_function(
             "event", args, sp.Matrix(events),
             "Event functions EVENT_NAMES at (t, x): each is zero where the model changes "
-            "phase and the right-hand side is smooth on either side of it.  delta (in): "
-            "the tire deflection (Eq. 5); the tire is in contact where delta > 0, so a "
-            "downward zero is a lift-off and an upward one a touchdown."))
+            "phase and the right-hand side is smooth on either side of it.  "
+            + ";  ".join(EVENT_DOCS[name] for name in fm.events) + "."))
+    if phases:
+        functions += codegen.render_phase_dispatch(
+            phases, len(events), doc_kernel={
+                kernel: f"``{kernel}_<phase>`` of the phase at (t, x) (``phase``): the model "
+                        "with its law picked from the state, as the other analyses see it."
+                for kernel in ("forcing", "rhs", "jacobian")})
     doc = (f"The full 8-state model U(x) x' = f(x, t) of Eq. 21, exact kinematics; variant "
            f"{spec.describe()}.\n\n"
            "x = STATE_NAMES (Delta in, psi_t rad, psi rad, eta in, theta rad, psi' rad/s, "
-           "eta' in/s, theta' rad/s); p = the Parameters attributes PARAM_NAMES, in order.")
+           "eta' in/s, theta' rad/s); p = the Parameters attributes PARAM_NAMES, in order."
+           + ("\n\nPhases PHASE_NAMES, each where the event functions EVENT_NAMES have the "
+              "signs PHASE_SIGNS (+1: > 0, -1: <= 0, 0: either); each has its own smooth "
+              "kernels (forcing_<phase>, rhs_<phase>, jacobian_<phase>) for an integrator that "
+              "owns the phase; forcing, rhs and jacobian pick the phase from the state."
+              if phases else ""))
     constants = {**_variant_constants(spec), "STATE_NAMES": STATE_NAMES,
                  "PARAM_NAMES": [str(s) for s in params], "OUTPUT_NAMES": list(fm.outputs),
-                 "EVENT_NAMES": list(fm.events)}
+                 "EVENT_NAMES": list(fm.events),
+                 "EVENT_KINDS": [list(model.EVENT_KINDS[name]) for name in fm.events],
+                 "PHASE_NAMES": list(phases),
+                 "PHASE_SIGNS": [list(signs) for signs in phases.values()]}
     return codegen.render_module(doc, constants, functions, inputs_hash, _variant(spec))
 
 

@@ -12,7 +12,9 @@ default is the paper's:
   faded force (``model.light_load_tire_loads``); while the tire is airborne
   (delta <= 0) the road loads N, F_t, M_t, F_x vanish and the tire states
   follow the airborne law of ``model.airborne_tire_rates`` (the limit
-  N -> 0 of the light-load law).
+  N -> 0 of the light-load law).  Three phases (``model.PHASES``: contact,
+  light, airborne), each derived and generated on its own, told apart by
+  the events delta = 0 and N = N_min.
 * ``lateral_force``: ``linear`` — the paper's tire laws (Eqs. 7, 8, 11);
   ``friction`` — friction-limited: |F_t| < mu N and |M_t| < mu N mu1 C at
   every instant, the patch sliding instead of deflecting further
@@ -42,7 +44,8 @@ DESCRIPTIONS = {
     ("contact", "paper"): "N = K_T delta (Eq. 4), may go negative",
     ("contact", "unilateral"): "N = K_T max(delta, 0); below N_min the tire at N_min, "
                                "F_t and M_t faded by N/N_min; airborne: N = F_t = M_t = 0, "
-                               "tire states relax (event: delta = 0)",
+                               "tire states relax (phases contact, light, airborne; "
+                               "events: delta = 0, N = N_min)",
     ("lateral_force", "linear"): "the paper's linear tire laws (Eqs. 7, 8, 11)",
     ("lateral_force", "friction"): "friction-limited: |F_t| < mu N, |M_t| < mu N mu1 C, "
                                    "the patch slides",

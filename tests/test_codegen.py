@@ -261,6 +261,60 @@ def test_piecewise_rhs_and_jacobian_on_both_sides_of_the_switch(tmp_path):
     assert sides == {True, False}
 
 
+def test_phase_kernels_and_their_dispatchers(tmp_path):
+    """A system with two event functions and three phases (as the unilateral
+    contact): each phase's own kernels are rendered without a switch, and
+    the dispatchers ``rhs`` and ``jacobian`` call the kernels of the phase
+    whose sign pattern the event values match, checked against lambdify of
+    each phase's law; patterns that miss or overlap a sign combination are
+    refused."""
+    zz, qq, uu = sp.symbols("zz qq uu", real=True)
+    kk, k3, cc = sp.symbols("kk k3 cc", positive=True)
+    gap = qq + sp.sin(zz)
+    events = [gap, gap - kk / 4]
+    laws = {"high": (-zz + qq * gap, -kk * gap), "low": (-zz, -k3 * qq**3 * gap),
+            "free": (-2 * zz, sp.S.Zero)}
+    patterns = {"high": (1, 1), "low": (1, -1), "free": (-1, 0)}
+    M = sp.Matrix([[1 + qq**2]])
+    args = dict(t=toy.t, x=[zz, qq, uu], p=[kk, k3, cc], mass_matrix=M)
+    functions = []
+    for name, (g, f) in laws.items():
+        functions += codegen.render_linear_solve_functions(
+            **args, explicit=[g, uu], forcing=[f - cc * uu * sp.cos(zz)], suffix=f"_{name}",
+            kernels=("forcing", "rhs", "jacobian"))
+    assert not any(" if " in f for f in functions)
+    functions.append(codegen.render_function(
+        "event", [codegen.Arg("t", scalar=toy.t), codegen.Arg("x", (zz, qq, uu)),
+                  codegen.Arg("p", (kk, k3, cc))], sp.Matrix(events), "Events."))
+    functions += codegen.render_phase_dispatch(patterns, 2)
+    path = tmp_path / "phases_generated.py"
+    path.write_text(codegen.render_module("Phases toy.", {}, functions, "0" * 64), encoding="utf-8")
+    module = _import(path, "phases_generated")
+    reference = {}
+    for name, (g, f) in laws.items():
+        rhs = sp.Matrix([g, uu, (f - cc * uu * sp.cos(zz)) / M[0, 0]])
+        reference[name] = sp.lambdify([[zz, qq, uu], [kk, k3, cc]],
+                                      [rhs, rhs.jacobian([zz, qq, uu])])
+    seen = set()
+    for _ in range(200):
+        x, p = RNG.uniform(-1, 1, 3), RNG.uniform(0.5, 2, 3)
+        value = x[1] + np.sin(x[0])
+        name = "high" if value > p[0] / 4 else "low" if value > 0 else "free"
+        seen.add(name)
+        assert list(patterns)[module.phase(0.0, x, p)] == name
+        expected_rhs, expected_J = (np.asarray(v, float) for v in reference[name](x, p))
+        _close(_call(module.rhs, 3, 0.0, x, p), expected_rhs.ravel(), 1e-13)
+        _close(_call(module.jacobian, (3, 3), 0.0, x, p), expected_J, 1e-12)
+        for other in patterns:              # every phase kernel, anywhere (no switch)
+            _close(_call(getattr(module, f"rhs_{other}"), 3, 0.0, x, p),
+                   np.asarray(reference[other](x, p)[0], float).ravel(), 1e-13)
+    assert seen == set(laws)
+    with pytest.raises(ValueError, match="match 0 phases"):
+        codegen.render_phase_dispatch({"a": (1, 1), "b": (-1, -1)}, 2)
+    with pytest.raises(ValueError, match="match 2 phases"):
+        codegen.render_phase_dispatch({"a": (1, 0), "b": (0, 1), "c": (-1, -1)}, 2)
+
+
 def test_variant_banner_dict_constants_and_package_init():
     options = {"contact": "unilateral", "spin": "free"}
     text = codegen.render_module("Doc.", {"OPTIONS": options}, [], "ab" * 32, ("unilateral", options))

@@ -132,13 +132,49 @@ def test_load_polynomial_of_the_switched_kernel_is_the_generated_matrix(case):
                 assert np.all(np.abs(fit - exact) <= 1e-13 * scale), model.name
 
 
-@pytest.mark.parametrize("V0, T, source", [(60.0, 2.0, "imbalance"),    # Magnus, h rho ~ 700
-                                           (150.0, 6.0, "imbalance"),   # Magnus
-                                           (1500.0, 4.0, "imbalance"),  # RK4
-                                           (80.0, 5.0, "2ws"),          # RK4, stability-bound
-                                           (700.0, 2.0, "2ws"),         # RK4
-                                           (2500.0, 7.0, "2ws")])       # RK4
-def test_switched_kernel_keeps_1e_6(V0, T, source):
+@pytest.mark.parametrize("V0, T", [(50.0, 4.0), (300.0, 1.0), (2000.0, 7.0)])
+def test_decoupled_matrix_is_the_lyapunov_transform_of_the_generated_one(V0, T):
+    """[B~] of the exponential RK branch against T B T^-1 + T' T^-1 built from
+    the generated matrix (T = I + e_1 l^T, l_j = B_1j / B_11, T' by central
+    differences), and its multipliers against those of [B] (a similarity)."""
+    from wheelshimmy.generated.paper import floquet_kernels, reduced_model
+
+    omega, dN = 150.0, 0.1 * N0
+    p = PAPER.vector(reduced_model.PARAM_NAMES)
+    row = np.concatenate(([V0, T, N0, dN, omega], p))
+    m, d = np.empty((3, 4, 4)), np.empty(2)
+    floquet_kernels.load_polynomial(row, m, d)
+
+    def transform(t):
+        b = np.empty((4, 4))
+        reduced_model.matrix(V0, T, N0 + dN * math.cos(omega * t), p, b)
+        lt = b[1] / b[1, 1]
+        lt[1] = 0.0
+        return np.eye(4) + np.outer(np.eye(4)[1], lt), b
+
+    for t in np.linspace(0.0, 2 * math.pi / omega, 7):
+        tt, b = transform(t)
+        step = 1e-6 / omega
+        derivative = (transform(t + step)[0] - transform(t - step)[0]) / (2 * step)
+        expected = tt @ b @ np.linalg.inv(tt) + derivative @ np.linalg.inv(tt)
+        got = np.empty((4, 4))
+        fq._decoupled_matrix(math.cos(omega * t), math.sin(omega * t), omega, m[0], m[1], m[2],
+                             d[0], d[1], got)
+        scale = np.abs(expected).max(axis=1, keepdims=True)
+        assert np.all(np.abs(got - expected) <= 1e-7 * scale)
+    fine, _ = fq._exprk_nested(omega, m, d, 2000)
+    reference = fq.shimmy_exponents(PAPER, V0, T, dN, omega, e_tol=1e-9).e_max
+    assert abs(fine - reference) < 1e-8
+
+
+@pytest.mark.parametrize("V0, T, source, expected",
+                         [(60.0, 2.0, "imbalance", "magnus"),   # h rho ~ 700
+                          (150.0, 6.0, "imbalance", "magnus"),
+                          (1500.0, 4.0, "imbalance", "rk4"),
+                          (80.0, 5.0, "2ws", "exprk"),          # RK4 would be stability-bound
+                          (700.0, 2.0, "2ws", "rk4"),
+                          (2500.0, 7.0, "2ws", "rk4")])
+def test_switched_kernel_keeps_1e_6(V0, T, source, expected):
     """The switched kernel against the Magnus route converged to 1e-9 1/s
     (step doubling), with its a-posteriori estimate within e_tol."""
     if source == "imbalance":
@@ -151,7 +187,6 @@ def test_switched_kernel_keeps_1e_6(V0, T, source):
     result = fq.switched_points(wheel, V0, T, dN, omega)
     assert abs(float(result["e_max"]) - reference) <= 1e-6
     assert float(result["estimate"]) <= 1e-6
-    expected = "magnus" if source == "imbalance" and V0 < 1000 else "rk4"
     assert result["method"] == expected
     e_map = fq.floquet_points(wheel, V0, T, dN, omega, kernel="switched")[0]
     assert float(e_map) == float(result["e_max"])

@@ -13,6 +13,7 @@ emitted code happens not to change.
 import difflib
 import os
 import re
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -33,9 +34,16 @@ BANNER = re.compile(r"^# SymPy (\S+); inputs sha256 ([0-9a-f]{64})$")
 def regenerated(tmp_path_factory):
     out = tmp_path_factory.mktemp("regenerated")
     env = {**os.environ, "PYTHONHASHSEED": "0"}
-    done = subprocess.run([sys.executable, "-m", "derivation.regenerate", "--out", str(out)],
-                          cwd=ROOT, env=env, capture_output=True, text=True, timeout=900)
-    assert done.returncode == 0, done.stderr
+    # its own session, so that a timeout kills the derivation's worker processes too
+    with subprocess.Popen([sys.executable, "-m", "derivation.regenerate", "--out", str(out)],
+                          cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                          text=True, start_new_session=True) as done:
+        try:
+            _, stderr = done.communicate(timeout=1800)
+        except subprocess.TimeoutExpired:
+            os.killpg(done.pid, signal.SIGKILL)
+            raise
+    assert done.returncode == 0, stderr
     return out
 
 

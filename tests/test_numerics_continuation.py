@@ -62,7 +62,9 @@ def test_period_doubling_located():
     start = cy.periodic_orbit(pd, flow, [1.0, 0.0, 0.0, 0.0], 6.0, np.array([-0.1]))
     branch = co.continue_cycles(pd, flow, start, 0, ds=0.04, ds_max=0.04,
                                 p_range=(-1.0, 0.08), name="p")
-    assert branch.stop_reason.startswith("p left")
+    # the message gives the last parameter, past the range's end
+    last = branch.parameter[-1]
+    assert last > 0.08 and branch.stop_reason == f"p = {last:.10g} left [-1, 0.08]"
     kinds = [s.kind for s in branch.special]
     assert kinds == ["period-doubling"]
     s = branch.special[0]
@@ -147,7 +149,15 @@ def test_brusselator_branch_against_simulation():
     h = eq.hopf_point(bs, [1.0, 2.0], [1.0, 1.9], 1)
     branch = co.cycles_from_hopf(bs, cy.ScipyFlow(bs), h, rho=0.05, ds=0.05, ds_max=0.3,
                                  p_range=(1.9, 2.6), values=(2.5,), name="b")
-    assert branch.stop_reason.startswith("b left") and np.all(branch.stable)
+    assert branch.stop_reason.startswith("b = ") and np.all(branch.stable)
+    assert branch.stop_reason.endswith("left [1.9, 2.6]") and branch.parameter[-1] > 2.6
+    # a caller continuing in a scaled parameter passes its scale: the message is
+    # in the caller's units, the returned parameter values stay scaled
+    in_units = co.cycles_from_hopf(bs, cy.ScipyFlow(bs), h, rho=0.05, ds=0.05, ds_max=0.3,
+                                   p_range=(1.9, 2.01), name="b", unit=10.0)
+    m = in_units.parameter.size
+    assert m >= 3 and np.allclose(in_units.parameter, branch.parameter[:m], rtol=1e-12)
+    assert in_units.stop_reason == f"b = {10 * in_units.parameter[-1]:.10g} left [19, 20.1]"
     at = [s for s in branch.special if s.kind == "value"][0].orbit
 
     def up_crossing(t, x):

@@ -60,21 +60,31 @@ def road_runs():
             simulate(params, 0.2, t_eval=t_eval))           # the paper's: stops at N = 0
 
 
+def _event_tolerance(t):
+    return EVENT_XTOL + EVENT_RTOL * t
+
+
 def test_unilateral_follows_the_paper_model_until_it_lifts_off(road_runs):
     params, uni, paper = road_runs
     assert paper.left_domain and paper.domain_exit.quantity == "N"
-    lift_off = uni.events[0]
+    light, lift_off = uni.events[:2]
+    assert light.kind == "light load" and light.name == "load"
     assert lift_off.kind == "lift-off" and lift_off.name == "delta"
-    # the paper model with only the N event (the load-free tire has no other
-    # boundary) stops at the same instant: to a few event tolerances -- the step
-    # that contains the lift-off is not the same, since the unilateral kernels
-    # switch to the airborne law at its trial stages beyond delta = 0 (measured:
-    # 8e-13 s, the tolerance is 1.2e-13 s)
-    assert abs(lift_off.t - paper.domain_exit.t) <= 10 * (EVENT_XTOL + EVENT_RTOL * lift_off.t)
-    before = uni.t < lift_off.t
+    # until N = N_min the integrator is in the phase contact, whose kernels are
+    # the paper's (the same expressions, the same generated arithmetic), so it
+    # takes the paper model's steps: the samples are the same numbers, bitwise
+    # (the events never change the steps)
+    before = uni.t < light.t
     assert before.sum() > 20
-    scale = np.abs(paper.x[:-1]).max()
-    assert np.abs(uni.x[before] - paper.x[:before.sum()]).max() <= 1e-9 * scale
+    assert np.array_equal(uni.x[before], paper.x[:before.sum()])
+    # N falls from N_min = 1e-6 lb to 0 in ~1e-11 s, within the paper model's
+    # step that holds its N = 0: the unilateral run locates N = N_min on that
+    # step's polynomial, restarts in the phase light and finds delta = 0 on its
+    # first step; the paper model, with only the N event (the load-free tire has
+    # no other boundary), stops at N = 0 on the same polynomial: one event
+    # tolerance apart
+    assert 0 < lift_off.t - light.t < 1e-10
+    assert abs(lift_off.t - paper.domain_exit.t) <= _event_tolerance(lift_off.t)
     # the instant the paper model's N(t) crosses zero on SciPy's Radau (rtol 1e-11)
     fun, jac = scipy_kernels(models.get("paper"), params)
     sol = solve_ivp(fun, (0.0, 1.01 * lift_off.t), steady_rolling(params, 0.01), method="Radau",
@@ -84,14 +94,18 @@ def test_unilateral_follows_the_paper_model_until_it_lifts_off(road_runs):
     assert abs(crossing - lift_off.t) < 1e-9
 
 
+CYCLE = ["light load", "lift-off", "touchdown", "full load"]
+"""The phase events of one bounce: N falls below N_min, the tire leaves the
+ground, lands, and N rises above N_min again."""
+
+
 def test_unilateral_flies_and_lands_with_N_never_negative(road_runs):
     params, uni, _ = road_runs
     assert uni.status == SUCCESS and uni.success, uni.message
     kinds = [e.kind for e in uni.events]
-    assert kinds[:3] == ["lift-off", "touchdown", "lift-off"]
-    assert set(kinds) <= {"lift-off", "touchdown"}
+    assert len(kinds) >= 6 and kinds == (CYCLE * len(kinds))[:len(kinds)]
     # the flight phases are the intervals between a lift-off and the next touchdown
-    times = [e.t for e in uni.events]
+    times = [e.t for e in uni.events if e.name == "delta"]
     assert len(uni.phases) == (len(times) + 1) // 2 >= 2
     for k, (start, end) in enumerate(uni.phases):
         assert start == times[2 * k] and end == (times[2 * k + 1] if 2 * k + 1 < len(times)
@@ -110,14 +124,15 @@ def test_unilateral_flies_and_lands_with_N_never_negative(road_runs):
     assert np.all(delta[flying] < 0) and np.all(N[flying] == 0)
     assert np.all(F_t[flying] == 0) and np.all(M_t[flying] == 0)
     assert np.all(delta[~flying] > 0)
-    # at each located event the tire deflection is zero to the event tolerance
-    # (|delta'| <= 100 in/s here)
+    # at each located event its function is zero to the event tolerance
+    # (|delta'| <= 100 in/s here, so |N'| <= 100 K_T lb/s)
+    d = uni.model.module("integrators")
+    rate = {"delta": 100.0, "load": 100.0 * params.K_T}
     for e in uni.events:
-        d = uni.model.module("integrators")
         g = np.empty(d.N_EVENTS)
         d.events(e.t, e.x, params.vector(UNILATERAL.full_model.PARAM_NAMES),
                  np.r_[1.0, params.vector(UNILATERAL.reduced_model.PARAM_NAMES)], g)
-        assert abs(g[-1]) < 100 * 2 * (EVENT_XTOL + EVENT_RTOL * e.t)
+        assert abs(g[d.EVENT_LABELS.index(e.name)]) < rate[e.name] * 2 * _event_tolerance(e.t)
 
 
 def test_unilateral_batch_finds_the_phases_of_single_runs(road_runs):
@@ -158,11 +173,14 @@ def test_with_the_papers_tire_it_follows_the_paper_model_until_N_min(papers_tire
     sol = solve_ivp(fun, (0.0, paper.domain_exit.t), steady_rolling(params, 0.01), method="Radau",
                     jac=jac, rtol=1e-11, atol=1e-13, events=light)
     t_light = sol.t_events[0][0]
-    assert t_light < uni.events[0].t
-    n = int((uni.t <= t_light).sum())
+    light = uni.events[0]
+    assert light.kind == "light load" and abs(light.t - t_light) < 1e-9
+    # until then the integrator is in the phase contact, on the paper's kernels:
+    # the paper model's steps, the same samples bitwise
+    n = int((uni.t < light.t).sum())
     assert n > 20 and np.array_equal(uni.t[:n], paper.t[:n])
+    assert np.array_equal(uni.x[:n], paper.x[:n])
     scale = np.abs(paper.x[:n]).max()
-    assert np.abs(uni.x[:n] - paper.x[:n]).max() <= 1e-9 * scale
     # and they part after it, before the paper's run stops: the light-load
     # law is not the paper's
     m = int(np.isin(paper.t, uni.t).sum())
@@ -176,9 +194,9 @@ def test_with_the_papers_tire_it_flies_and_lands_with_N_never_negative(papers_ti
     assert uni.domain_exit is None and uni.t[-1] == PAPERS_TIRE_T_END
     assert np.abs(uni.state("psi")).max() < 0.5
     kinds = [e.kind for e in uni.events]
-    assert kinds == ["lift-off", "touchdown"] * (len(kinds) // 2) + ["lift-off"] * (len(kinds) % 2)
+    assert kinds == (CYCLE * len(kinds))[:len(kinds)]
     assert len(uni.phases) >= 2 and "flight phase" in uni.message
-    times = [e.t for e in uni.events]
+    times = [e.t for e in uni.events if e.name == "delta"]
     for k, (start, end) in enumerate(uni.phases):
         assert start == times[2 * k] and end > start
     out = uni.all_outputs()

@@ -25,6 +25,7 @@ import sys
 import textwrap
 import tomllib
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 from scipy import integrate, optimize
@@ -72,7 +73,9 @@ def test_registry_lists_every_generated_variant():
         assert all(f"{k} = {v}" in model.describe() for k, v in model.options.items())
     assert dict(UNILATERAL.options) == {"contact": "unilateral", "lateral_force": "linear",
                                        "spin": "free"}
-    assert UNILATERAL.event_names == ("delta",) and PAPER.event_names == ()
+    assert UNILATERAL.event_names == ("delta", "load") and PAPER.event_names == ()
+    assert UNILATERAL.full_model.PHASE_NAMES == ("contact", "light", "airborne")
+    assert PAPER.full_model.PHASE_NAMES == ()
 
 
 def test_default_import_is_the_paper_variant():
@@ -247,7 +250,7 @@ def test_unilateral_in_contact_is_the_paper_model():
     checked = 0
     for t, x, params in _states((-1.0, 1.0), 300):
         pu, pp = params.vector(uni.PARAM_NAMES), params.vector(pap.PARAM_NAMES)
-        delta = _call(uni.event, t, x, pu, 1)[0]
+        delta = _call(uni.event, t, x, pu, 2)[0]
         assert delta == pytest.approx(_outputs(pap, t, x, pp)["delta"], rel=1e-13)
         if params.K_T * delta < params.N_min:
             continue
@@ -365,13 +368,76 @@ def test_unilateral_jacobian_matches_central_differences(lift):
     uni = UNILATERAL.full_model
     for t, x, params in _states(lift, 30):
         p = params.vector(uni.PARAM_NAMES)
-        delta = _call(uni.event, t, x, p, 1)[0]
+        delta = _call(uni.event, t, x, p, 2)[0]
         if abs(delta) < 1e-3 or abs(params.K_T * delta - params.N_min) < 1.0:
             continue                                   # too close to a switch
         J = _call(uni.jacobian, t, x, p, (8, 8))
         fd = _central_differences(uni, t, x, p)
         scale = np.abs(J).max(axis=1, keepdims=True)
         assert np.all(np.abs(J - fd) <= 1e-6 * scale + 1e-9)
+
+
+def _phase_by_load(params, delta):
+    """The phase of the unilateral contact at the tire deflection ``delta``
+    (in), from its definition: N = K_T delta > N_min in contact, 0 < N <=
+    N_min light load, delta <= 0 airborne."""
+    N = params.K_T * delta
+    return "contact" if N > params.N_min else "light" if delta > 0 else "airborne"
+
+
+def test_unilateral_phase_kernels_are_the_state_dispatched_ones_in_their_phase():
+    """Each phase's kernels (what the integrator calls) are, in that phase,
+    the ``rhs``, ``jacobian`` and ``forcing`` every other analysis calls,
+    which pick the phase from the state; and the event functions are delta
+    and K_T delta - N_min."""
+    uni = UNILATERAL.full_model
+    names = uni.PHASE_NAMES
+    assert uni.EVENT_KINDS == (("lift-off", "touchdown"), ("light load", "full load"))
+    seen = set()
+    for t, x, params in _states((-1.0, 6.0), 400):
+        p = params.vector(uni.PARAM_NAMES)
+        delta, load = _call(uni.event, t, x, p, 2)
+        assert delta == pytest.approx(_outputs(uni, t, x, p)["delta"], rel=1e-13)
+        assert load == pytest.approx(params.K_T * delta - params.N_min, rel=1e-12,
+                                     abs=1e-9 * params.N_min)
+        phase = _phase_by_load(params, delta)
+        seen.add(phase)
+        assert names[uni.phase(t, x, p)] == phase
+        for kernel, shape in (("rhs", 8), ("jacobian", (8, 8)), ("forcing", 8)):
+            ours = _call(getattr(uni, f"{kernel}_{phase}"), t, x, p, shape)
+            assert np.array_equal(ours, _call(getattr(uni, kernel), t, x, p, shape)), kernel
+            others = [_call(getattr(uni, f"{kernel}_{k}"), t, x, p, shape) for k in names
+                      if k != phase]
+            assert all(not np.array_equal(ours, other) for other in others), kernel
+    assert seen == set(names)
+
+
+def test_unilateral_phase_jacobians_match_central_differences_of_their_rhs():
+    """Each phase's analytic Jacobian is the derivative of its own rhs, in its
+    phase and beyond its boundaries (where the integrator's trial stages of
+    a step across a phase event evaluate it): the phase kernels are smooth,
+    with no switch.  The contact law is checked down to 2500 lb, where
+    Eq. 22 still has C1 > 0 (it vanishes at 2187 lb at 2000 in/s).  States
+    are drawn until every phase has been checked in and beyond its range."""
+    uni = UNILATERAL.full_model
+    checked = dict.fromkeys(uni.PHASE_NAMES, 0)
+    across = dict.fromkeys(uni.PHASE_NAMES, 0)
+    for t, x, params in _states((-1.0, 6.0), 600):
+        if min(checked.values()) > 30 and min(across.values()) > 10:
+            break
+        p = params.vector(uni.PARAM_NAMES)
+        delta = _call(uni.event, t, x, p, 2)[0]
+        for phase in uni.PHASE_NAMES:
+            if phase == "contact" and params.K_T * delta < 2500.0:
+                continue
+            module = SimpleNamespace(rhs=getattr(uni, f"rhs_{phase}"))
+            J = _call(getattr(uni, f"jacobian_{phase}"), t, x, p, (8, 8))
+            fd = _central_differences(module, t, x, p)
+            scale = np.abs(J).max(axis=1, keepdims=True)
+            assert np.all(np.abs(J - fd) <= 1e-6 * scale + 1e-9), phase
+            checked[phase] += 1
+            across[phase] += _phase_by_load(params, delta) != phase
+    assert min(checked.values()) > 30 and min(across.values()) > 10
 
 
 # -- rolling wheel ------------------------------------------------------------------
@@ -616,7 +682,7 @@ def test_unilateral_with_the_papers_tire_runs_through_lift_off_and_touchdown():
     uni = UNILATERAL.full_model
     p = params.vector(uni.PARAM_NAMES)
     rhs, jac, outputs = kernels(uni)
-    delta = lambda t, x: _call(uni.event, t, x, p, 1)[0]  # noqa: E731
+    delta = lambda t, x: _call(uni.event, t, x, p, 2)[0]  # noqa: E731
     ground = integrate.solve_ivp(rhs, (0, 0.1), x0, method="Radau", jac=jac, rtol=1e-11,
                                  atol=1e-12, dense_output=True, events=event(delta, -1))
     assert paper.status == ground.status == 1                   # both stopped at their event

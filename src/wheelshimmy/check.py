@@ -82,6 +82,7 @@ cycles grow until the load cycle leaves the validity domain (`hopf`).
 """
 from __future__ import annotations
 
+import re
 import argparse
 import json
 import math
@@ -391,14 +392,16 @@ def smallest_damper(params: Parameters, speeds: np.ndarray, T: float,
     return result(rounded if excess(rounded) <= 0 else high)
 
 
-_ENDS = (("V0 left", "speed range"), ("amplitude >", "amplitude limit"),
+_ENDS = ((re.compile(r"V0( = \S+)? left"), "speed range"), ("amplitude >", "amplitude limit"),
          ("left the validity domain", "validity domain"), ("max_points", "point limit"),
          ("trivial multiplier", "monodromy too inaccurate"))
 
 
 def _end(stop_reason: str) -> str:
     """The kind of a branch's stop (`BranchSummary.end`) from its reason."""
-    return next((kind for start, kind in _ENDS if stop_reason.startswith(start)),
+    return next((kind for start, kind in _ENDS
+                 if (start.match(stop_reason) if isinstance(start, re.Pattern)
+                     else stop_reason.startswith(start))),
                 "continuation failed")
 
 

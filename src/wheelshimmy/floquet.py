@@ -80,6 +80,24 @@ eigenvalue itself oscillates by tens of percent over the period.
   constant ``A``, propagates the stiff tire mode by its exact exponential
   (stable for every ``h``) and keeps Liouville's formula testable; ~55 % of
   its steps in the shimmy maps need only the degree-7 Pade approximant.
+* Exponential Runge-Kutta with only the tire lag's entry B_11 treated
+  exactly (`wheelshimmy.numerics.exprk`), measured on the 2 omega_s map
+  against RK4 at 16000 steps: the Cox-Matthews ETDRK4 (stiff order 2)
+  with L = B_11 e_1 e_1^T is far off everywhere (1e-3 1/s at 60 steps,
+  3000 in/s: splitting B_11 off leaves psi_t coupled to Delta with a gain
+  ~ B_10 B_01, eigenvalues near 476i at 50 in/s), with the whole psi_t
+  column as L (rank one) or after the decoupling below it loses two
+  orders at low speed (error ~ n^-2, 1.3e-5 / 6.9e-6 1/s at 200 steps,
+  50 in/s, T = 4 in, with step-doubling estimates 5 times too small).  The
+  5-stage method of Hochbruck & Ostermann (stiff order 4) on the decoupled
+  system ``y = T x``, ``T = I + e_1 l^T``, ``l_j = B_1j / B_11``
+  (``_decoupled_matrix``: psi_t measured from its quasi-static value, which
+  removes the 1/C1 gains from the psi_t row) converges at 4th order at
+  every speed, with |E_h - E_2h| / 15 within 10 % of E_h's error: at 50
+  in/s 4.4e-7 1/s with 80 steps, where RK4 needs 445 for stability.  It
+  costs 1.9 nested RK4 steps per step, and above ~500 in/s needs more steps
+  than RK4 (2.5e-6 against 2.2e-7 1/s at 80 steps, 3000 in/s), so it is
+  the switched kernel's choice only where RK4 is stability-bound.
 
 The switched kernel (``floquet_points(..., kernel="switched")``)
 ----------------------------------------------------------------
@@ -98,37 +116,49 @@ Per point, for Eq. 24 only:
   15``; otherwise n grows by the 4th-order law and the point is rerun.
   n starts at max(16, 24 omega_s P, 2 P rho / 2.6): the coarse step must be
   stable too, which doubles the steps in stiff columns.
-* Magnus where RK4 is stability-bound (2 P rho / 2.6 above the accuracy
+* Hochbruck-Ostermann exponential RK on the decoupled system (above)
+  where RK4 is stability-bound and 1.9 times its steps, from 1.25 times
+  RK4's accuracy count, cost less than RK4's stable count (and B_11
+  carries at least half of rho over the cycle): nested the same way (n
+  fine, n/2 coarse steps on the same nodes, the Richardson value returned,
+  accepted when |E_h - E_2h| / 15 <= e_tol), no stability floor.
+* Magnus, tried first, where RK4 is stability-bound (2 P rho / 2.6 above the accuracy
   count) and the tire mode's rate is weakly modulated (P times half its
   range over the cycle <= 50; Magnus's error comes from that modulation):
   Gauss-Magnus from 32 steps, doubled until ``|E_h - E_2h| / 15 <=
   e_tol`` (the Richardson value returned: on the 200 x 200 imbalance map
-  the estimate tracks E_h's error to 1e-9 1/s), within half the RK4
-  estimate's cost (else RK4); no h rho <= 8
+  the estimate tracks E_h's error to 1e-9 1/s), within half the cost of
+  the cheaper of RK4 and the exponential RK (else that one); no h rho <= 8
   floor, so steps of h |lambda_f| ~ 700 occur (the unbalanced wheel at 50
   in/s: 64 steps against 12029 for RK4); the Liouville check is applied
   where h rho <= 8 (elsewhere the step propagators are numerically singular
   and step doubling is the check).
 
-Measured (bench/bench_floquet_strong.py, 2 shared cores, load average
-3-4, best of 3 side by side; 100 x 100 / 200 x 200): on the imbalance map
-2.9 / 2.5 times faster than RK4 with the global rule (which misses 1e-6 by
-2.8e-6 / 5.3e-6 1/s there: the rule is a-priori), 9.9 / 8.4 times faster
-than RK4 with step doubling (off by up to 1.1e-5 / 2.7e-5 1/s: two
-successive runs can agree before they are accurate) and 4.1 / 4.3 times
-faster than the Magnus kernel; on the 2 omega_s map only 1.4 / 1.4 times
-faster than the RK4 rule (there RK4 is as good as its a-priori rule says,
-and the nested check costs 45 % per step and doubles the steps of the
-columns below 200 in/s: 931 against 484 at 50 in/s), 4.1 / 4.5 times
-faster than RK4 doubling and 5.4 / 6.4 times faster than the Magnus kernel.
-Ours stays within 9.0e-7 (2 omega_s) and 1.5e-7 1/s (imbalance) of the
-reference (Magnus at 8 times its steps) at every point.  What bounds it now: a fine step with its share of the
-coarse one costs 135 ns against 168 ns for the baseline's RK4 step (one
-thread, process time, loaded machine), and at h rho near RK4's stability
-limit neither fewer steps nor a coarse check on the same nodes is
-possible, so 2x over the RK4 rule on the 2 omega_s map would need a method
-of higher order or a check that costs no second run.  The figures keep the
-Magnus kernel.
+Which check applies where: every point has the step-doubling estimate of
+its method (nested for RK4 and the exponential RK, two runs for Magnus);
+Magnus points with h rho <= 8 also pass the Liouville check; RK4 and the
+exponential RK do not preserve det W, so their points have no Liouville
+check (NaN), only the estimate.
+
+The cost of the nested check: the coarse run shares the fine run's [B]
+nodes and is independent of it, so it overlaps with the fine run's
+dependency chain; measured (one thread, process time) a nested RK4 fine
+step costs 1.1-1.3 fine-only steps, not 1.5.
+
+Measured by region (one process, 2 threads, load average 7-8, best of 3,
+2 omega_s map 100 x 100, wall time, noise +-25 %): below 200 in/s the
+exponential RK takes 76-96 steps where RK4 (nested) took 2 P rho / 2.6
+(up to 2882) and the RK4 rule P max|B22| / 2.5 (up to 1499): 2.1-2.3
+times faster than the rule there (0.77 before); 200-500 in/s, where RK4
+and the exponential RK are close in cost, 0.8-1.0 times the rule; above
+500 in/s (RK4, 76 steps for most points against the rule's 139) 1.6-2.5
+times.  Whole maps (bench/bench_floquet_strong.py, same run, load 8 -> 3,
+100 x 100 / 200 x 200): 2 omega_s 1.86 / 2.06 times faster than the RK4
+rule (missed 2x on 100 x 100; the band 200-500 in/s is where), 6.0 / 7.2
+than RK4 doubling, 7.8 / 6.3 than the Magnus kernel; imbalance 2.55 / 2.84
+than the RK4 rule, 10.7 / 10.4 than RK4 doubling, 5.1 / 4.7 than Magnus.  Ours stays within 1e-6 1/s of the
+reference (Magnus at 8 times its steps) at every point of both maps.
+The figures keep the Magnus kernel.
 """
 from __future__ import annotations
 
@@ -144,6 +174,7 @@ from .numerics.magnus import (BALANCE_SAMPLES, GAUSS_C1, GAUSS_C2, MAX_H_RHO, Fl
                               batch_max_exponent, converged_monodromy, default_steps, exponents,
                               magnus_step_flops, magnus_step_n, monodromy,
                               periodic_trace_integral, rule_radius)
+from .numerics.exprk import hochbruck_ostermann_step
 from .numerics.quartic import characteristic_polynomial, quartic_radius, two_real_and_pair
 from .params import ParameterError, Parameters
 from .validity import LoadRangeError, check_shimmy_cycle, warn_mu1_sign_change
@@ -236,6 +267,9 @@ _MAGNUS_TRIAL_BUDGET = 0.5       # a Magnus trial may cost half the RK4 estimate
 _MAGNUS_FIRST = 32              # first Magnus trial count (then 64, 128, ...)
 _MAGNUS_MODULATION = 50.0       # Magnus trial only if P (rho_max - rho_min) / 2 <= 50
 _MAGNUS_STEP_COST = 2.5          # a Magnus step / a nested RK4 fine step (measured)
+_EXPRK_STEP_COST = 1.9           # an exponential RK fine step / a nested RK4 fine step (measured)
+_EXPRK_START = 1.25              # its first count: 1.25 times RK4's accuracy count
+_EXPRK_DIAGONAL = 0.5            # exponential RK only if -B_11 >= 0.5 rho over the cycle
 _STRUCTURE_RTOL = 1e-12
 _LN2 = math.log(2.0)
 
@@ -246,6 +280,11 @@ SWITCHED_NOT_CONVERGED = 1
 SWITCHED_STRUCTURE = 2
 SWITCHED_NOT_FINITE = 3
 SWITCHED_LIOUVILLE = 4
+# method codes of ``batch_switched``
+SWITCHED_RK4 = 0
+SWITCHED_MAGNUS = 1
+SWITCHED_EXPRK = 2
+_METHOD_NAMES = np.array(["rk4", "magnus", "exprk"])
 
 
 @numba.njit(inline="always")
@@ -385,6 +424,81 @@ def _rk4_nested(omega, m, d, n_fine):
     return (math.log(quartic_radius(w)) / period, math.log(quartic_radius(wc)) / period)
 
 
+@numba.njit(inline="always")
+def _decoupled_matrix(u, sine, omega, m0, m1, m2, d0, d1, out):
+    """[B~] = T [B] T^-1 + T' T^-1 at u = cos(omega t), sine = sin(omega t):
+    Eq. 24 in the coordinates y = T x, T = I + e_1 l^T, l_j = B_1j / B_11
+    (j != 1, l_1 = 0; C1 cancels, so l is a ratio of quadratics in u).
+
+    T is periodic with det T = 1, so the monodromies of [B] and [B~] are
+    similar (same multipliers).  y_1 = psi_t + l . x is the tire lag's
+    distance from its quasi-static value: the stiff row of [B] couples psi_t
+    to Delta, psi, psi' with gains ~ 1/C1 (as large as B_11 itself), the
+    row of [B~] only with gains ~ [B] / B_11 times the slow entries, so
+    B~_11 ~ B_11 is the only stiff entry (``numerics.exprk`` needs that).
+    Row 2 stays (0, 0, 0, 1); B~_00 = -B_01 l_0 is not zero."""
+    _load_matrix(u, m0, m1, m2, d0, d1, out)
+    q1 = m0[1, 1] + u * (m1[1, 1] + u * m2[1, 1])
+    dq1 = m1[1, 1] + 2.0 * u * m2[1, 1]
+    rate = -omega * sine / (q1 * q1)          # du/dt / q1^2
+    l0 = (m0[1, 0] + u * (m1[1, 0] + u * m2[1, 0])) / q1
+    l2 = (m0[1, 2] + u * (m1[1, 2] + u * m2[1, 2])) / q1
+    l3 = (m0[1, 3] + u * (m1[1, 3] + u * m2[1, 3])) / q1
+    dl0 = rate * ((m1[1, 0] + 2.0 * u * m2[1, 0]) * q1 - l0 * q1 * dq1)
+    dl2 = rate * ((m1[1, 2] + 2.0 * u * m2[1, 2]) * q1 - l2 * q1 * dq1)
+    dl3 = rate * ((m1[1, 3] + 2.0 * u * m2[1, 3]) * q1 - l3 * q1 * dq1)
+    for k in range(4):
+        c = out[k, 1]
+        out[k, 0] -= c * l0
+        out[k, 2] -= c * l2
+        out[k, 3] -= c * l3
+    for j in range(4):
+        out[1, j] += l0 * out[0, j] + l2 * out[2, j] + l3 * out[3, j]
+    out[1, 0] += dl0
+    out[1, 2] += dl2
+    out[1, 3] += dl3
+
+
+@numba.njit(inline="always")
+def _decoupled_product(b, w, out):
+    """``out = b @ w`` for [B~] (``_decoupled_matrix``): row 2 is (0, 0, 0, 1)."""
+    for j in range(4):
+        out[0, j] = b[0, 0] * w[0, j] + b[0, 1] * w[1, j] + b[0, 2] * w[2, j] + b[0, 3] * w[3, j]
+        out[1, j] = b[1, 0] * w[0, j] + b[1, 1] * w[1, j] + b[1, 2] * w[2, j] + b[1, 3] * w[3, j]
+        out[2, j] = w[3, j]
+        out[3, j] = b[3, 0] * w[0, j] + b[3, 1] * w[1, j] + b[3, 2] * w[2, j] + b[3, 3] * w[3, j]
+
+
+@numba.njit(cache=True)
+def _exprk_nested(omega, m, d, n_fine):
+    """E_max with ``n_fine`` (even) Hochbruck-Ostermann steps on [B~]
+    (``_decoupled_matrix``, stiff entry 1) and with n_fine / 2 on the same
+    nodes: (E_h, E_2h)."""
+    m0, m1, m2 = m[0].copy(), m[1].copy(), m[2].copy()
+    d0, d1 = d[0], d[1]
+    period = 2.0 * math.pi / omega
+    h = period / n_fine
+    w = np.eye(4)
+    wc = np.eye(4)
+    b = np.empty((5, 4, 4))
+    g = np.empty((5, 4, 4))
+    y = np.empty((4, 4))
+    _decoupled_matrix(1.0, 0.0, omega, m0, m1, m2, d0, d1, b[0])
+    quarter = 0.5 * h * omega
+    for k in range(n_fine // 2):
+        phase = 4 * k * quarter
+        for q in range(1, 5):
+            _decoupled_matrix(math.cos(phase + q * quarter), math.sin(phase + q * quarter), omega,
+                              m0, m1, m2, d0, d1, b[q])
+        hochbruck_ostermann_step(w, b[0], b[1], b[2], h, 1, _decoupled_product, g, y)
+        hochbruck_ostermann_step(w, b[2], b[3], b[4], h, 1, _decoupled_product, g, y)
+        hochbruck_ostermann_step(wc, b[0], b[2], b[4], 2.0 * h, 1, _decoupled_product, g, y)
+        for i in range(4):
+            for j in range(4):
+                b[0, i, j] = b[4, i, j]
+    return (math.log(quartic_radius(w)) / period, math.log(quartic_radius(wc)) / period)
+
+
 @numba.njit(cache=True, error_model="numpy")
 def _magnus_load(omega, m, d, ratio, n_steps):
     """Gauss-Magnus monodromy (balanced) with [B] from ``fit_load_polynomial``:
@@ -420,15 +534,16 @@ def switched_point(shimmy_matrix, load_polynomial, row, e_tol, max_steps):
     m = np.empty((3, 4, 4))
     d = np.empty(2)
     if not load_polynomial(row, m, d) <= _STRUCTURE_RTOL:
-        return np.nan, np.nan, 0, 0, np.nan, SWITCHED_STRUCTURE
+        return np.nan, np.nan, 0, SWITCHED_RK4, np.nan, SWITCHED_STRUCTURE
     # [B] depends on t through u = cos(omega t) only: the 8 equispaced times
     # of ``default_steps`` are the 5 loads u = cos(k pi / 4)
     b = np.empty((4, 4))
-    rho, rho_low = 0.0, np.inf
+    rho, rho_low, diagonal = 0.0, np.inf, np.inf
     for k in range(5):
         _load_matrix(math.cos(k * math.pi / 4.0), m[0], m[1], m[2], d[0], d[1], b)
         radius = rule_radius(b)
         rho, rho_low = max(rho, radius), min(rho_low, radius)
+        diagonal = min(diagonal, -b[1, 1] / radius)
     _load_matrix(0.0, m[0], m[1], m[2], d[0], d[1], b)     # the mean load
     c3, c2, c1, c0 = characteristic_polynomial(b)
     ok, _, _, _, omega_s = two_real_and_pair(c3, c2, c1, c0)
@@ -437,8 +552,13 @@ def switched_point(shimmy_matrix, load_polynomial, row, e_tol, max_steps):
     n_stable = 2 * int(math.ceil(period * rho / _RK4_STABLE_H_RHO))
     n_accurate = int(math.ceil(_RK4_STEPS_PER_RADIAN * period * omega_s))
     n_rk = max(16, n_stable, n_accurate + n_accurate % 2)
+    # the exponential RK method where RK4 is held by the tire mode's stability
+    # and that mode is the psi_t entry (B_11 < 0, at least half of rho)
+    n_exp = max(16, 2 * int(math.ceil(0.5 * _EXPRK_START * n_accurate)))
+    exponential = diagonal >= _EXPRK_DIAGONAL and _EXPRK_STEP_COST * n_exp < n_rk
+    cost = _EXPRK_STEP_COST * n_exp if exponential else n_rk
     # Magnus trial where RK4 is held by the tire mode's stability, within a budget.
-    budget = _MAGNUS_TRIAL_BUDGET * n_rk / _MAGNUS_STEP_COST
+    budget = _MAGNUS_TRIAL_BUDGET * cost / _MAGNUS_STEP_COST
     weak = 0.5 * (rho - rho_low) * period <= _MAGNUS_MODULATION
     if n_stable > n_accurate and weak and budget >= 3 * _MAGNUS_FIRST:
         samples = np.empty((BALANCE_SAMPLES, 4, 4))
@@ -459,20 +579,25 @@ def switched_point(shimmy_matrix, load_polynomial, row, e_tol, max_steps):
                 if period / n * rho <= MAX_H_RHO:
                     trace = periodic_trace_integral(shimmy_matrix, (row,), period, 4)
                     liouville = abs(log_det - trace) / max(abs(trace), 1.0)
-                return fine + (fine - coarse) / 15.0, change / 15.0, n, 1, liouville, SWITCHED_OK
+                return (fine + (fine - coarse) / 15.0, change / 15.0, n, SWITCHED_MAGNUS, liouville,
+                        SWITCHED_OK)
             coarse = fine
-    n = n_rk
+    n = n_exp if exponential else n_rk
+    method = SWITCHED_EXPRK if exponential else SWITCHED_RK4
     while n <= max_steps:
-        fine, coarse = _rk4_nested(omega, m, d, n)
+        if exponential:
+            fine, coarse = _exprk_nested(omega, m, d, n)
+        else:
+            fine, coarse = _rk4_nested(omega, m, d, n)
         if not (math.isfinite(fine) and math.isfinite(coarse)):
-            return np.nan, np.nan, n, 0, np.nan, SWITCHED_NOT_FINITE
+            return np.nan, np.nan, n, method, np.nan, SWITCHED_NOT_FINITE
         estimate = abs(fine - coarse) / 15.0
         if estimate <= e_tol:
-            return fine + (fine - coarse) / 15.0, estimate, n, 0, np.nan, SWITCHED_OK
+            return fine + (fine - coarse) / 15.0, estimate, n, method, np.nan, SWITCHED_OK
         # 4th order: the estimate scales like n^-4
         grow = (estimate / (_RK4_TARGET * e_tol)) ** 0.25
         n = 2 * int(math.ceil(0.5 * n * min(max(grow, 1.1), 4.0)))
-    return np.nan, np.nan, n, 0, np.nan, SWITCHED_NOT_CONVERGED
+    return np.nan, np.nan, n, method, np.nan, SWITCHED_NOT_CONVERGED
 
 
 def _shimmy_row(p, V0, T, N0, delta_N, omega):
@@ -605,8 +730,8 @@ def floquet_points(params: Parameters, V0, T, delta_N, omega, case: str = "A", *
         ``floquet_kernels.batch_max_exponent``) with the generated matrix inside the
         compiled A, N(t) computed there from the point's row, and the
         Liouville check.  ``"switched"``: the switched kernel (module
-        docstring), 4-6 times faster than ``"magnus"`` on the bench's
-        maps, E_max checked a posteriori at every point (``e_tol`` is then that check's bound;
+        docstring), several times faster than ``"magnus"`` on the bench's
+        maps (bench/results.json), E_max checked a posteriori at every point (``e_tol`` is then that check's bound;
         ``n_steps`` is not accepted); use ``switched_points`` for its
         per-point estimates and methods.
 
@@ -648,7 +773,7 @@ def floquet_points(params: Parameters, V0, T, delta_N, omega, case: str = "A", *
 
 
 _SWITCHED_FAILURES = {
-    SWITCHED_NOT_CONVERGED: "E_max did not converge within max_steps RK4 steps",
+    SWITCHED_NOT_CONVERGED: "E_max did not converge within max_steps steps",
     SWITCHED_STRUCTURE: ("[B] is not quadratic in N with row 2 over C1(N), or lacks the zero "
                          "pattern of Eq. 24 (psi' row, B[0, 0] = 0): use kernel='magnus'"),
     SWITCHED_NOT_FINITE: "the monodromy is not finite",
@@ -663,19 +788,20 @@ def switched_points(params: Parameters, V0, T, delta_N, omega, case: str = "A", 
 
     Arguments as ``floquet_points`` (``model``: the variant, None the
     paper's; its ``floquet_kernels.batch_switched``).  Every point is checked a posteriori:
-    ``estimate`` <= ``e_tol`` (1/s) -- for RK4 points |E_h - E_2h| / 15 of
-    the nested coarse run (the returned value is the Richardson value
-    E_h + (E_h - E_2h) / 15, more accurate than the estimate says), for
+    ``estimate`` <= ``e_tol`` (1/s) -- for RK4 and exponential-RK points
+    |E_h - E_2h| / 15 of the nested coarse run (the returned value is the
+    Richardson value E_h + (E_h - E_2h) / 15, more accurate than the
+    estimate says), for
     Magnus points |E_h - E_2h| / 15 of two step-doubled runs (the returned
     value is again the Richardson value).  Magnus points short enough for it (h rho <= 8) also
-    pass the Liouville check (``liouville_tol``); RK4 does not preserve
-    det W, so RK4 points have no Liouville check (NaN).
+    pass the Liouville check (``liouville_tol``); RK4 and the exponential
+    RK do not preserve det W, so their points have no Liouville check (NaN).
 
     Returns a dict of arrays of the broadcast shape: ``e_max`` (1/s),
     ``estimate`` (1/s), ``n_steps`` (fine steps per period), ``method``
-    ("rk4" or "magnus"), ``liouville_error``.  Raises ``LoadRangeError``
+    ("rk4", "exprk" or "magnus"), ``liouville_error``.  Raises ``LoadRangeError``
     first as ``floquet_points``, and ``RuntimeError`` naming the first point
-    whose check could not be met (``max_steps`` fine RK4 steps).
+    whose check could not be met (``max_steps`` fine steps).
     """
     model = models.resolve(model, params)
     rows, shape = _point_rows(params, V0, T, delta_N, omega, case, model)
@@ -692,7 +818,7 @@ def switched_points(params: Parameters, V0, T, delta_N, omega, case: str = "A", 
             f"{_SWITCHED_FAILURES[int(status[i])]}")
     return {"e_max": e_max.reshape(shape), "estimate": estimate.reshape(shape),
             "n_steps": steps.reshape(shape),
-            "method": np.where(method == 1, "magnus", "rk4").reshape(shape),
+            "method": _METHOD_NAMES[method].reshape(shape),
             "liouville_error": liouville.reshape(shape)}
 
 

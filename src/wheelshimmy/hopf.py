@@ -537,7 +537,8 @@ def cycle_branch(point: ShimmyHopf, distance: float = 0.01, max_points: int = 10
     if not isinstance(flow, cycles.ScipyFlow):
         kw.setdefault("chord", True)
     branch = continuation.cycles_from_hopf(rs.system, flow, h, rho, measure=psi_amplitude,
-                                           max_points=max_points, name=point.name, **kw)
+                                           max_points=max_points, name=point.name,
+                                           unit=rs.scale[h.k], **kw)
     keep, reason = _inside_domain(rs, flow, branch)
     if keep == 0:
         raise validity.LoadRangeError(reason, "N")

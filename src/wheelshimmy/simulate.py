@@ -75,24 +75,34 @@ cached).
 Phases: contact = unilateral
 ----------------------------
 For the variant whose tire can leave the ground N = 0 is part of the
-domain.  The tire deflection delta (its ``full_model.event``) is watched
-as an event: a downward zero is a lift-off, an upward one a touchdown; the
-run stops the integrator there, restarts from the located state (the
-right-hand side changes law: airborne N = F_t = M_t = 0) and then watches
-delta in the other direction, so a run is a loop over its phases inside one
-compiled call.  The tire constants of Eq. 22 are checked only in contact,
-at the load N_c = max(N, N_min) at which the variant takes them (its light-
-load law, ``derivation.model.light_load_tire_loads``: below N_min the tire
-at N_min with its loads faded out as N / N_min; airborne the tire's
-relaxation uses Eq. 22 at N_min), N is never an exit, and a sign change of
+domain, and the integrator owns the phase, as is usual for hybrid systems.
+The variant has three phases (``full_model.PHASE_NAMES``): contact (N =
+K_T delta > N_min, the paper's law), light (0 < N <= N_min, the light-load
+law of ``derivation.model.light_load_tire_loads``: the tire at N_min with
+its loads faded out as N / N_min) and airborne (delta <= 0: N = F_t = M_t =
+0, the tire states relax with Eq. 22 at N_min), each a sign pattern of the
+phase events delta (in) and load = K_T delta - N_min (lb), and each with its
+own smooth, branch-free generated kernels (``rhs_<phase>``,
+``jacobian_<phase>``).  The compiled ``radau5`` integrates with the kernels
+of the phase it is in (also at the trial stages of the step that crosses a
+boundary), stops at each phase event located on the step's polynomial,
+restarts from there in the next phase (the crossed event's sign taken from
+the direction it crossed in) and watches each event towards its other
+sign, so a run is a loop over its phases inside one compiled call.  The
+result's ``events`` name the crossings: ``lift-off`` / ``touchdown``
+(delta falls / rises through 0) and ``light load`` / ``full load`` (N falls
+/ rises through N_min); ``phases`` are the flights, lift-off to touchdown.
+The generated ``rhs`` and ``jacobian``, which every other analysis calls,
+pick the phase from the state.  The tire constants of Eq. 22 are checked
+in every phase, at the load N_c at which the phase takes them (contact: the
+actual load; light and airborne: N_min, where `Parameters` checks them at
+V0, ``validity.check_light_load``, and the integrator at the speed of the
+moment V0 + a t), N is never an exit, and a sign change of
 mu1 in contact is recorded, named in the message and warned about
 (``validity.Mu1SignChange``), not an exit: Eq. 24 stays regular there, the
 aligning torque only turns the wheel away from the slip for a while (as
 issue 11 allows it inside a load cycle).  C, C1, K1 and C_L stay terminal
-in contact: the right-hand side divides by C1 and C_L.  `Parameters`
-refuses a unilateral set whose Eq. 22 has a constant <= 0 at N_min
-(``validity.check_light_load``), so with N_c >= N_min none of them
-changes sign on the way down to lift-off.
+in contact: the right-hand side divides by C1 and C_L.
 
 Measured on the issue's road case (delta_p = 5 in, lam = 200 in, V0 =
 2000 in/s, the paper's tire, N_min = 2800 lb, psi(0) = 0.01 rad, this
@@ -109,13 +119,11 @@ per road period 0.1 s), |psi| = 0.093 rad at 0.2 s, and passes max_psi =
 0.5 rad at t = 0.349 s.  With load-independent tire constants and N_min =
 1e-6 lb the run is the paper model's down to N = 0.  The result's
 ``events`` and ``phases`` list the located instants and the flight phases.
-The step that contains a lift-off is integrated with the law switching at
-its trial stages beyond delta = 0 (the generated right-hand side picks its
-phase from the state), so the lift-off instant agrees with the paper
-model's N = 0 to about 1e-12 s (measured 8e-13 s on the issue's road case
-with a load-free tire), a few times the event tolerance.  The right-hand
-side is continuous across delta = 0 and N = N_min (the light-load law
-tends to the airborne one as N -> 0); its Jacobian jumps there.
+Until its first phase event the run is in the phase contact, on kernels
+that are the paper's (the same expressions and generated arithmetic), so
+it takes the paper model's steps and its samples are the paper model's,
+bitwise; the lift-off instant agrees with the paper model's N = 0 to
+3.2e-15 s (measured; the event tolerance is 1.0e-13 s there).
 
 What the friction-limited tire does (measured)
 ----------------------------------------------
@@ -679,28 +687,34 @@ def _located_events(model, params, x0, located):
     """The `LocatedEvent` s, the flight phases that ended, and the start of
     the one still going on (or None), from the compiled integrator's records
     (index into the model's ``integrators.EVENT_LABELS``, t, x) of a run
-    from ``x0`` at t = 0; phase events alternate (lift-off, touchdown, ...)."""
+    from ``x0`` at t = 0.  A phase event is named by the generated
+    ``full_model.EVENT_KINDS`` (its downward and upward zero); each event's
+    crossings alternate, starting from its sign at ``x0``.  A flight is the
+    interval from a lift-off to the next touchdown."""
     integrators = model.module("integrators")
     labels = integrators.EVENT_LABELS
-    in_flight = {}
+    kinds = dict(zip(model.event_names, model.full_model.EVENT_KINDS))
+    positive = {}
     if model.event_names:
         g = _event_values(model, params, 0.0, x0)
-        in_flight = {name: not g[_N_DOMAIN + j] > 0.0 for j, name in enumerate(model.event_names)}
-    events, phases, start = [], [], (0.0 if any(in_flight.values()) else None)
+        positive = {name: bool(g[_N_DOMAIN + j] > 0.0) for j, name in enumerate(model.event_names)}
+    flight = next((name for name, pair in kinds.items() if pair[0] == "lift-off"), None)
+    events, phases = [], []
+    start = 0.0 if flight is not None and not positive[flight] else None
     for which, t, x in located:
         name = labels[which]
         if which >= _N_DOMAIN:
-            landing = in_flight[name]
-            kind = "touchdown" if landing else "lift-off"
-            in_flight[name] = not landing
-            if landing:
-                phases.append((start, t))
-            else:
+            kind = kinds[name][0 if positive[name] else 1]
+            positive[name] = not positive[name]
+            if kind == "lift-off":
                 start = t
+            elif kind == "touchdown":
+                phases.append((start, t))
+                start = None
         else:
             kind = "mu1 sign change" if not integrators.TERMINAL[which] else "domain exit"
         events.append(LocatedEvent(name, kind, t, x))
-    return events, phases, (start if any(in_flight.values()) else None)
+    return events, phases, start
 
 
 def _result(model, params, t_eval, x_out, filled, status, t_stop, x_stop, t_end, max_psi,
@@ -788,7 +802,9 @@ def _message(status, t_stop, x_stop, t_end, max_psi, max_steps, reason, steps,
         return f"reached t_end = {t_end:.6g} s" + (f" in {steps} steps" if steps else "")
     if status == DIVERGED_PSI:
         return (f"diverged at t = {t_stop:.6g} s: |psi| = {abs(x_stop[_PSI]):.4g} rad exceeds "
-                f"max_psi = {max_psi:.4g} rad (shimmy grows); trajectory kept up to that time")
+                f"max_psi = {max_psi:.4g} rad (the shimmy grows that far; a larger max_psi "
+                f"follows it on, e.g. to a bounded cycle of the friction-limited tire); "
+                f"trajectory kept up to that time")
     if status == DIVERGED_NONFINITE:
         return (f"diverged at t = {t_stop:.6g} s: the next state is not finite (NaN or inf); "
                 f"trajectory kept up to the last finite state at t = {t_stop:.6g} s")

@@ -137,7 +137,7 @@ def continue_cycles(system: System, flow: Flow, start: PeriodicOrbit, k: int, *,
                     max_amplitude=np.inf, min_amplitude=0.0, max_period=np.inf,
                     max_points=100, measure=half_peak_to_peak, detect=True, tol=1e-10,
                     trivial_tol=1e-8, values=(), name="p", period=None,
-                    chord=False) -> CycleBranch:
+                    chord=False, unit=1.0) -> CycleBranch:
     """Continue the periodic orbit ``start`` in ``p[k]``.
 
     With ``period`` (a callable ``p -> T``) the orbit is a forced response of
@@ -164,7 +164,10 @@ def continue_cycles(system: System, flow: Flow, start: PeriodicOrbit, k: int, *,
     "value", e.g. to compare with simulations there).  ``chord``: the chord
     corrector (`arclength.correct`): one monodromy per point instead of one
     per Newton iteration.  Special points found
-    in one step are inserted in the order of the arclength.
+    in one step are inserted in the order of the arclength.  ``unit``: the
+    stop reason gives the parameter as ``p[k] * unit`` (a caller that
+    continues in a scaled parameter passes its scale, so the message is in
+    the parameter's own units; the returned arrays stay in ``p[k]``).
     """
     n = len(start.x0)
     p = start.p.copy()
@@ -208,7 +211,7 @@ def continue_cycles(system: System, flow: Flow, start: PeriodicOrbit, k: int, *,
                     not forced and _near_fold(orb)
                     and _flow_residual(system, orb, memo.get(st.u.tobytes())) <= trivial_tol):
                 reason = (f"trivial multiplier off by {orb.trivial_error:.2g} > {trivial_tol:g} "
-                          f"at {name} = {st.u[-1]:.10g}: monodromy too inaccurate")
+                          f"at {name} = {st.u[-1] * unit:.10g}: monodromy too inaccurate")
                 break
             located = []
             for kind, test, confirm in tests:
@@ -226,7 +229,8 @@ def continue_cycles(system: System, flow: Flow, start: PeriodicOrbit, k: int, *,
             prev, prev_orbit = st, orb
             pk = st.u[-1]
             if not p_range[0] <= pk <= p_range[1]:
-                reason = f"{name} left {p_range}"
+                reason = (f"{name} = {pk * unit:.10g} left "
+                          f"[{p_range[0] * unit:.10g}, {p_range[1] * unit:.10g}]")
                 break
             if orb.amplitude > max_amplitude:
                 reason = f"amplitude > {max_amplitude:g}"
