@@ -542,7 +542,23 @@ def full_model(spec: variants.ModelSpec = variants.PAPER, phase: str | None = No
     outputs = {"N": loads[N], "F_t": loads[F_t], "M_t": loads[M_t],
                "gamma": eq.gamma, "delta": eq.delta, "road": eq.road, **extra_outputs}
     return FullModel(explicit=explicit, mass_matrix=eq.mass_matrix,
-                     forcing=eq.forcing.subs(loads), outputs=outputs, events=events)
+                     forcing=_substitute_loads(eq.forcing, loads), outputs=outputs, events=events)
+
+
+def _substitute_loads(expr, loads):
+    """``expr`` with each load symbol replaced by its law, all at once.
+
+    ``xreplace``, not ``subs``: the keys are symbols, so the two give the
+    same expression, but ``subs`` compares every rebuilt subtree with the
+    old one and took 400 of the 600 s of the unilateral derivation.  A law
+    may hold its own symbol (F_x -> fade F_x) but no other load's, which
+    would make the result depend on the order of substitution."""
+    loads = {key: sp.sympify(value) for key, value in loads.items()}
+    for key, value in loads.items():
+        others = value.free_symbols & (set(loads) - {key})
+        if others:
+            raise ValueError(f"the law of {key} holds the loads {sorted(map(str, others))}")
+    return expr.xreplace(loads)
 
 
 def lateral_orders(expr, order):
