@@ -565,7 +565,15 @@ def lateral_orders(expr, order):
     """The part of ``expr`` of degree ``order`` (0 or 1) in the LATERAL
     quantities: expr(eps * lateral) expanded about eps = 0."""
     eps = sp.Symbol("eps_")
-    scaled = expr.subs({v: eps * v for v in LATERAL}, simultaneous=True)
+    scale = {v: eps * v for v in LATERAL}
+    # xreplace where it means the same: without derivatives it is the
+    # simultaneous substitution, and much faster than subs (see
+    # _substitute_loads); a derivative (u' in the audit's residuals) needs
+    # subs, which carries the substitution through it.
+    if expr.atoms(sp.Derivative):
+        scaled = expr.subs(scale, simultaneous=True)
+    else:
+        scaled = expr.xreplace(scale)
     if order == 0:
-        return scaled.subs(eps, 0)
-    return sp.diff(scaled, eps).subs(eps, 0)
+        return scaled.xreplace({eps: sp.S.Zero})
+    return sp.diff(scaled, eps).xreplace({eps: sp.S.Zero})
