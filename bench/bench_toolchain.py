@@ -1,7 +1,9 @@
 """Benchmarks of the toolchain itself (no baseline; goals on our time):
 
 * regenerate: `python -m derivation.regenerate --out TMPDIR` (PYTHONHASHSEED=0,
-  as `make regenerate`), a fresh subprocess, wall time (goal < 120 s);
+  as `make regenerate`), a fresh subprocess, wall time; goal < 240 s for
+  every registered variant (issue 12; the 120 s of the paper model alone
+  held until the variants came);
 * first compile: a fresh subprocess with an empty NUMBA_CACHE_DIR that
   imports every module of `wheelshimmy.generated` (every variant) and calls each of its
   kernels once, i.e. compiles all of them (goal < 60 s);
@@ -101,7 +103,7 @@ def benchmarks():
 
     return [
         dict(name="regenerate", ours=regenerate, baseline=None, repeat=1, cold=True,
-             max_s=120.0, note=lambda: f"derivation.regenerate says: {seen['regenerate']}"),
+             max_s=240.0, note=lambda: f"derivation.regenerate says: {seen['regenerate']}"),
         dict(name="first compile of all generated kernels", ours=first_compile, baseline=None,
              repeat=1, cold=True, max_s=60.0, note=compile_note),
         dict(name="warm-cache import + first rhs call", ours=first_call, baseline=None,
