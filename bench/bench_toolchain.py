@@ -5,8 +5,9 @@
   every registered variant (issue 12; the 120 s of the paper model alone
   held until the variants came);
 * first compile: a fresh subprocess with an empty NUMBA_CACHE_DIR that
-  imports every module of `wheelshimmy.generated` (every variant) and calls each of its
-  kernels once, i.e. compiles all of them (goal < 60 s);
+  imports the derived modules of every variant of `wheelshimmy.generated`
+  (`DERIVED_MODULES`) and calls each of their kernels once, i.e. compiles
+  all of them (goal < 60 s);
 * warm-cache import + first call: a fresh subprocess, numba cache warm, that
   imports `full_model` and calls `rhs` once (goal < 2 s); the wall time
   includes interpreter start-up, the note gives the in-process part.
@@ -18,18 +19,26 @@ import sys
 import tempfile
 from pathlib import Path
 
+from derivation import regenerate
+
 ROOT = Path(__file__).resolve().parents[1]
+DERIVED_MODULES = regenerate.MODULES
+"""The derived modules of each variant: the first-compile benchmark calls
+their kernels.  The rendered templates (integrators, floquet_kernels,
+flows, forced_flow, linear_kernels) take other arguments and are compiled
+by the analyses that call them."""
 
 COMPILE_ALL = r"""
 import importlib, inspect, json, pkgutil, re, sys, time
 import numpy as np
+DERIVED = %r
 start = time.perf_counter()
 import numba
 import wheelshimmy.generated as package
 times = {}
 for info in sorted(pkgutil.walk_packages(package.__path__, package.__name__ + "."),
                    key=lambda m: m.name):
-    if info.ispkg:
+    if info.ispkg or info.name.rpartition(".")[2] not in DERIVED:
         continue
     module = importlib.import_module(info.name)
     for name, kernel in sorted(vars(module).items()):
@@ -40,6 +49,10 @@ for info in sorted(pkgutil.walk_packages(package.__path__, package.__name__ + ".
         for arg in inspect.signature(kernel.py_func).parameters:
             if arg == "out":
                 index = re.findall(r"\bout\[(\d+)(?:, (\d+))?\]", source)
+                if not index:    # a phase dispatcher: the shape of its phases' kernel
+                    phase = getattr(module, "PHASE_NAMES", ("",))[0]
+                    index = re.findall(r"\bout\[(\d+)(?:, (\d+))?\]", inspect.getsource(
+                        getattr(module, f"{name}_{phase}").py_func))
                 rows = 1 + max(int(i) for i, _ in index)
                 cols = [int(j) for _, j in index if j]
                 args.append(np.zeros((rows, 1 + max(cols)) if cols else rows))
@@ -52,7 +65,7 @@ for info in sorted(pkgutil.walk_packages(package.__path__, package.__name__ + ".
         kernel(*args)
         times[f"{info.name.removeprefix(package.__name__ + '.')}.{name}"] = time.perf_counter() - begin
 print(json.dumps({"total": time.perf_counter() - start, "kernels": times}))
-"""
+""" % (DERIVED_MODULES,)
 
 FIRST_CALL = r"""
 import json, time

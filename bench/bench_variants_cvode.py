@@ -5,8 +5,8 @@ bench_variants.py's road run).
 The run: the issue's road case (delta_p = 5 in, lam = 200 in, V0 = 2000
 in/s; a load-independent tire, C_v = C1v = C1vv = mu1v = K1v = CLv = 0, so
 that the motion stays in the domain), contact = unilateral, from steady
-rolling with psi = 0.01 rad, 0.2 s, outputs every millisecond: two flights
-(lift-off, touchdown, lift-off, touchdown).
+rolling with psi = 0.01 rad, 0.2 s, outputs every millisecond: two flights,
+eight phase events (light load, lift-off, touchdown, full load, twice).
 
 * ours: `wheelshimmy.simulate.simulate(model="unilateral")` -- compiled
   Radau IIA, rtol 1e-8, atol 1e-10 (the default), the phase events located
@@ -16,22 +16,25 @@ rolling with psi = 0.01 rad, 0.2 s, outputs every millisecond: two flights
   (``sksundae.cvode.CVODE``) with the variant's generated, compiled
   ``full_model.rhs`` (which picks its phase from the state), its analytic
   ``full_model.jacobian`` and ``full_model.event`` (the tire deflection
-  delta) as a terminal root function, watched in the phase's direction
-  (downward in contact, upward in flight); at each root the solver is
+  delta and the load K_T delta - N_min, the variant's phase events) as
+  terminal root functions, each watched towards its other sign; at each
+  root the solver is
   restarted from the located state (a new CVODE on the rest of the output
   times), so that no BDF step and no history straddles the change of law.
   (a) at the same rtol/atol, (b) at equal accuracy: the loosest rtol in
   1e-8 ... 1e-12 (atol = rtol / 100) whose error is not above ours.
 * accuracy, both sides: max over the samples of |psi - psi_ref| / max|psi_ref|
-  and the worst |t_event - t_event,ref| over the four events, against
+  and the worst |t_event - t_event,ref| over the eight events, against
   `simulate` at rtol 1e-12, atol 1e-14 (itself checked against CVODE at
   rtol 1e-12: the note gives their difference).
 
-Measured twice (shared 2-core machine, load average 7-9, best of 5): ours
-12 ms against CVODE 56-64 ms at equal tolerance (4.6-5.1x; CVODE's psi
-error 1.8e-7 against ours' 1.7e-9, its event times within 2.5e-11 s of the
-reference against ours' 1.7e-12 s) and 115-121 ms at equal accuracy (rtol
-1e-11: psi error 8.6e-10, events within 7e-14 s; 10-12x).
+Measured on 2026-12-22 (quiet 2-core AMD EPYC, best of 5): ours 4.0 ms
+against CVODE 18.2 ms at equal tolerance (4.5x; CVODE's psi error 2.1e-7
+against ours' 1.1e-9, its event times within 3.1e-11 s of the reference
+against ours' 1.3e-12 s) and 38.9 ms at equal accuracy (rtol 1e-11: psi
+error 5.5e-10, events within 1.4e-13 s; 9.7x).  (Before the light-load
+phase, with delta the only phase event, on a loaded machine: 4.6-5.1x and
+10-12x.)
 
 Without scikit-sundae the record says so instead of a time.
 """
@@ -85,16 +88,17 @@ def _setup():
         """(x at t_eval, event times): CVODE phase by phase, restarted at each root."""
         import sksundae
 
-        g = np.empty(len(fm.EVENT_NAMES))
+        n_events = len(fm.EVENT_NAMES)
+        g = np.empty(n_events)
         fm.event(0.0, x0, p, g)
-        direction = -1 if g[0] > 0 else 1
+        direction = [-1 if value > 0 else 1 for value in g]
         t0, y0, pieces, events = 0.0, x0, [], []
         while True:
-            def delta(t, y, out):
+            def phase_events(t, y, out):
                 fm.event(t, y, p, out)
-            delta.terminal, delta.direction = [True], [direction]
+            phase_events.terminal, phase_events.direction = [True] * n_events, list(direction)
             solver = sksundae.cvode.CVODE(rhs, method="BDF", rtol=rtol, atol=atol, jacfn=jac,
-                                          eventsfn=delta, num_events=1,
+                                          eventsfn=phase_events, num_events=n_events,
                                           max_num_steps=1_000_000)
             later = t_eval[t_eval > t0]
             sol = solver.solve(np.concatenate([[t0], later]) if t0 > 0 else t_eval, y0)
@@ -107,7 +111,9 @@ def _setup():
             t_root = float(sol.t_events[0])
             pieces.append(sol.y[inside & (sol.t < t_root)])
             events.append(t_root)
-            t0, y0, direction = t_root, sol.y_events[0].copy(), -direction
+            t0, y0 = t_root, sol.y_events[0].copy()
+            for i in np.flatnonzero(sol.i_events[0]):      # the crossed ones turn round
+                direction[i] = -direction[i]
         x = np.vstack(pieces)
         if x.shape[0] != t_eval.size:
             raise RuntimeError(f"CVODE gave {x.shape[0]} of {t_eval.size} outputs")
@@ -137,8 +143,8 @@ def benchmarks():
     common = (f"road case delta_p 5 in, lam 200 in, V0 2000 in/s, load-independent tire, "
               f"{T_END:g} s, events {events} s; ours compiled Radau IIA rtol {RTOL:g} atol "
               f"{ATOL:g}: psi error {ours_error[0]:.1e}, event times within {ours_error[1]:.1e} s; "
-              f"baseline CVODE BDF (scikit-sundae), generated rhs, jacobian and event as a "
-              f"terminal root, restarted at each root")
+              f"baseline CVODE BDF (scikit-sundae), generated rhs, jacobian and the phase events as "
+              f"terminal roots, restarted at each root")
     tail = (f"; error = max|psi - psi_ref| / max|psi_ref|, reference simulate rtol 1e-12 "
             f"(CVODE rtol 1e-12 differs from it by {reference_check[0]:.1e}, its events by "
             f"{reference_check[1]:.1e} s)")
