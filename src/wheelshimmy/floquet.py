@@ -152,11 +152,14 @@ exponential RK takes 76-96 steps where RK4 (nested) took 2 P rho / 2.6
 times faster than the rule there (0.77 before); 200-500 in/s, where RK4
 and the exponential RK are close in cost, 0.8-1.0 times the rule; above
 500 in/s (RK4, 76 steps for most points against the rule's 139) 1.6-2.5
-times.  Whole maps (bench/bench_floquet_strong.py, same run, load 8 -> 3,
-100 x 100 / 200 x 200): 2 omega_s 1.86 / 2.06 times faster than the RK4
-rule (missed 2x on 100 x 100; the band 200-500 in/s is where), 6.0 / 7.2
-than RK4 doubling, 7.8 / 6.3 than the Magnus kernel; imbalance 2.55 / 2.84
-than the RK4 rule, 10.7 / 10.4 than RK4 doubling, 5.1 / 4.7 than Magnus.  Ours stays within 1e-6 1/s of the
+times.  Whole maps (bench/bench_floquet_strong.py, 100 x 100 / 200 x 200,
+the full make bench of 2026-12-22 on a quiet 2-core machine): 2 omega_s
+1.62 / 1.60 times faster than the RK4 rule (2x missed on both; the band
+200-500 in/s is where, and the reruns of points whose first count fails
+the check: a third of the RK4 points, about a quarter more work), 5.9 /
+5.7 than RK4 doubling, 6.4 / 6.4 than the Magnus kernel; imbalance 2.6 /
+2.4 than the RK4 rule, 10.3 / 9.0 than RK4 doubling, 4.0 / 3.9 than
+Magnus.  (An earlier run under load gave 1.86 / 2.06 on 2 omega_s.)  Ours stays within 1e-6 1/s of the
 reference (Magnus at 8 times its steps) at every point of both maps.
 The figures keep the Magnus kernel.
 """
