@@ -132,6 +132,44 @@ def test_load_polynomial_of_the_switched_kernel_is_the_generated_matrix(case):
                 assert np.all(np.abs(fit - exact) <= 1e-13 * scale), model.name
 
 
+@pytest.mark.parametrize("V0, T, n", [(2000.0, 3.0, 76), (600.0, 7.0, 130), (1500.0, 0.5, 1000)])
+def test_nested_rk4_is_classical_rk4_on_the_generated_matrix(V0, T, n):
+    """The switched kernel's nested RK4 (W and [B] in registers, loads from a
+    phase recurrence, fused multiply-adds) against a plain NumPy RK4 of
+    W' = B(t) W with the generated matrix at cos(omega t): the fine run (n
+    steps) and the coarse run (n / 2) each to round-off.  n = 1000 runs the
+    recurrence across many restarts (``_ANCHOR``)."""
+    from wheelshimmy.generated.paper import floquet_kernels, reduced_model
+
+    dN = 0.15 * N0
+    omega = 2.0 * shimmy_mode(PAPER, V0, T).omega_s
+    p = PAPER.vector(reduced_model.PARAM_NAMES)
+    row = np.concatenate(([V0, T, N0, dN, omega], p))
+    m, d = np.empty((3, 4, 4)), np.empty(2)
+    floquet_kernels.load_polynomial(row, m, d)
+
+    def matrix(t):
+        b = np.empty((4, 4))
+        reduced_model.matrix(V0, T, N0 + dN * math.cos(omega * t), p, b)
+        return b
+
+    def rk4(steps):
+        period = 2 * math.pi / omega
+        h, w = period / steps, np.eye(4)
+        for k in range(steps):
+            t = k * h
+            k1 = matrix(t) @ w
+            k2 = matrix(t + h / 2) @ (w + h / 2 * k1)
+            k3 = matrix(t + h / 2) @ (w + h / 2 * k2)
+            k4 = matrix(t + h) @ (w + h * k3)
+            w = w + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        return math.log(np.abs(np.linalg.eigvals(w)).max()) / period
+
+    fine, coarse = fq._rk4_nested(omega, m, d, n)
+    assert abs(fine - rk4(n)) < 1e-9
+    assert abs(coarse - rk4(n // 2)) < 1e-9
+
+
 @pytest.mark.parametrize("V0, T", [(50.0, 4.0), (300.0, 1.0), (2000.0, 7.0)])
 def test_decoupled_matrix_is_the_lyapunov_transform_of_the_generated_one(V0, T):
     """[B~] of the exponential RK branch against T B T^-1 + T' T^-1 built from

@@ -269,8 +269,8 @@ _RK4_TARGET = 0.6                # a rerun aims at 0.6 e_tol for |E_h - E_2h| / 
 _MAGNUS_TRIAL_BUDGET = 0.5       # a Magnus trial may cost half the RK4 estimate
 _MAGNUS_FIRST = 32              # first Magnus trial count (then 64, 128, ...)
 _MAGNUS_MODULATION = 50.0       # Magnus trial only if P (rho_max - rho_min) / 2 <= 50
-_MAGNUS_STEP_COST = 2.5          # a Magnus step / a nested RK4 fine step (measured)
-_EXPRK_STEP_COST = 1.9           # an exponential RK fine step / a nested RK4 fine step (measured)
+_MAGNUS_STEP_COST = 3.2         # a Magnus step / a nested RK4 fine step (measured)
+_EXPRK_STEP_COST = 3.2          # an exponential RK fine step / a nested RK4 fine step (measured)
 _EXPRK_START = 1.25              # its first count: 1.25 times RK4's accuracy count
 _EXPRK_DIAGONAL = 0.5            # exponential RK only if -B_11 >= 0.5 rho over the cycle
 _STRUCTURE_RTOL = 1e-12
@@ -357,74 +357,139 @@ def _load_matrix(u, m0, m1, m2, d0, d1, out):
         out[1, j] *= r
 
 
-@numba.njit(inline="always")
-def _structured_product(b, w, out):
-    """``out = b @ w`` for [B] of Eq. 24: row 2 is (0, 0, 0, 1) (psi' = psi')
-    and b[0, 0] = 0 (Delta' does not contain Delta), 44 instead of 64 products."""
-    for j in range(4):
-        out[0, j] = b[0, 1] * w[1, j] + b[0, 2] * w[2, j] + b[0, 3] * w[3, j]
-        out[1, j] = b[1, 0] * w[0, j] + b[1, 1] * w[1, j] + b[1, 2] * w[2, j] + b[1, 3] * w[3, j]
-        out[2, j] = w[3, j]
-        out[3, j] = b[3, 0] * w[0, j] + b[3, 1] * w[1, j] + b[3, 2] * w[2, j] + b[3, 3] * w[3, j]
+_CONTRACT = {"contract"}     # numba fastmath flag: a * b + c may be one fused multiply-add
+_ANCHOR = 16                 # the phase recurrence restarts from cos/sin every 16 double steps
+
+
+@numba.njit(inline="always", fastmath=_CONTRACT)
+def _rotate(c, s, cq, sq):
+    """(cos, sin) of a phase advanced by q, from (c, s) of the phase and (cq, sq) of q."""
+    return c * cq - s * sq, s * cq + c * sq
+
+
+@numba.njit(inline="always", fastmath=_CONTRACT)
+def _row_axpy(a, x, y):
+    """y + a x of two rows (4-tuples)."""
+    return (y[0] + a * x[0], y[1] + a * x[1], y[2] + a * x[2], y[3] + a * x[3])
+
+
+@numba.njit(inline="always", fastmath=_CONTRACT)
+def _row_sum3(a, x, b, y, c, z):
+    """a x + b y + c z of rows."""
+    return (a * x[0] + b * y[0] + c * z[0], a * x[1] + b * y[1] + c * z[1],
+            a * x[2] + b * y[2] + c * z[2], a * x[3] + b * y[3] + c * z[3])
+
+
+@numba.njit(inline="always", fastmath=_CONTRACT)
+def _row_sum4(a, x, b, y, c, z, e, v):
+    """a x + b y + c z + e v of rows."""
+    return (a * x[0] + b * y[0] + c * z[0] + e * v[0], a * x[1] + b * y[1] + c * z[1] + e * v[1],
+            a * x[2] + b * y[2] + c * z[2] + e * v[2], a * x[3] + b * y[3] + c * z[3] + e * v[3])
 
 
 @numba.njit(inline="always")
-def _rk4_step(w, b0, bm, b1, h, k1, k2, k3, k4, y):
-    """One classical RK4 step of W' = B W (B at t, t + h/2, t + h)."""
-    _structured_product(b0, w, k1)
-    for i in range(4):
-        for j in range(4):
-            y[i, j] = w[i, j] + 0.5 * h * k1[i, j]
-    _structured_product(bm, y, k2)
-    for i in range(4):
-        for j in range(4):
-            y[i, j] = w[i, j] + 0.5 * h * k2[i, j]
-    _structured_product(bm, y, k3)
-    for i in range(4):
-        for j in range(4):
-            y[i, j] = w[i, j] + h * k3[i, j]
-    _structured_product(b1, y, k4)
-    sixth = h / 6.0
-    for i in range(4):
-        for j in range(4):
-            w[i, j] += sixth * (k1[i, j] + 2.0 * (k2[i, j] + k3[i, j]) + k4[i, j])
+def _structured_entries(a):
+    """Rows 0, 1, 3 of a 4 x 4 array as a 12-tuple (row 2 of [B] is (0, 0, 0, 1))."""
+    return (a[0, 0], a[0, 1], a[0, 2], a[0, 3], a[1, 0], a[1, 1], a[1, 2], a[1, 3],
+            a[3, 0], a[3, 1], a[3, 2], a[3, 3])
 
 
-@numba.njit(cache=True)
+@numba.njit(inline="always", fastmath=_CONTRACT)
+def _load_entries(u, m0, m1, m2, d0, d1):
+    """``_load_matrix`` as a 12-tuple (rows 0, 1, 3 of [B]; ``_structured_entries``
+    of m0, m1, m2)."""
+    r = 1.0 / (d0 + d1 * u)
+    return (m0[0] + u * (m1[0] + u * m2[0]), m0[1] + u * (m1[1] + u * m2[1]),
+            m0[2] + u * (m1[2] + u * m2[2]), m0[3] + u * (m1[3] + u * m2[3]),
+            r * (m0[4] + u * (m1[4] + u * m2[4])), r * (m0[5] + u * (m1[5] + u * m2[5])),
+            r * (m0[6] + u * (m1[6] + u * m2[6])), r * (m0[7] + u * (m1[7] + u * m2[7])),
+            m0[8] + u * (m1[8] + u * m2[8]), m0[9] + u * (m1[9] + u * m2[9]),
+            m0[10] + u * (m1[10] + u * m2[10]), m0[11] + u * (m1[11] + u * m2[11]))
+
+
+@numba.njit(inline="always", fastmath=_CONTRACT)
+def _structured_product(b, w):
+    """The rows of ``[B] @ W`` for [B] of Eq. 24 (``_load_entries``; W by its
+    rows): row 2 of [B] is (0, 0, 0, 1) (psi' = psi') and B[0, 0] = 0 (Delta'
+    does not contain Delta), 44 instead of 64 products."""
+    w0, w1, w2, w3 = w
+    return (_row_sum3(b[1], w1, b[2], w2, b[3], w3),
+            _row_sum4(b[4], w0, b[5], w1, b[6], w2, b[7], w3),
+            w3,
+            _row_sum4(b[8], w0, b[9], w1, b[10], w2, b[11], w3))
+
+
+@numba.njit(inline="always", fastmath=_CONTRACT)
+def _rows_axpy(a, x, w):
+    return (_row_axpy(a, x[0], w[0]), _row_axpy(a, x[1], w[1]), _row_axpy(a, x[2], w[2]),
+            _row_axpy(a, x[3], w[3]))
+
+
+@numba.njit(inline="always", fastmath=_CONTRACT)
+def _rk4_step(w, b0, bm, b1, h):
+    """One classical RK4 step of W' = B W (W by its rows, B at t, t + h/2,
+    t + h as ``_load_entries``): the rows of W(t + h)."""
+    half = 0.5 * h
+    k1 = _structured_product(b0, w)
+    k2 = _structured_product(bm, _rows_axpy(half, k1, w))
+    k3 = _structured_product(bm, _rows_axpy(half, k2, w))
+    k4 = _structured_product(b1, _rows_axpy(h, k3, w))
+    sixth, third = h / 6.0, h / 3.0
+    return (_row_sum4(1.0, w[0], sixth, k1[0], third, _row_axpy(1.0, k2[0], k3[0]), sixth, k4[0]),
+            _row_sum4(1.0, w[1], sixth, k1[1], third, _row_axpy(1.0, k2[1], k3[1]), sixth, k4[1]),
+            _row_sum4(1.0, w[2], sixth, k1[2], third, _row_axpy(1.0, k2[2], k3[2]), sixth, k4[2]),
+            _row_sum4(1.0, w[3], sixth, k1[3], third, _row_axpy(1.0, k2[3], k3[3]), sixth, k4[3]))
+
+
+@numba.njit(inline="always")
+def _rows_radius(w):
+    """Spectral radius (``quartic_radius``) of the 4 x 4 matrix with rows w."""
+    a = np.empty((4, 4))
+    for i in range(4):
+        for j in range(4):
+            a[i, j] = w[i][j]
+    return quartic_radius(a)
+
+
+@numba.njit(cache=True, fastmath=_CONTRACT)
 def _rk4_nested(omega, m, d, n_fine):
     """E_max with ``n_fine`` (even) RK4 steps and with n_fine / 2 on the same
-    nodes (the coarse step's nodes t, t + h, t + 2h are fine nodes): (E_h, E_2h)."""
-    m0, m1, m2 = m[0].copy(), m[1].copy(), m[2].copy()
+    nodes (the coarse step's nodes t, t + h, t + 2h are fine nodes): (E_h, E_2h).
+
+    W and [B] live in tuples (registers, no array traffic), and the loads
+    u = cos(omega t) of the equispaced nodes come from a rotation recurrence
+    restarted from ``math.cos``/``math.sin`` every ``_ANCHOR`` double steps
+    (its round-off stays ~ 64 eps; two cosines per fine step cost ~ 40 % of
+    a nested RK4 step)."""
+    m0 = _structured_entries(m[0])
+    m1 = _structured_entries(m[1])
+    m2 = _structured_entries(m[2])
     d0, d1 = d[0], d[1]
     period = 2.0 * math.pi / omega
     h = period / n_fine
-    w = np.eye(4)
-    wc = np.eye(4)
-    b0 = np.empty((4, 4))
-    b1 = np.empty((4, 4))
-    b2 = np.empty((4, 4))
-    b3 = np.empty((4, 4))
-    b4 = np.empty((4, 4))
-    k1 = np.empty((4, 4))
-    k2 = np.empty((4, 4))
-    k3 = np.empty((4, 4))
-    k4 = np.empty((4, 4))
-    y = np.empty((4, 4))
-    _load_matrix(1.0, m0, m1, m2, d0, d1, b0)
+    identity = ((1.0, 0.0, 0.0, 0.0), (0.0, 1.0, 0.0, 0.0), (0.0, 0.0, 1.0, 0.0),
+                (0.0, 0.0, 0.0, 1.0))
+    w = identity
+    wc = identity
+    b0 = _load_entries(1.0, m0, m1, m2, d0, d1)
     quarter = 0.5 * h * omega
+    cq, sq = math.cos(quarter), math.sin(quarter)
+    c, s = 1.0, 0.0
     for k in range(n_fine // 2):
-        phase = 4 * k * quarter
-        _load_matrix(math.cos(phase + quarter), m0, m1, m2, d0, d1, b1)
-        _load_matrix(math.cos(phase + 2 * quarter), m0, m1, m2, d0, d1, b2)
-        _load_matrix(math.cos(phase + 3 * quarter), m0, m1, m2, d0, d1, b3)
-        _load_matrix(math.cos(phase + 4 * quarter), m0, m1, m2, d0, d1, b4)
-        _rk4_step(w, b0, b1, b2, h, k1, k2, k3, k4, y)
-        _rk4_step(w, b2, b3, b4, h, k1, k2, k3, k4, y)
-        _rk4_step(wc, b0, b2, b4, 2.0 * h, k1, k2, k3, k4, y)
-        for i in range(4):
-            for j in range(4):
-                b0[i, j] = b4[i, j]
-    return (math.log(quartic_radius(w)) / period, math.log(quartic_radius(wc)) / period)
+        if k % _ANCHOR == 0:
+            c, s = math.cos(4 * k * quarter), math.sin(4 * k * quarter)
+        c, s = _rotate(c, s, cq, sq)
+        b1 = _load_entries(c, m0, m1, m2, d0, d1)
+        c, s = _rotate(c, s, cq, sq)
+        b2 = _load_entries(c, m0, m1, m2, d0, d1)
+        c, s = _rotate(c, s, cq, sq)
+        b3 = _load_entries(c, m0, m1, m2, d0, d1)
+        c, s = _rotate(c, s, cq, sq)
+        b4 = _load_entries(c, m0, m1, m2, d0, d1)
+        w = _rk4_step(_rk4_step(w, b0, b1, b2, h), b2, b3, b4, h)
+        wc = _rk4_step(wc, b0, b2, b4, 2.0 * h)
+        b0 = b4
+    return math.log(_rows_radius(w)) / period, math.log(_rows_radius(wc)) / period
 
 
 @numba.njit(inline="always")
@@ -476,7 +541,7 @@ def _decoupled_product(b, w, out):
 def _exprk_nested(omega, m, d, n_fine):
     """E_max with ``n_fine`` (even) Hochbruck-Ostermann steps on [B~]
     (``_decoupled_matrix``, stiff entry 1) and with n_fine / 2 on the same
-    nodes: (E_h, E_2h)."""
+    nodes: (E_h, E_2h).  The nodes' (cos, sin) of omega t as in ``_rk4_nested``."""
     m0, m1, m2 = m[0].copy(), m[1].copy(), m[2].copy()
     d0, d1 = d[0], d[1]
     period = 2.0 * math.pi / omega
@@ -488,11 +553,14 @@ def _exprk_nested(omega, m, d, n_fine):
     y = np.empty((4, 4))
     _decoupled_matrix(1.0, 0.0, omega, m0, m1, m2, d0, d1, b[0])
     quarter = 0.5 * h * omega
+    cq, sq = math.cos(quarter), math.sin(quarter)
+    c, s = 1.0, 0.0
     for k in range(n_fine // 2):
-        phase = 4 * k * quarter
+        if k % _ANCHOR == 0:
+            c, s = math.cos(4 * k * quarter), math.sin(4 * k * quarter)
         for q in range(1, 5):
-            _decoupled_matrix(math.cos(phase + q * quarter), math.sin(phase + q * quarter), omega,
-                              m0, m1, m2, d0, d1, b[q])
+            c, s = _rotate(c, s, cq, sq)
+            _decoupled_matrix(c, s, omega, m0, m1, m2, d0, d1, b[q])
         hochbruck_ostermann_step(w, b[0], b[1], b[2], h, 1, _decoupled_product, g, y)
         hochbruck_ostermann_step(w, b[2], b[3], b[4], h, 1, _decoupled_product, g, y)
         hochbruck_ostermann_step(wc, b[0], b[2], b[4], 2.0 * h, 1, _decoupled_product, g, y)
@@ -505,7 +573,8 @@ def _exprk_nested(omega, m, d, n_fine):
 @numba.njit(cache=True, error_model="numpy")
 def _magnus_load(omega, m, d, ratio, n_steps):
     """Gauss-Magnus monodromy (balanced) with [B] from ``fit_load_polynomial``:
-    (E_max, log_det = sum ln|det Phi_k|)."""
+    (E_max, log_det = sum ln|det Phi_k|); the Gauss nodes' cos(omega t) by the
+    rotation recurrence of ``_rk4_nested``."""
     m0, m1, m2 = m[0].copy(), m[1].copy(), m[2].copy()
     d0, d1 = d[0], d[1]
     period = 2.0 * math.pi / omega
@@ -516,10 +585,18 @@ def _magnus_load(omega, m, d, ratio, n_steps):
     a1 = np.empty((4, 4))
     a2 = np.empty((4, 4))
     mantissa, exponent = 1.0, 0
+    cq, sq = math.cos(omega * h), math.sin(omega * h)
+    c1 = s1 = c2 = s2 = 0.0
     for k in range(n_steps):
-        t = k * h
-        _load_matrix(math.cos(omega * (t + GAUSS_C1 * h)), m0, m1, m2, d0, d1, a1)
-        _load_matrix(math.cos(omega * (t + GAUSS_C2 * h)), m0, m1, m2, d0, d1, a2)
+        if k % _ANCHOR == 0:
+            t = k * h
+            c1, s1 = math.cos(omega * (t + GAUSS_C1 * h)), math.sin(omega * (t + GAUSS_C1 * h))
+            c2, s2 = math.cos(omega * (t + GAUSS_C2 * h)), math.sin(omega * (t + GAUSS_C2 * h))
+        else:
+            c1, s1 = _rotate(c1, s1, cq, sq)
+            c2, s2 = _rotate(c2, s2, cq, sq)
+        _load_matrix(c1, m0, m1, m2, d0, d1, a1)
+        _load_matrix(c2, m0, m1, m2, d0, d1, a2)
         mantissa, e = math.frexp(mantissa * magnus_step_n(a1, a2, h, ratio, w, work, piv, 4))
         exponent += e
     return math.log(quartic_radius(w)) / period, math.log(mantissa) + exponent * _LN2
