@@ -34,6 +34,7 @@ Every expected value below comes from outside the code under test:
   independent stiff solver (Radau on the 16-dimensional variational system).
 * The Liouville check must fire when steps are too long, and the compiled
   batch kernel must reproduce the single-point results, also from njit code.
+* The SIMD row operations of ``numerics.rows`` against NumPy on random rows.
 """
 import math
 
@@ -41,12 +42,15 @@ import numba
 import numpy as np
 import pytest
 import scipy.linalg
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 from scipy.special import mathieu_a, mathieu_b
 
 from wheelshimmy.numerics import magnus as fq
 from wheelshimmy.numerics import quartic
+from wheelshimmy.numerics.rows import row_axpy, row_sum3, row_sum4
 
 
 # ---------------------------------------------------------------------------
@@ -540,3 +544,25 @@ def test_batch_kernel_matches_single_points():
         # trapezoidal tr A integral of the kernel vs quad of monodromy
         assert liouville[i] == pytest.approx(single.liouville_error, abs=1e-12)
     assert np.array_equal(e_njit, e_max)
+
+
+@numba.njit
+def _row_operations(a, x, b, y, c, z, e, v):
+    return row_axpy(a, x, y), row_sum3(a, x, b, y, c, z), row_sum4(a, x, b, y, c, z, e, v)
+
+
+@given(st.lists(st.floats(-1e6, 1e6), min_size=20, max_size=20))
+@settings(max_examples=60, deadline=None)
+def test_simd_rows_are_numpys_row_operations(values):
+    """``numerics.rows`` (4-wide fused multiply-adds in LLVM) against NumPy:
+    y + a x, a x + b y + c z and a x + b y + c z + e v, every lane, to the
+    round-off of the sums (fused or not, the terms are the same)."""
+    a, b, c, e = values[:4]
+    x, y, z, v = (tuple(values[4 + 4 * k: 8 + 4 * k]) for k in range(4))
+    axpy, sum3, sum4 = _row_operations(a, x, b, y, c, z, e, v)
+    X, Y, Z, V = (np.array(r) for r in (x, y, z, v))
+    for got, terms in ((axpy, (a * X, Y)), (sum3, (a * X, b * Y, c * Z)),
+                       (sum4, (a * X, b * Y, c * Z, e * V))):
+        expected = sum(terms)
+        scale = sum(np.abs(t) for t in terms)
+        assert np.all(np.abs(np.array(got) - expected) <= 4e-16 * len(terms) * scale + 1e-300)

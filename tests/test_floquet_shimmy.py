@@ -207,9 +207,9 @@ def test_decoupled_matrix_is_the_lyapunov_transform_of_the_generated_one(V0, T):
 
 @pytest.mark.parametrize("V0, T, source, expected",
                          [(60.0, 2.0, "imbalance", "magnus"),   # h rho ~ 700
-                          (150.0, 6.0, "imbalance", "magnus"),
+                          (150.0, 6.0, "imbalance", "rk4"),     # stability-bound, still cheaper
                           (1500.0, 4.0, "imbalance", "rk4"),
-                          (80.0, 5.0, "2ws", "exprk"),          # RK4 would be stability-bound
+                          (50.0, 5.0, "2ws", "exprk"),          # RK4 would be stability-bound
                           (700.0, 2.0, "2ws", "rk4"),
                           (2500.0, 7.0, "2ws", "rk4")])
 def test_switched_kernel_keeps_1e_6(V0, T, source, expected):

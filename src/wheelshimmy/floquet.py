@@ -178,6 +178,7 @@ from .numerics.magnus import (BALANCE_SAMPLES, GAUSS_C1, GAUSS_C2, MAX_H_RHO, Fl
                               magnus_step_flops, magnus_step_n, monodromy,
                               periodic_trace_integral, rule_radius)
 from .numerics.exprk import hochbruck_ostermann_step
+from .numerics.rows import row_axpy as _row_axpy, row_sum3 as _row_sum3, row_sum4 as _row_sum4
 from .numerics.quartic import characteristic_polynomial, quartic_radius, two_real_and_pair
 from .params import ParameterError, Parameters
 from .validity import LoadRangeError, check_shimmy_cycle, warn_mu1_sign_change
@@ -269,8 +270,8 @@ _RK4_TARGET = 0.6                # a rerun aims at 0.6 e_tol for |E_h - E_2h| / 
 _MAGNUS_TRIAL_BUDGET = 0.5       # a Magnus trial may cost half the RK4 estimate
 _MAGNUS_FIRST = 32              # first Magnus trial count (then 64, 128, ...)
 _MAGNUS_MODULATION = 50.0       # Magnus trial only if P (rho_max - rho_min) / 2 <= 50
-_MAGNUS_STEP_COST = 3.2         # a Magnus step / a nested RK4 fine step (measured)
-_EXPRK_STEP_COST = 3.2          # an exponential RK fine step / a nested RK4 fine step (measured)
+_MAGNUS_STEP_COST = 7.6         # a Magnus step / a nested RK4 fine step (measured)
+_EXPRK_STEP_COST = 7.3          # an exponential RK fine step / a nested RK4 fine step (measured)
 _EXPRK_START = 1.25              # its first count: 1.25 times RK4's accuracy count
 _EXPRK_DIAGONAL = 0.5            # exponential RK only if -B_11 >= 0.5 rho over the cycle
 _STRUCTURE_RTOL = 1e-12
@@ -367,26 +368,6 @@ def _rotate(c, s, cq, sq):
     return c * cq - s * sq, s * cq + c * sq
 
 
-@numba.njit(inline="always", fastmath=_CONTRACT)
-def _row_axpy(a, x, y):
-    """y + a x of two rows (4-tuples)."""
-    return (y[0] + a * x[0], y[1] + a * x[1], y[2] + a * x[2], y[3] + a * x[3])
-
-
-@numba.njit(inline="always", fastmath=_CONTRACT)
-def _row_sum3(a, x, b, y, c, z):
-    """a x + b y + c z of rows."""
-    return (a * x[0] + b * y[0] + c * z[0], a * x[1] + b * y[1] + c * z[1],
-            a * x[2] + b * y[2] + c * z[2], a * x[3] + b * y[3] + c * z[3])
-
-
-@numba.njit(inline="always", fastmath=_CONTRACT)
-def _row_sum4(a, x, b, y, c, z, e, v):
-    """a x + b y + c z + e v of rows."""
-    return (a * x[0] + b * y[0] + c * z[0] + e * v[0], a * x[1] + b * y[1] + c * z[1] + e * v[1],
-            a * x[2] + b * y[2] + c * z[2] + e * v[2], a * x[3] + b * y[3] + c * z[3] + e * v[3])
-
-
 @numba.njit(inline="always")
 def _structured_entries(a):
     """Rows 0, 1, 3 of a 4 x 4 array as a 12-tuple (row 2 of [B] is (0, 0, 0, 1))."""
@@ -456,11 +437,13 @@ def _rk4_nested(omega, m, d, n_fine):
     """E_max with ``n_fine`` (even) RK4 steps and with n_fine / 2 on the same
     nodes (the coarse step's nodes t, t + h, t + 2h are fine nodes): (E_h, E_2h).
 
-    W and [B] live in tuples (registers, no array traffic), and the loads
-    u = cos(omega t) of the equispaced nodes come from a rotation recurrence
+    W and [B] live in tuples, the rows of W as SIMD vectors
+    (`wheelshimmy.numerics.rows`; no array traffic), and the loads u =
+    cos(omega t) of the equispaced nodes come from a rotation recurrence
     restarted from ``math.cos``/``math.sin`` every ``_ANCHOR`` double steps
-    (its round-off stays ~ 64 eps; two cosines per fine step cost ~ 40 % of
-    a nested RK4 step)."""
+    (its round-off stays ~ 64 eps; two cosines per fine step cost more than
+    the rest of a nested RK4 step).  Measured (one thread, 2-core AMD EPYC):
+    47 ns per fine step, against 188 ns with arrays and ``math.cos``."""
     m0 = _structured_entries(m[0])
     m1 = _structured_entries(m[1])
     m2 = _structured_entries(m[2])
