@@ -61,8 +61,9 @@ eigenvalue itself oscillates by tens of percent over the period.
   ``exp(h lambda)``, so ``det W`` (Liouville) is wrong by orders of
   magnitude.  The measurements (bench/bench_floquet_strong.py, issue 15)
   correct what this module used to conclude from that: E_max does not
-  need the fast multiplier, and classical RK4 in numba (about a third of
-  the cost of a Magnus step) is competitive over most of the plane.  On the
+  need the fast multiplier, and classical RK4 in numba is competitive over
+  most of the plane (a nested RK4 fine step of the switched kernel below
+  costs 46 ns, a Magnus step 350 ns, one thread).  On the
   100 x 100 map at omega = 2 omega_s, delta_N = 0.1 N0, RK4 needs 62-114
   steps per period above 200 in/s for E_max to 1e-6 1/s (Magnus 103-226)
   and is stability-bound only below ~200 in/s (445 steps at 50 in/s,
@@ -95,9 +96,11 @@ eigenvalue itself oscillates by tens of percent over the period.
   removes the 1/C1 gains from the psi_t row) converges at 4th order at
   every speed, with |E_h - E_2h| / 15 within 10 % of E_h's error: at 50
   in/s 4.4e-7 1/s with 80 steps, where RK4 needs 445 for stability.  It
-  costs 1.9 nested RK4 steps per step, and above ~500 in/s needs more steps
-  than RK4 (2.5e-6 against 2.2e-7 1/s at 80 steps, 3000 in/s), so it is
-  the switched kernel's choice only where RK4 is stability-bound.
+  costs 7.3 nested RK4 fine steps per step (336 ns: array code and two phi
+  evaluations per step, against RK4's SIMD rows), and above ~500 in/s
+  needs more steps than RK4 (2.5e-6 against 2.2e-7 1/s at 80 steps, 3000
+  in/s), so it is the switched kernel's choice only in the stiffest
+  columns (below ~80 in/s on the 2 omega_s map).
 
 The switched kernel (``floquet_points(..., kernel="switched")``)
 ----------------------------------------------------------------
@@ -115,9 +118,18 @@ Per point, for Eq. 24 only:
   estimate of E_h's error), the returned value is ``E_h + (E_h - E_2h) /
   15``; otherwise n grows by the 4th-order law and the point is rerun.
   n starts at max(16, 24 omega_s P, 2 P rho / 2.6): the coarse step must be
-  stable too, which doubles the steps in stiff columns.
+  stable too, which doubles the steps in stiff columns.  The floor 24
+  omega_s P is what makes the estimate trustworthy: on the 100 x 100
+  2 omega_s map, counts of 32-72 pass the test at some points while E_h is
+  off by up to 4.6e-5 1/s (the h^4 and h^5 terms of the error cancel in
+  E_h - E_2h, e.g. an estimate of 4e-8 at 38 steps, 2821 in/s); from 76
+  steps on, every count that passes has its Richardson value within
+  8.8e-7 1/s.  W and [B] are held in registers, the rows of W as 4-wide
+  SIMD vectors (`wheelshimmy.numerics.rows`), and the loads cos(omega t)
+  come from a phase recurrence: 46 ns per fine step (with the coarse run),
+  against 188 ns for the same method on arrays with ``math.cos``.
 * Hochbruck-Ostermann exponential RK on the decoupled system (above)
-  where RK4 is stability-bound and 1.9 times its steps, from 1.25 times
+  where RK4 is stability-bound and 7.3 times its steps, from 1.25 times
   RK4's accuracy count, cost less than RK4's stable count (and B_11
   carries at least half of rho over the cycle): nested the same way (n
   fine, n/2 coarse steps on the same nodes, the Richardson value returned,
@@ -142,26 +154,24 @@ check (NaN), only the estimate.
 
 The cost of the nested check: the coarse run shares the fine run's [B]
 nodes and is independent of it, so it overlaps with the fine run's
-dependency chain; measured (one thread, process time) a nested RK4 fine
-step costs 1.1-1.3 fine-only steps, not 1.5.
+dependency chain.
 
-Measured by region (one process, 2 threads, load average 7-8, best of 3,
-2 omega_s map 100 x 100, wall time, noise +-25 %): below 200 in/s the
-exponential RK takes 76-96 steps where RK4 (nested) took 2 P rho / 2.6
-(up to 2882) and the RK4 rule P max|B22| / 2.5 (up to 1499): 2.1-2.3
-times faster than the rule there (0.77 before); 200-500 in/s, where RK4
-and the exponential RK are close in cost, 0.8-1.0 times the rule; above
-500 in/s (RK4, 76 steps for most points against the rule's 139) 1.6-2.5
-times.  Whole maps (bench/bench_floquet_strong.py, 100 x 100 / 200 x 200,
-the full make bench of 2026-12-22 on a quiet 2-core machine): 2 omega_s
-1.62 / 1.60 times faster than the RK4 rule (2x missed on both; the band
-200-500 in/s is where, and the reruns of points whose first count fails
-the check: a third of the RK4 points, about a quarter more work), 5.9 /
-5.7 than RK4 doubling, 6.4 / 6.4 than the Magnus kernel; imbalance 2.6 /
-2.4 than the RK4 rule, 10.3 / 9.0 than RK4 doubling, 4.0 / 3.9 than
-Magnus.  (An earlier run under load gave 1.86 / 2.06 on 2 omega_s.)  Ours stays within 1e-6 1/s of the
-reference (Magnus at 8 times its steps) at every point of both maps.
-The figures keep the Magnus kernel.
+Measured by region (2 omega_s map 100 x 100, one thread, quiet 2-core AMD
+EPYC, best of 3 per column, against the RK4 rule of
+``bench/floquet_rk4.py``): below 200 in/s 3.3 times faster (the
+exponential RK below ~80 in/s, 96 steps where the rule takes up to 1499),
+200-400 in/s 3.2 times (RK4 held by the coarse run's stability, 2 P rho /
+2.6 steps), 400-1200 in/s 4.1-4.3 times, above 1200 in/s 4.9 times (76
+steps for most points against the rule's 139); the whole map 4.3 times.
+Whole maps with 2 threads (bench/bench_floquet_strong.py, 100 x 100 /
+200 x 200, 2026-12-22): 2 omega_s 3.8 / 3.8 times faster than the RK4
+rule, 13.8 / 13.7 than RK4 doubling, 15.7 / 15.3 than the Magnus kernel;
+imbalance 5.6 / 5.5 than the RK4 rule, 22 / 20 than RK4 doubling, 8.8 /
+8.7 than Magnus.  (Before the SIMD rows and the phase recurrence, 1.6 /
+1.6 and 2.6 / 2.4 against the rule.)  Ours stays within 1e-6 1/s of the
+reference (Magnus at 8 times its steps) at every point of both maps
+(worst 9.0e-7 on 2 omega_s, 1.5e-7 on the imbalance), while the RK4 rule
+is off by up to 1.9e-6 and 5.3e-6 1/s.  The figures keep the Magnus kernel.
 """
 from __future__ import annotations
 
