@@ -132,6 +132,17 @@ def test_load_polynomial_of_the_switched_kernel_is_the_generated_matrix(case):
                 assert np.all(np.abs(fit - exact) <= 1e-13 * scale), model.name
 
 
+def _paper_load_polynomial(V0, T, dN, omega):
+    """(p, m, d): the paper's parameter vector and the switched kernel's load
+    polynomial of [B] (``fit_load_polynomial``) at one point."""
+    from wheelshimmy.generated.paper import floquet_kernels, reduced_model
+
+    p = PAPER.vector(reduced_model.PARAM_NAMES)
+    m, d = np.empty((3, 4, 4)), np.empty(2)
+    floquet_kernels.load_polynomial(np.concatenate(([V0, T, N0, dN, omega], p)), m, d)
+    return p, m, d
+
+
 @pytest.mark.parametrize("V0, T, n", [(2000.0, 3.0, 76), (600.0, 7.0, 130), (1500.0, 0.5, 1000)])
 def test_nested_rk4_is_classical_rk4_on_the_generated_matrix(V0, T, n):
     """The switched kernel's nested RK4 (W and [B] in registers, loads from a
@@ -139,14 +150,11 @@ def test_nested_rk4_is_classical_rk4_on_the_generated_matrix(V0, T, n):
     W' = B(t) W with the generated matrix at cos(omega t): the fine run (n
     steps) and the coarse run (n / 2) each to round-off.  n = 1000 runs the
     recurrence across many restarts (``_ANCHOR``)."""
-    from wheelshimmy.generated.paper import floquet_kernels, reduced_model
+    from wheelshimmy.generated.paper import reduced_model
 
     dN = 0.15 * N0
     omega = 2.0 * shimmy_mode(PAPER, V0, T).omega_s
-    p = PAPER.vector(reduced_model.PARAM_NAMES)
-    row = np.concatenate(([V0, T, N0, dN, omega], p))
-    m, d = np.empty((3, 4, 4)), np.empty(2)
-    floquet_kernels.load_polynomial(row, m, d)
+    p, m, d = _paper_load_polynomial(V0, T, dN, omega)
 
     def matrix(t):
         b = np.empty((4, 4))
@@ -175,13 +183,10 @@ def test_decoupled_matrix_is_the_lyapunov_transform_of_the_generated_one(V0, T):
     """[B~] of the exponential RK branch against T B T^-1 + T' T^-1 built from
     the generated matrix (T = I + e_1 l^T, l_j = B_1j / B_11, T' by central
     differences), and its multipliers against those of [B] (a similarity)."""
-    from wheelshimmy.generated.paper import floquet_kernels, reduced_model
+    from wheelshimmy.generated.paper import reduced_model
 
     omega, dN = 150.0, 0.1 * N0
-    p = PAPER.vector(reduced_model.PARAM_NAMES)
-    row = np.concatenate(([V0, T, N0, dN, omega], p))
-    m, d = np.empty((3, 4, 4)), np.empty(2)
-    floquet_kernels.load_polynomial(row, m, d)
+    p, m, d = _paper_load_polynomial(V0, T, dN, omega)
 
     def transform(t):
         b = np.empty((4, 4))
