@@ -46,7 +46,10 @@ the branch; the note gives the spline's own error, measured from every
 other point of ours' branch), the folds (ours located by Brent's method;
 the baseline's from the extremes of its own spline of V0 over the
 amplitude), and both sides' worst trivial-multiplier error and the
-baseline's worst shooting residual.  The baseline does not check the
+baseline's worst shooting residual.  A second record runs the baseline at
+equal accuracy: the loosest rtol of ``RTOL_SCAN`` whose worst
+trivial-multiplier error is at most ours' (the scan is setup, not timed).
+The baseline does not check the
 validity domain (ours cuts the branch where the load cycle leaves it).
 Measured (shared 2-core machine, load average 10-12): ours 85 s, the
 shooting baseline 136 s (1.6x; 600 integrations, 3 Newton iterations per
@@ -151,6 +154,41 @@ def shooting():
     return _state["shooting"]
 
 
+RTOL_SCAN = (1e-11, 1e-12, 1e-13)
+"""The baseline's tolerances tried for equal accuracy (loosest first)."""
+
+
+def _ours_trivial_error():
+    branch = _state.get("branch") or ours()
+    return float(branch.trivial_error[branch.label == ""].max())
+
+
+def matched_warmup():
+    """The loosest rtol of ``RTOL_SCAN`` at which the baseline's worst
+    trivial-multiplier error is at most ours' (setup, not timed)."""
+    shooting_warmup()
+    target = _ours_trivial_error()
+    for rtol in RTOL_SCAN:
+        scan = cycles_shooting.branch(_hopf(), PARAMS, POINTS, rtol=rtol)
+        if scan.trivial_error.max() <= target:
+            _state["matched_rtol"] = rtol
+            return
+    raise RuntimeError(f"the shooting baseline reaches ours' trivial-multiplier error {target:.2g} "
+                       f"at no rtol in {RTOL_SCAN}")
+
+
+def shooting_matched():
+    _state["shooting"] = cycles_shooting.branch(_hopf(), PARAMS, POINTS,
+                                                rtol=_state["matched_rtol"])
+    return _state["shooting"]
+
+
+def matched_note():
+    return (f"equal accuracy: the baseline at rtol = atol = {_state['matched_rtol']:g}, the "
+            f"loosest of {', '.join(f'{r:g}' for r in RTOL_SCAN)} whose worst trivial-multiplier "
+            f"error is at most ours' ({_ours_trivial_error():.1e}); " + shooting_note())
+
+
 def _ours_warmup():
     h = _hopf()
     hopf.cycle_branch(h, max_points=3, flow=h.system.flow(rtol=1e-10), rtol=1e-10, ds=0.03,
@@ -207,7 +245,11 @@ def benchmarks():
                  cold=True, warmup=simulation_warmup, max_s=30.0, min_ratio=10.0),
             dict(name="cycle branch (friction, 200 points) vs SciPy shooting continuation",
                  ours=ours, baseline=shooting, repeat=1, cold=True, warmup=shooting_warmup,
-                 note=shooting_note, min_ratio=1.0)]
+                 note=shooting_note, min_ratio=1.0),
+            dict(name="cycle branch (friction, 200 points) vs SciPy shooting continuation "
+                      "(equal accuracy)",
+                 ours=ours, baseline=shooting_matched, repeat=1, cold=True,
+                 warmup=matched_warmup, note=matched_note, min_ratio=1.0)]
 
 
 if __name__ == "__main__":
