@@ -51,12 +51,15 @@ equal accuracy: the loosest rtol of ``RTOL_SCAN`` whose worst
 trivial-multiplier error is at most ours' (the scan is setup, not timed).
 The baseline does not check the
 validity domain (ours cuts the branch where the load cycle leaves it).
-Measured (shared 2-core machine, load average 10-12): ours 85 s, the
-shooting baseline 136 s (1.6x; 600 integrations, 3 Newton iterations per
-point); at equal amplitude the branches agree to 1.6e-5 in/s in V0 and
+Measured (the full make bench of 2026-12-22, quiet 2-core AMD EPYC): ours
+22.9 s; the shooting baseline 19.5 s at equal tolerance (ours 0.85x; 600
+integrations, 3 Newton iterations per point) with a trivial-multiplier
+error up to 1.0e-6 against ours' 6.4e-8 (at the lower fold; medians 8e-10
+and 2e-10), and 30.2-31.2 s at equal accuracy (rtol 1e-12, worst 5.8e-9;
+ours 1.35-1.42x in two runs); at equal amplitude the branches agree to 1.6e-5 in/s in V0 and
 1.4e-8 in the period, the folds (2469.5882 and 1718.2919 in/s) to the
-printed digits; trivial-multiplier error ours <= 6.4e-8, baseline
-<= 1.0e-6 (at the lower fold; median 8e-10).
+printed digits.  (An earlier run on a loaded machine: ours 85 s, the
+baseline 136 s at equal tolerance.)
 """
 import numpy as np
 from scipy.interpolate import CubicSpline
@@ -151,6 +154,7 @@ def note():
 
 def shooting():
     _state["shooting"] = cycles_shooting.branch(_hopf(), PARAMS, POINTS)
+    _state["shooting_rtol"] = 1e-10
     return _state["shooting"]
 
 
@@ -180,6 +184,7 @@ def matched_warmup():
 def shooting_matched():
     _state["shooting"] = cycles_shooting.branch(_hopf(), PARAMS, POINTS,
                                                 rtol=_state["matched_rtol"])
+    _state["shooting_rtol"] = _state["matched_rtol"]
     return _state["shooting"]
 
 
@@ -228,7 +233,8 @@ def shooting_note():
             f"{', '.join(f'{sp.parameter:.4f}' for sp in ours_b.special if sp.kind == 'fold')} in/s, "
             f"trivial-multiplier error <= {ours_b.trivial_error[ordinary].max():.1e} (median "
             f"{np.median(ours_b.trivial_error):.1e}); baseline single "
-            f"shooting solve_ivp DOP853 rtol 1e-10 + numba variational rhs, Newton, pseudo-arclength: "
+            f"shooting solve_ivp DOP853 rtol {_state.get('shooting_rtol', 1e-10):g} + numba "
+            f"variational rhs, Newton, pseudo-arclength: "
             f"{len(base.parameter)} points (V0 {base.parameter.min():.1f}-{base.parameter.max():.1f} "
             f"in/s, amplitude {a_b[0]:.4f}-{a_b[-1]:.4f} rad), {base.iterations} Newton iterations, "
             f"{base.integrations} integrations, folds {', '.join(f'{v:.4f}' for v in folds_b)} in/s, "

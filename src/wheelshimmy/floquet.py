@@ -164,10 +164,10 @@ exponential RK below ~80 in/s, 96 steps where the rule takes up to 1499),
 2.6 steps), 400-1200 in/s 4.1-4.3 times, above 1200 in/s 4.9 times (76
 steps for most points against the rule's 139); the whole map 4.3 times.
 Whole maps with 2 threads (bench/bench_floquet_strong.py, 100 x 100 /
-200 x 200, 2026-12-22): 2 omega_s 3.8 / 3.8 times faster than the RK4
-rule, 13.8 / 13.7 than RK4 doubling, 15.7 / 15.3 than the Magnus kernel;
-imbalance 5.6 / 5.5 than the RK4 rule, 22 / 20 than RK4 doubling, 8.8 /
-8.7 than Magnus.  (Before the SIMD rows and the phase recurrence, 1.6 /
+200 x 200, the full make bench of 2026-12-22, quiet 2-core AMD EPYC):
+2 omega_s 3.9 / 3.8 times faster than the RK4 rule, 14.0 / 13.9 than RK4
+doubling, 15.2 / 15.3 than the Magnus kernel; imbalance 6.4 / 6.1 than the
+RK4 rule, 25 / 23 than RK4 doubling, 9.8 / 9.7 than Magnus.  (Before the SIMD rows and the phase recurrence, 1.6 /
 1.6 and 2.6 / 2.4 against the rule.)  Ours stays within 1e-6 1/s of the
 reference (Magnus at 8 times its steps) at every point of both maps
 (worst 9.0e-7 on 2 omega_s, 1.5e-7 on the imbalance), while the RK4 rule
