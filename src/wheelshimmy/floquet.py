@@ -369,12 +369,18 @@ def _load_matrix(u, m0, m1, m2, d0, d1, out):
 
 
 _CONTRACT = {"contract"}     # numba fastmath flag: a * b + c may be one fused multiply-add
-_ANCHOR = 16                 # the phase recurrence restarts from cos/sin every 16 double steps
+_ANCHOR = 64                 # the phase recurrence restarts from cos/sin every 64 nodes
 
 
 @numba.njit(inline="always", fastmath=_CONTRACT)
-def _rotate(c, s, cq, sq):
-    """(cos, sin) of a phase advanced by q, from (c, s) of the phase and (cq, sq) of q."""
+def _node_phase(j, phase0, step, c, s, cq, sq):
+    """(cos, sin) of node j's phase ``phase0 + j step`` from (c, s) of node
+    j - 1 and (cq, sq) = (cos, sin) of ``step``: a rotation, recomputed by
+    ``math.cos``/``math.sin`` every ``_ANCHOR`` nodes (so the recurrence's
+    round-off stays ~ _ANCHOR eps; the two cosines per fine step it saves
+    cost more than the rest of a nested RK4 step)."""
+    if j % _ANCHOR == 0:
+        return math.cos(phase0 + j * step), math.sin(phase0 + j * step)
     return c * cq - s * sq, s * cq + c * sq
 
 
@@ -449,11 +455,9 @@ def _rk4_nested(omega, m, d, n_fine):
 
     W and [B] live in tuples, the rows of W as SIMD vectors
     (`wheelshimmy.numerics.rows`; no array traffic), and the loads u =
-    cos(omega t) of the equispaced nodes come from a rotation recurrence
-    restarted from ``math.cos``/``math.sin`` every ``_ANCHOR`` double steps
-    (its round-off stays ~ 64 eps; two cosines per fine step cost more than
-    the rest of a nested RK4 step).  Measured (one thread, 2-core AMD EPYC):
-    47 ns per fine step, against 188 ns with arrays and ``math.cos``."""
+    cos(omega t) of the equispaced nodes come from ``_node_phase``.
+    Measured (one thread, 2-core AMD EPYC): 45-47 ns per fine step, against
+    188 ns with arrays and ``math.cos``."""
     m0 = _structured_entries(m[0])
     m1 = _structured_entries(m[1])
     m2 = _structured_entries(m[2])
@@ -469,15 +473,13 @@ def _rk4_nested(omega, m, d, n_fine):
     cq, sq = math.cos(quarter), math.sin(quarter)
     c, s = 1.0, 0.0
     for k in range(n_fine // 2):
-        if k % _ANCHOR == 0:
-            c, s = math.cos(4 * k * quarter), math.sin(4 * k * quarter)
-        c, s = _rotate(c, s, cq, sq)
+        c, s = _node_phase(4 * k + 1, 0.0, quarter, c, s, cq, sq)
         b1 = _load_entries(c, m0, m1, m2, d0, d1)
-        c, s = _rotate(c, s, cq, sq)
+        c, s = _node_phase(4 * k + 2, 0.0, quarter, c, s, cq, sq)
         b2 = _load_entries(c, m0, m1, m2, d0, d1)
-        c, s = _rotate(c, s, cq, sq)
+        c, s = _node_phase(4 * k + 3, 0.0, quarter, c, s, cq, sq)
         b3 = _load_entries(c, m0, m1, m2, d0, d1)
-        c, s = _rotate(c, s, cq, sq)
+        c, s = _node_phase(4 * k + 4, 0.0, quarter, c, s, cq, sq)
         b4 = _load_entries(c, m0, m1, m2, d0, d1)
         w = _rk4_step(_rk4_step(w, b0, b1, b2, h), b2, b3, b4, h)
         wc = _rk4_step(wc, b0, b2, b4, 2.0 * h)
@@ -534,7 +536,7 @@ def _decoupled_product(b, w, out):
 def _exprk_nested(omega, m, d, n_fine):
     """E_max with ``n_fine`` (even) Hochbruck-Ostermann steps on [B~]
     (``_decoupled_matrix``, stiff entry 1) and with n_fine / 2 on the same
-    nodes: (E_h, E_2h).  The nodes' (cos, sin) of omega t as in ``_rk4_nested``."""
+    nodes: (E_h, E_2h).  The nodes' (cos, sin) of omega t from ``_node_phase``."""
     m0, m1, m2 = m[0].copy(), m[1].copy(), m[2].copy()
     d0, d1 = d[0], d[1]
     period = 2.0 * math.pi / omega
@@ -549,10 +551,8 @@ def _exprk_nested(omega, m, d, n_fine):
     cq, sq = math.cos(quarter), math.sin(quarter)
     c, s = 1.0, 0.0
     for k in range(n_fine // 2):
-        if k % _ANCHOR == 0:
-            c, s = math.cos(4 * k * quarter), math.sin(4 * k * quarter)
         for q in range(1, 5):
-            c, s = _rotate(c, s, cq, sq)
+            c, s = _node_phase(4 * k + q, 0.0, quarter, c, s, cq, sq)
             _decoupled_matrix(c, s, omega, m0, m1, m2, d0, d1, b[q])
         hochbruck_ostermann_step(w, b[0], b[1], b[2], h, 1, _decoupled_product, g, y)
         hochbruck_ostermann_step(w, b[2], b[3], b[4], h, 1, _decoupled_product, g, y)
@@ -566,8 +566,8 @@ def _exprk_nested(omega, m, d, n_fine):
 @numba.njit(cache=True, error_model="numpy")
 def _magnus_load(omega, m, d, ratio, n_steps):
     """Gauss-Magnus monodromy (balanced) with [B] from ``fit_load_polynomial``:
-    (E_max, log_det = sum ln|det Phi_k|); the Gauss nodes' cos(omega t) by the
-    rotation recurrence of ``_rk4_nested``."""
+    (E_max, log_det = sum ln|det Phi_k|); the Gauss nodes' cos(omega t) by
+    ``_node_phase``."""
     m0, m1, m2 = m[0].copy(), m[1].copy(), m[2].copy()
     d0, d1 = d[0], d[1]
     period = 2.0 * math.pi / omega
@@ -578,16 +578,12 @@ def _magnus_load(omega, m, d, ratio, n_steps):
     a1 = np.empty((4, 4))
     a2 = np.empty((4, 4))
     mantissa, exponent = 1.0, 0
-    cq, sq = math.cos(omega * h), math.sin(omega * h)
+    step = omega * h
+    cq, sq = math.cos(step), math.sin(step)
     c1 = s1 = c2 = s2 = 0.0
     for k in range(n_steps):
-        if k % _ANCHOR == 0:
-            t = k * h
-            c1, s1 = math.cos(omega * (t + GAUSS_C1 * h)), math.sin(omega * (t + GAUSS_C1 * h))
-            c2, s2 = math.cos(omega * (t + GAUSS_C2 * h)), math.sin(omega * (t + GAUSS_C2 * h))
-        else:
-            c1, s1 = _rotate(c1, s1, cq, sq)
-            c2, s2 = _rotate(c2, s2, cq, sq)
+        c1, s1 = _node_phase(k, GAUSS_C1 * step, step, c1, s1, cq, sq)
+        c2, s2 = _node_phase(k, GAUSS_C2 * step, step, c2, s2, cq, sq)
         _load_matrix(c1, m0, m1, m2, d0, d1, a1)
         _load_matrix(c2, m0, m1, m2, d0, d1, a2)
         mantissa, e = math.frexp(mantissa * magnus_step_n(a1, a2, h, ratio, w, work, piv, 4))
